@@ -1,0 +1,19 @@
+# pkbarrier::core — the numerics. Links Eigen (public: it appears in headers) and
+# SUNDIALS (private: kept behind the .cc files). No HTTP, JSON or logging here.
+add_library(pkbarrier_core
+  src/status.cc
+  src/aircraft.cc
+  src/target.cc
+  src/game.cc
+  src/root_finding.cc
+  src/endpoints.cc
+  src/backward.cc
+  src/dispersal.cc
+  src/partition.cc
+)
+add_library(pkbarrier::core ALIAS pkbarrier_core)
+target_include_directories(pkbarrier_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(pkbarrier_core PUBLIC cxx_std_17)
+target_link_libraries(pkbarrier_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial pkb_warnings)

@@ -1,0 +1,143 @@
+// Backward integration of states and costates of the CV game with SUNDIALS CVODE
+// (thesis ch. V; SPEC §4; DESIGN "CVODE 6.4").
+//
+// Time runs from t_f = 0 down to negative t. The right-hand side reads the current
+// control arc (P: +u_pmax, −u_pmax or singular u_p = 0; E: ±u_emax); CVODE's root
+// finding locates the zeros of the switching functions λ3 and λ4, the integrator
+// flips the arc there and restarts with CVodeReInit. sgn() never appears inside the
+// right-hand side. Adams–Moulton with the fixed-point nonlinear solver (non-stiff).
+#ifndef PKBARRIER_BACKWARD_H_
+#define PKBARRIER_BACKWARD_H_
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pkbarrier/game.h"
+#include "pkbarrier/run_context.h"
+#include "pkbarrier/status.h"
+
+namespace pkbarrier {
+
+// P's control arc. kSingular is the straight dash u_p = 0 on a singular arc (5-11).
+enum class PursuerArc { kPositive, kNegative, kSingular };
+const char* PursuerArcToString(PursuerArc arc);
+
+// A rectangle in the E-body (p, q) plane, ft.
+struct PqBox {
+  double p_min_ft = -30000.0, p_max_ft = 30000.0;
+  double q_min_ft = -30000.0, q_max_ft = 30000.0;
+};
+
+// A singular arc entered at `enter_time_s` (≤ 0; typically the tangency time found by
+// the singular-arc search), flown for `dwell_s`, then left with u_p = exit_sign · u_pmax.
+struct SingularArcPlan {
+  double enter_time_s = 0.0;
+  double dwell_s = 0.0;
+  int exit_sign = +1;
+};
+
+struct BackwardOptions {
+  // CVODE relative tolerance. 1e-10 keeps |H| ≲ 1e-9 of its scale over 60 s.
+  double rtol = 1e-10;
+  // Absolute tolerances per kind of component (positions ft, headings rad,
+  // costates in their units ~1e-4): chosen ~1e-12 of each component's scale.
+  double atol_position_ft = 1e-8;
+  double atol_heading_rad = 1e-12;
+  double atol_costate = 1e-16;
+  // Backward game-time horizon, s (> 0): integrate to t = −horizon_s.
+  double horizon_s = 60.0;
+  // Stop at the k-th crossing of q = 0 (the p axis); 0 = never.
+  int stop_at_q_crossing = 0;
+  // Stop when (p, q) leaves this box.
+  std::optional<PqBox> box;
+  // Dense output spacing, s; 0 = samples only at t_f, events and the final point.
+  double sample_spacing_s = 0.1;
+  // Limit on CVODE steps for the whole trajectory (CVODE's own default of 500 per output
+  // is far too small for long horizons); reaching it is a kSolverFailure, not a hang.
+  long max_steps = 200000;
+  // When false, P's arc never switches (used by the tangency search); λ3's extrema
+  // are still reported.
+  bool pursuer_switching = true;
+  std::optional<SingularArcPlan> singular_arc;
+
+  bool IsValid(std::string* error) const;
+};
+
+enum class EventKind {
+  kPursuerSwitch,      // λ3 = 0: P's arc flips
+  kEvaderSwitch,       // λ4 = 0: E's arc flips
+  kQCrossing,          // q = 0
+  kLambda3Extremum,    // λ̇3 = 0 (used to find the tangency of λ3 to zero)
+  kSingularArcEnter,
+  kSingularArcExit,
+};
+const char* EventKindToString(EventKind kind);
+
+struct TrajectoryPoint {
+  double t_s = 0.0;  // ≤ 0
+  State x;
+  Costate lambda;
+  double p_ft = 0.0, q_ft = 0.0;
+  double relative_heading_rad = 0.0;  // wrapped x3 − x4
+  double u_p = 0.0, u_e = 0.0;        // controls on the arc that reaches this point
+  double hamiltonian = 0.0;
+};
+
+struct TrajectoryEvent {
+  EventKind kind = EventKind::kPursuerSwitch;
+  TrajectoryPoint point;
+  int crossing_index = 0;  // for kQCrossing: 1 for the first crossing
+};
+
+enum class Termination {
+  kHorizon,       // reached t = −horizon_s
+  kQCrossing,     // reached the requested q = 0 crossing
+  kLeftBox,       // (p, q) left the box
+  kSolverFailure,
+  kCancelled,
+};
+const char* TerminationToString(Termination termination);
+
+struct Trajectory {
+  Status status = Status::kOk;
+  Termination termination = Termination::kHorizon;
+  std::string message;
+  std::vector<TrajectoryPoint> samples;  // t_f first, decreasing t, final point last
+  std::vector<TrajectoryEvent> events;   // in the order met (decreasing t)
+  double max_abs_hamiltonian = 0.0;      // over samples and events
+  double max_abs_rotation_invariant = 0.0;
+  long steps = 0;  // CVODE one-step calls, all segments (internal steps + root returns)
+
+  const TrajectoryPoint& final_point() const { return samples.back(); }
+  // The k-th q = 0 crossing (1-based), or nullptr.
+  const TrajectoryEvent* QCrossing(int k) const;
+};
+
+// Integrates backward from (x(t_f), λ(t_f)) with the given initial arcs (those of
+// t_f⁻, see TerminalControls). Owns one SUNContext and one CVODE instance, reused
+// across calls. Not thread-safe: use one per thread.
+class BackwardIntegrator {
+ public:
+  BackwardIntegrator();
+  ~BackwardIntegrator();
+  BackwardIntegrator(const BackwardIntegrator&) = delete;
+  BackwardIntegrator& operator=(const BackwardIntegrator&) = delete;
+
+  Trajectory Integrate(const CvGame& game, const State& x_tf, const Costate& lambda_tf,
+                       const Controls& controls_tf, const BackwardOptions& options,
+                       const RunContext& run = {});
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Convenience: one integration with a temporary integrator.
+Trajectory IntegrateBackward(const CvGame& game, const State& x_tf, const Costate& lambda_tf,
+                             const BackwardOptions& options, const RunContext& run = {});
+
+}  // namespace pkbarrier
+
+#endif  // PKBARRIER_BACKWARD_H_

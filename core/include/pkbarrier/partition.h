@@ -1,0 +1,93 @@
+// Partitions of the CV game space (thesis ch. IV–V; SPEC §4).
+//
+// - p axis (Fig 9): starting points on q = 0 with p in [x_DS, x_PB] are captures for a
+//   band of relative heading. x_DS (rear) comes from dispersal.h; x_PB (front) is the
+//   point p = +a where P_K = P_K* with boresight. The band's edge is traced by the first
+//   q = 0 crossings of optimal trajectories: from end points over a ν list (both
+//   branches, switching normally), and from the singular-arc family (every dwell and
+//   exit sign), each mirrored (ψ → −ψ).
+// - p–q projection (Fig 10): the region enclosed by the x_DS trajectory, its mirror and
+//   the contour arc through the front vertex (the thesis calls it approximate).
+// - The classical BUP circle (4-13): x1² + x2² − x2 V_p V_e/(g u_p) = 0.
+#ifndef PKBARRIER_PARTITION_H_
+#define PKBARRIER_PARTITION_H_
+
+#include <string>
+#include <vector>
+
+#include "pkbarrier/dispersal.h"
+
+namespace pkbarrier {
+
+// The circle (4-13) on the x2 axis: centre (0, ±R), radius R = V_p V_e / (2 g u_pmax),
+// in the x frame at x4 = 0 (the + circle for a left-hand boresight turn).
+struct BupCircle {
+  double center_x1_ft = 0.0;
+  double center_x2_ft = 0.0;
+  double radius_ft = 0.0;
+};
+BupCircle ClassicalBupCircle(const CvGame& game);
+// LHS of (4-13) at (x1, x2): zero on the circle.
+double BupResidual(const CvGame& game, double x1_ft, double x2_ft);
+
+struct PartitionOptions {
+  DispersalOptions dispersal;
+  // ν values of the end points whose trajectories trace the band (the thesis's range).
+  std::vector<double> band_nus = DefaultBandNus();
+  // Singular-arc family: this many dwell samples in [0, dispersal.max_dwell_s] per sign.
+  int singular_family_samples = 41;
+  // Band resolution: crossings are binned in p with this many bins over [rear, front].
+  int band_bins = 40;
+  // Backward horizon for the band trajectories, s.
+  double band_horizon_s = 60.0;
+
+  static std::vector<double> DefaultBandNus();  // −3 … 0.4 step 0.05
+  bool IsValid(std::string* error) const;
+};
+
+struct CrossingPoint {
+  double p_ft = 0.0;
+  double relative_heading_rad = 0.0;
+  double t_s = 0.0;            // time of the crossing (< 0)
+  double nu = 0.0;
+  int branch = 0;
+  bool from_singular_arc = false;
+  double dwell_s = 0.0;        // singular family only
+  bool mirrored = false;       // the (p, −ψ) image of a computed crossing
+  bool within_interval = false;  // p in [rear_p_ft, front_p_ft]
+};
+
+struct HeadingBandBin {
+  double p_min_ft = 0.0, p_max_ft = 0.0;
+  int count = 0;                 // crossings in this bin (with mirrors)
+  double heading_min_rad = 0.0;  // extremes of the crossings' headings in the bin
+  double heading_max_rad = 0.0;
+};
+
+struct PqPoint {
+  double p_ft = 0.0, q_ft = 0.0;
+};
+
+struct PartitionResult {
+  Status status = Status::kOk;
+  std::string message;
+  DispersalResult dispersal;
+  double rear_p_ft = 0.0;   // x_DS
+  double front_p_ft = 0.0;  // x_PB = +a
+  std::vector<CrossingPoint> crossings;
+  int crossings_outside_interval = 0;  // the thesis claims none lie behind x_DS
+  std::vector<HeadingBandBin> band;
+  std::vector<PqPoint> projection;     // closed polygon, counter-clockwise
+  BupCircle bup;
+  int trajectories_integrated = 0;
+};
+
+// `dispersal`, when given, is reused instead of recomputed (it must be for `game` and
+// options.dispersal); the service passes a cached one.
+PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& options = {},
+                                 const RunContext& run = {},
+                                 const DispersalResult* dispersal = nullptr);
+
+}  // namespace pkbarrier
+
+#endif  // PKBARRIER_PARTITION_H_

@@ -1,0 +1,190 @@
+#include "pkbarrier/partition.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace pkbarrier {
+namespace {
+
+bool PositiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
+
+// Twice the signed area of a polygon (positive for counter-clockwise).
+double SignedArea2(const std::vector<PqPoint>& poly) {
+  double a = 0.0;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const PqPoint& u = poly[i];
+    const PqPoint& v = poly[(i + 1) % poly.size()];
+    a += u.p_ft * v.q_ft - v.p_ft * u.q_ft;
+  }
+  return a;
+}
+
+}  // namespace
+
+BupCircle ClassicalBupCircle(const CvGame& game) {
+  const double r = game.pursuer_speed_ft_s * game.evader_speed_ft_s /
+                   (2.0 * game.gravity_ft_s2 * game.pursuer_u_max);
+  return {0.0, r, r};
+}
+
+double BupResidual(const CvGame& game, double x1, double x2) {
+  return x1 * x1 + x2 * x2 -
+         x2 * game.pursuer_speed_ft_s * game.evader_speed_ft_s / (game.gravity_ft_s2 * game.pursuer_u_max);
+}
+
+std::vector<double> PartitionOptions::DefaultBandNus() {
+  std::vector<double> nus;
+  for (int i = 0; i <= 68; ++i) nus.push_back(-3.0 + 0.05 * i);
+  return nus;
+}
+
+bool PartitionOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (band_nus.size() > 10000) return fail("band_nus must hold at most 10000 values");
+  for (double nu : band_nus) {
+    if (!std::isfinite(nu)) return fail("band_nus must be finite");
+  }
+  if (singular_family_samples < 0 || singular_family_samples > 10000) {
+    return fail("singular_family_samples must be within [0, 10000]");
+  }
+  if (band_bins < 1 || band_bins > 10000) return fail("band_bins must be within [1, 10000]");
+  if (!PositiveFinite(band_horizon_s)) return fail("band_horizon_s must be > 0");
+  return dispersal.IsValid(error);
+}
+
+PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& options,
+                                 const RunContext& run, const DispersalResult* cached) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  if (!game.IsValid(&error)) throw std::invalid_argument(error);
+  PartitionResult result;
+  result.bup = ClassicalBupCircle(game);
+  if (cached) {
+    result.dispersal = *cached;
+  } else {
+    RunContext sub = run;
+    sub.on_progress = [&run](double f) { run.Progress(0.4 * f); };
+    result.dispersal = FindDispersalPoint(game, options.dispersal, sub);
+  }
+  const DispersalResult& ds = result.dispersal;
+  if (ds.status != Status::kOk) {
+    result.status = ds.status;
+    result.message = "no p-axis partition: " + ds.message;
+    return result;
+  }
+  result.rear_p_ft = ds.x_ds.p_ft;
+  result.front_p_ft = game.target.semi_minor_ft;  // x_PB: P_K = P_K* with boresight on q = 0
+
+  BackwardIntegrator integrator;
+  BackwardOptions o = options.dispersal.integration;
+  o.horizon_s = options.band_horizon_s;
+  o.sample_spacing_s = 0.0;
+  o.stop_at_q_crossing = 1;
+  o.box.reset();
+  o.singular_arc.reset();
+  auto add_crossing = [&](const Trajectory& tr, CrossingPoint cp) {
+    ++result.trajectories_integrated;
+    const TrajectoryEvent* c = tr.QCrossing(1);
+    if (!c || tr.status != Status::kOk) return;
+    cp.p_ft = c->point.p_ft;
+    cp.relative_heading_rad = c->point.relative_heading_rad;
+    cp.t_s = c->point.t_s;
+    cp.within_interval = cp.p_ft >= result.rear_p_ft && cp.p_ft <= result.front_p_ft;
+    result.crossings.push_back(cp);
+    cp.mirrored = true;
+    cp.relative_heading_rad = -cp.relative_heading_rad;
+    result.crossings.push_back(cp);
+  };
+  const std::size_t total = options.band_nus.size() + 2 * static_cast<std::size_t>(options.singular_family_samples);
+  std::size_t done = 0;
+  auto progress = [&]() {
+    ++done;
+    run.Progress(0.4 + 0.6 * static_cast<double>(done) / static_cast<double>(std::max<std::size_t>(total, 1)));
+  };
+  for (double nu : options.band_nus) {
+    for (EndPoint ep : EndPointsForNu(game, HalfPlane::kUpper, nu, options.dispersal.end_points)) {
+      ClassifyEndPoint(game, options.dispersal.end_points, &ep);
+      if (ep.spurious) continue;  // not a termination P would accept (endpoints.h)
+      CrossingPoint cp;
+      cp.nu = nu;
+      cp.branch = ep.branch;
+      add_crossing(integrator.Integrate(game, ep.x, ep.lambda, ep.controls, o), cp);
+    }
+    if (run.Cancelled()) {
+      result.status = Status::kCancelled;
+      result.message = "cancelled";
+      return result;
+    }
+    progress();
+  }
+  const EndPoint& ep = ds.end_point;
+  for (int sign : {-1, +1}) {
+    for (int k = 0; k < options.singular_family_samples; ++k) {
+      const double dwell = options.singular_family_samples > 1
+                               ? options.dispersal.max_dwell_s * k / (options.singular_family_samples - 1)
+                               : 0.0;
+      BackwardOptions os = o;
+      os.horizon_s = options.band_horizon_s + dwell - ds.arc.enter_time_s;
+      os.singular_arc = SingularArcPlan{ds.arc.enter_time_s, dwell, sign};
+      CrossingPoint cp;
+      cp.nu = ds.arc.nu;
+      cp.branch = ds.arc.branch;
+      cp.from_singular_arc = true;
+      cp.dwell_s = dwell;
+      add_crossing(integrator.Integrate(game, ep.x, ep.lambda, ep.controls, os), cp);
+      if (run.Cancelled()) {
+        result.status = Status::kCancelled;
+        result.message = "cancelled";
+        return result;
+      }
+      progress();
+    }
+  }
+  for (const CrossingPoint& c : result.crossings) {
+    if (!c.within_interval && !c.mirrored) ++result.crossings_outside_interval;
+  }
+
+  // The band: extremes of the crossing headings per p bin over [rear, front].
+  const int bins = options.band_bins;
+  const double width = (result.front_p_ft - result.rear_p_ft) / bins;
+  for (int b = 0; b < bins; ++b) {
+    HeadingBandBin bin;
+    bin.p_min_ft = result.rear_p_ft + width * b;
+    bin.p_max_ft = b + 1 == bins ? result.front_p_ft : bin.p_min_ft + width;
+    for (const CrossingPoint& c : result.crossings) {
+      if (c.p_ft < bin.p_min_ft || c.p_ft > bin.p_max_ft) continue;
+      if (bin.count == 0) bin.heading_min_rad = bin.heading_max_rad = c.relative_heading_rad;
+      bin.heading_min_rad = std::min(bin.heading_min_rad, c.relative_heading_rad);
+      bin.heading_max_rad = std::max(bin.heading_max_rad, c.relative_heading_rad);
+      ++bin.count;
+    }
+    if (bin.count > 0) result.band.push_back(bin);
+  }
+
+  // The p–q projection (Fig 10): trajectory 1 from its end point to x_DS, the mirror
+  // back to its end point, and the contour arc through the front vertex.
+  for (const TrajectoryPoint& s : ds.trajectory.samples) result.projection.push_back({s.p_ft, s.q_ft});
+  for (auto it = ds.mirror.samples.rbegin(); it != ds.mirror.samples.rend(); ++it) {
+    result.projection.push_back({it->p_ft, it->q_ft});
+  }
+  const double a = game.target.semi_minor_ft, kk = game.target.model.eccentricity_k;
+  const double theta0 = ds.end_point.theta_rad;
+  constexpr int kArcPoints = 64;
+  for (int i = 1; i < kArcPoints; ++i) {  // lower half: θ0 → π
+    const double th = theta0 + (M_PI - theta0) * i / kArcPoints;
+    result.projection.push_back({-a * std::cos(th), -kk * a * std::sin(th)});
+  }
+  for (int i = 0; i < kArcPoints; ++i) {  // upper half: π → θ0 (θ0 itself is the start)
+    const double th = M_PI - (M_PI - theta0) * i / kArcPoints;
+    result.projection.push_back({-a * std::cos(th), kk * a * std::sin(th)});
+  }
+  if (SignedArea2(result.projection) < 0.0) std::reverse(result.projection.begin(), result.projection.end());
+  run.Progress(1.0);
+  return result;
+}
+
+}  // namespace pkbarrier

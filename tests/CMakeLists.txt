@@ -1,0 +1,22 @@
+include(GoogleTest)
+
+# pkb_add_test(NAME SOURCES... [LIBS libs...] [LABELS labels...])
+# One GoogleTest executable per concept; tests are discovered so ctest lists each case.
+function(pkb_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main pkb_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    PKB_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+    PKB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()
+
+add_subdirectory(core)
+if(PKB_BUILD_API AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/api/CMakeLists.txt)
+  add_subdirectory(api)
+endif()
+if(PKB_BUILD_API AND PKB_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
+  add_subdirectory(cli)
+endif()

@@ -1,0 +1,8 @@
+pkb_add_test(core_aircraft_test SOURCES aircraft_test.cc LIBS pkbarrier::core LABELS core)
+pkb_add_test(core_target_test SOURCES target_test.cc LIBS pkbarrier::core LABELS core)
+pkb_add_test(core_game_test SOURCES game_test.cc LIBS pkbarrier::core LABELS core)
+pkb_add_test(core_root_finding_test SOURCES root_finding_test.cc LIBS pkbarrier::core LABELS core)
+pkb_add_test(core_endpoints_test SOURCES endpoints_test.cc LIBS pkbarrier::core LABELS core)
+pkb_add_test(core_backward_test SOURCES backward_test.cc LIBS pkbarrier::core LABELS core)
+pkb_add_test(core_dispersal_test SOURCES dispersal_test.cc LIBS pkbarrier::core LABELS core)
+pkb_add_test(core_partition_test SOURCES partition_test.cc LIBS pkbarrier::core LABELS core)

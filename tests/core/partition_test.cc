@@ -1,0 +1,85 @@
+#include "pkbarrier/partition.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "test_util.h"
+
+namespace pkbarrier {
+namespace {
+
+const PartitionResult& ChapterFive() {
+  static const PartitionResult r = ComputePartition(ChapterFiveGame());
+  return r;
+}
+
+TEST(PartitionTest, PAxisIntervalIsFromXdsToXpb) {
+  const PartitionResult& r = ChapterFive();
+  ASSERT_EQ(r.status, Status::kOk) << r.message;
+  EXPECT_DOUBLE_EQ(r.rear_p_ft, r.dispersal.x_ds.p_ft);
+  EXPECT_DOUBLE_EQ(r.front_p_ft, 2000.0);
+  EXPECT_LT(r.rear_p_ft, -2000.0);
+}
+
+// The band is symmetric in ψ (mirror trajectories) and narrows to ψ = 0 towards both ends.
+TEST(PartitionTest, HeadingBandIsSymmetricAndLensShaped) {
+  const PartitionResult& r = ChapterFive();
+  ASSERT_EQ(r.status, Status::kOk) << r.message;
+  ASSERT_GT(r.band.size(), 10u);
+  double widest = 0.0;
+  for (const HeadingBandBin& b : r.band) {
+    EXPECT_CLOSE(b.heading_min_rad, -b.heading_max_rad, 1e-12);
+    widest = std::max(widest, b.heading_max_rad);
+  }
+  EXPECT_GT(widest, 0.5);
+  EXPECT_LT(r.band.front().heading_max_rad, widest);
+  EXPECT_LT(r.band.back().heading_max_rad, widest);
+  // Crossings that leave [x_DS, x_PB] are counted, not hidden; those seen are the
+  // straight-dash (on-arc) crossings within a fraction of a foot of x_DS.
+  for (const CrossingPoint& c : r.crossings) {
+    if (!c.within_interval) {
+      EXPECT_GT(c.p_ft, r.rear_p_ft - 1.0) << "nu " << c.nu << " dwell " << c.dwell_s;
+    }
+  }
+}
+
+TEST(PartitionTest, ProjectionEnclosesTheContourAndXds) {
+  const PartitionResult& r = ChapterFive();
+  ASSERT_EQ(r.status, Status::kOk) << r.message;
+  ASSERT_GT(r.projection.size(), 10u);
+  auto inside = [&](double p, double q) {  // even-odd rule
+    bool in = false;
+    for (std::size_t i = 0, j = r.projection.size() - 1; i < r.projection.size(); j = i++) {
+      const PqPoint& a = r.projection[i];
+      const PqPoint& b = r.projection[j];
+      if ((a.q_ft > q) != (b.q_ft > q) && p < (b.p_ft - a.p_ft) * (q - a.q_ft) / (b.q_ft - a.q_ft) + a.p_ft) in = !in;
+    }
+    return in;
+  };
+  EXPECT_TRUE(inside(0.0, 0.0));             // the P_K = 1 point
+  EXPECT_TRUE(inside(r.rear_p_ft + 10.0, 0.0));
+  EXPECT_FALSE(inside(r.rear_p_ft - 10.0, 0.0));
+  EXPECT_FALSE(inside(0.0, 5000.0));
+}
+
+// (4-13) from first principles: on the circle, holding boresight needs exactly P's maximum
+// turn rate. The line-of-sight rate is differentiated numerically from the dynamics.
+TEST(PartitionTest, BupCircleFromFirstPrinciples) {
+  const CvGame g = ChapterFiveGame();
+  const BupCircle c = ClassicalBupCircle(g);
+  EXPECT_CLOSE(c.radius_ft, 850.0 * 780.0 / (2 * kGravityFtS2 * g.pursuer_u_max), 1e-9);
+  for (double ang : {0.3, 1.0, 2.0, 2.8}) {
+    const double x1 = c.center_x1_ft + c.radius_ft * std::cos(ang);
+    const double x2 = c.center_x2_ft + c.radius_ft * std::sin(ang);
+    EXPECT_CLOSE(BupResidual(g, x1, x2), 0.0, 1e-6);
+    const State x(x1, x2, BoresightHeading(x1, x2), 0.0);
+    const double h = 1e-4;
+    const State xp = x + h * CvDynamics(g, x, 0.0, 0.0), xm = x - h * CvDynamics(g, x, 0.0, 0.0);
+    const double los_rate = (std::atan2(xp[1], xp[0]) - std::atan2(xm[1], xm[0])) / (2 * h);
+    EXPECT_CLOSE(los_rate, g.PursuerMaxTurnRate(), 1e-6);
+  }
+}
+
+}  // namespace
+}  // namespace pkbarrier
