@@ -28,6 +28,96 @@ constexpr std::size_t kMaxEvents = 20000;
 
 bool PositiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
 
+// Lean versions of the serial N_Vector operations CVODE's Adams stepper calls most
+// (its predictor alone makes q(q+1)/2 N_VLinearSum calls a step). The generic serial
+// versions branch on special cases before their loop, which dominates at length 6.
+// Same arithmetic: results are identical to the serial ones up to operation order.
+// Installed on the template vector before CVodeInit, so every clone CVODE makes inherits them.
+namespace lean {
+inline realtype* Data(N_Vector v) { return NV_DATA_S(v); }
+inline sunindextype Length(N_Vector v) { return NV_LENGTH_S(v); }
+
+void LinearSum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
+  const realtype *xd = Data(x), *yd = Data(y);
+  realtype* zd = Data(z);
+  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
+}
+void Scale(realtype c, N_Vector x, N_Vector z) {
+  const realtype* xd = Data(x);
+  realtype* zd = Data(z);
+  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = c * xd[i];
+}
+realtype WrmsNorm(N_Vector x, N_Vector w) {
+  const realtype *xd = Data(x), *wd = Data(w);
+  realtype sum = 0.0;
+  const sunindextype n = Length(x);
+  for (sunindextype i = 0; i < n; ++i) sum += (xd[i] * wd[i]) * (xd[i] * wd[i]);
+  return std::sqrt(sum / static_cast<realtype>(n));
+}
+int LinearCombination(int nvec, realtype* c, N_Vector* x, N_Vector z) {
+  realtype* zd = Data(z);
+  const sunindextype n = Length(z);
+  // z may alias x[0] (CVODE relies on it): accumulate into a local copy first.
+  realtype acc[kDim];
+  if (n > kDim) return -1;
+  for (sunindextype i = 0; i < n; ++i) acc[i] = c[0] * Data(x[0])[i];
+  for (int k = 1; k < nvec; ++k) {
+    const realtype* xd = Data(x[k]);
+    for (sunindextype i = 0; i < n; ++i) acc[i] += c[k] * xd[i];
+  }
+  for (sunindextype i = 0; i < n; ++i) zd[i] = acc[i];
+  return 0;
+}
+int ScaleAddMulti(int nvec, realtype* a, N_Vector x, N_Vector* y, N_Vector* z) {
+  const realtype* xd = Data(x);
+  const sunindextype n = Length(x);
+  for (int k = 0; k < nvec; ++k) {
+    const realtype* yd = Data(y[k]);
+    realtype* zd = Data(z[k]);
+    for (sunindextype i = 0; i < n; ++i) zd[i] = a[k] * xd[i] + yd[i];
+  }
+  return 0;
+}
+
+void Const(realtype c, N_Vector z) {
+  realtype* zd = Data(z);
+  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = c;
+}
+void Prod(N_Vector x, N_Vector y, N_Vector z) {
+  const realtype *xd = Data(x), *yd = Data(y);
+  realtype* zd = Data(z);
+  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = xd[i] * yd[i];
+}
+void Abs(N_Vector x, N_Vector z) {
+  const realtype* xd = Data(x);
+  realtype* zd = Data(z);
+  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = std::abs(xd[i]);
+}
+void Inv(N_Vector x, N_Vector z) {
+  const realtype* xd = Data(x);
+  realtype* zd = Data(z);
+  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = 1.0 / xd[i];
+}
+void AddConst(N_Vector x, realtype b, N_Vector z) {
+  const realtype* xd = Data(x);
+  realtype* zd = Data(z);
+  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = xd[i] + b;
+}
+
+void Install(N_Vector v) {
+  v->ops->nvconst = Const;
+  v->ops->nvprod = Prod;
+  v->ops->nvabs = Abs;
+  v->ops->nvinv = Inv;
+  v->ops->nvaddconst = AddConst;
+  v->ops->nvlinearsum = LinearSum;
+  v->ops->nvscale = Scale;
+  v->ops->nvwrmsnorm = WrmsNorm;
+  v->ops->nvlinearcombination = LinearCombination;
+  v->ops->nvscaleaddmulti = ScaleAddMulti;
+}
+}  // namespace lean
+
 }  // namespace
 
 const char* PursuerArcToString(PursuerArc arc) {
@@ -44,7 +134,8 @@ const char* EventKindToString(EventKind kind) {
     case EventKind::kPursuerSwitch: return "pursuer_switch";
     case EventKind::kEvaderSwitch: return "evader_switch";
     case EventKind::kQCrossing: return "q_crossing";
-    case EventKind::kLambda3Extremum: return "lambda3_extremum";
+    case EventKind::kLambda3Maximum: return "lambda3_maximum";
+    case EventKind::kLambda3Minimum: return "lambda3_minimum";
     case EventKind::kSingularArcEnter: return "singular_arc_enter";
     case EventKind::kSingularArcExit: return "singular_arc_exit";
   }
@@ -55,6 +146,7 @@ const char* TerminationToString(Termination t) {
   switch (t) {
     case Termination::kHorizon: return "horizon";
     case Termination::kQCrossing: return "q_crossing";
+    case Termination::kLambda3Maximum: return "lambda3_maximum";
     case Termination::kLeftBox: return "left_box";
     case Termination::kSolverFailure: return "solver_failure";
     case Termination::kCancelled: return "cancelled";
@@ -74,6 +166,7 @@ bool BackwardOptions::IsValid(std::string* error) const {
   }
   if (!PositiveFinite(horizon_s)) return fail("horizon_s must be finite and > 0");
   if (stop_at_q_crossing < 0) return fail("stop_at_q_crossing must be >= 0");
+  if (stop_at_lambda3_maximum < 0) return fail("stop_at_lambda3_maximum must be >= 0");
   if (!std::isfinite(sample_spacing_s) || sample_spacing_s < 0.0) {
     return fail("sample_spacing_s must be finite and >= 0");
   }
@@ -185,8 +278,9 @@ struct BackwardIntegrator::Impl {
   Impl() {
     if (SUNContext_Create(nullptr, &context) != 0) throw std::runtime_error("SUNContext_Create failed");
     y = N_VNew_Serial(kDim, context);
-    y_dense = N_VNew_Serial(kDim, context);
-    abstol = N_VNew_Serial(kDim, context);
+    if (y) lean::Install(y);
+    y_dense = y ? N_VClone(y) : nullptr;
+    abstol = y ? N_VClone(y) : nullptr;
     N_VConst(0.0, y);
     cvode = CVodeCreate(CV_ADAMS, context);
     if (!y || !y_dense || !abstol || !cvode) throw std::runtime_error("CVODE allocation failed");
@@ -304,6 +398,7 @@ Trajectory BackwardIntegrator::Integrate(const CvGame& game, const State& x_tf,
   const double spacing = options.sample_spacing_s;
   double next_sample = spacing > 0.0 ? -spacing : t_end - 1.0;
   int q_crossings = 0;
+  int lambda3_maxima = 0;
   std::array<int, kNumRoots> roots_found{};
   bool done = false;
 
@@ -370,7 +465,20 @@ Trajectory BackwardIntegrator::Integrate(const CvGame& game, const State& x_tf,
         break;
       }
       if (roots_found[3] != 0) {
-        add_event(EventKind::kLambda3Extremum, m.MakePoint(t, s));
+        const TrajectoryPoint pt = m.MakePoint(t, s);
+        // d²λ3/dτ² in backward time τ = −t is g u_p (λ1 cos x3 + λ2 sin x3): < 0 at a maximum.
+        const double curvature =
+            game.gravity_ft_s2 * pt.u_p * (m.lambda1 * std::cos(s[2]) + m.lambda2 * std::sin(s[2]));
+        if (curvature < 0.0) {
+          ++lambda3_maxima;
+          add_event(EventKind::kLambda3Maximum, pt, lambda3_maxima);
+          if (options.stop_at_lambda3_maximum > 0 && lambda3_maxima >= options.stop_at_lambda3_maximum) {
+            traj.termination = Termination::kLambda3Maximum;
+            done = true;
+          }
+        } else {
+          add_event(EventKind::kLambda3Minimum, pt);
+        }
         if (!m.pursuer_root_armed && plan_stage == 2) {
           m.pursuer_root_armed = true;
           reinit = true;

@@ -63,29 +63,30 @@ double FirstLambda3Maximum(const CvGame& game, double nu, double theta_hint,
   if (!ep) return kNaN;
   BackwardOptions o = SearchOptions(options, options.search_horizon_s);
   o.pursuer_switching = false;  // G is defined with P's arc held (smooth in ν)
+  o.stop_at_lambda3_maximum = 1;
   const Trajectory tr = integrator->Integrate(game, ep->x, ep->lambda, ep->controls, o);
-  if (tr.status != Status::kOk) return kNaN;
+  if (tr.status != Status::kOk || tr.termination != Termination::kLambda3Maximum) return kNaN;
+  const TrajectoryEvent* maximum = nullptr;
   for (const TrajectoryEvent& e : tr.events) {
-    if (e.kind != EventKind::kLambda3Extremum) continue;
-    const TrajectoryPoint& pt = e.point;
-    // d²λ3/dτ² in backward time τ = −t: g u_p (λ1 cos x3 + λ2 sin x3). A maximum is < 0.
-    const double along = pt.lambda[0] * std::cos(pt.x[2]) + pt.lambda[1] * std::sin(pt.x[2]);
-    if (game.gravity_ft_s2 * pt.u_p * along >= 0.0) continue;
-    if (candidate) {
-      candidate->nu = nu;
-      candidate->branch = ep->branch;
-      candidate->theta_rad = ep->theta_rad;
-      candidate->enter_time_s = pt.t_s;
-      candidate->x_enter = pt.x;
-      candidate->lambda_enter = pt.lambda;
-      candidate->lambda3_residual = std::abs(pt.lambda[2]);
-      const double norm = std::hypot(pt.lambda[0], pt.lambda[1]);
-      candidate->kelley_cosine = norm > 0.0 ? along / norm : 0.0;
-      // (cos x3, sin x3) = −(λ1, λ2)/|(λ1, λ2)| (5-10 with B-15), to 1e-6 in the cosine.
-      candidate->kelley_ok = candidate->kelley_cosine < -1.0 + 1e-6;
-    }
-    return pt.lambda[2];
+    if (e.kind == EventKind::kLambda3Maximum) maximum = &e;
   }
+  if (!maximum) return kNaN;
+  const TrajectoryPoint& pt = maximum->point;
+  if (candidate) {
+    candidate->nu = nu;
+    candidate->branch = ep->branch;
+    candidate->theta_rad = ep->theta_rad;
+    candidate->enter_time_s = pt.t_s;
+    candidate->x_enter = pt.x;
+    candidate->lambda_enter = pt.lambda;
+    candidate->lambda3_residual = std::abs(pt.lambda[2]);
+    const double along = pt.lambda[0] * std::cos(pt.x[2]) + pt.lambda[1] * std::sin(pt.x[2]);
+    const double norm = std::hypot(pt.lambda[0], pt.lambda[1]);
+    candidate->kelley_cosine = norm > 0.0 ? along / norm : 0.0;
+    // (cos x3, sin x3) = −(λ1, λ2)/|(λ1, λ2)| (5-10 with B-15), to 1e-6 in the cosine.
+    candidate->kelley_ok = candidate->kelley_cosine < -1.0 + 1e-6;
+  }
+  return pt.lambda[2];
   return kNaN;
 }
 

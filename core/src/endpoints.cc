@@ -11,6 +11,41 @@ namespace {
 
 double Sign(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
 
+// H's ν-independent terms on the θ grid of one half plane, for sweeps over ν.
+struct ContourTable {
+  std::vector<double> theta;
+  std::vector<TerminalHamiltonianTerms> terms;
+};
+
+std::vector<double> ThetaGrid(int samples);
+
+ContourTable MakeContourTable(const CvGame& game, HalfPlane half, int samples) {
+  ContourTable table;
+  table.theta = ThetaGrid(samples);
+  table.terms.reserve(table.theta.size());
+  for (double th : table.theta) table.terms.push_back(TerminalHamiltonianTermsAt(game, half, th));
+  return table;
+}
+
+// Every root in θ of H(θ; ν): sign changes on the table, refined with Brent on the full
+// expression; ordered by θ (rear first).
+std::vector<BracketedRoot> RootsOnTable(const CvGame& game, HalfPlane half, const ContourTable& table,
+                                        double nu, double tolerance) {
+  std::vector<BracketedRoot> roots;
+  const auto h = [&](double th) { return TerminalHamiltonian(game, half, th, nu); };
+  double prev = 0.0;
+  for (std::size_t i = 0; i < table.theta.size(); ++i) {
+    const double v = table.terms[i].At(nu);
+    if (v == 0.0) {
+      roots.push_back({table.theta[i], 0.0, 0, true});
+    } else if (i > 0 && prev != 0.0 && (v > 0.0) != (prev > 0.0)) {
+      roots.push_back(BrentRoot(h, table.theta[i - 1], table.theta[i], prev, v, tolerance));
+    }
+    prev = v;
+  }
+  return roots;
+}
+
 std::vector<double> ThetaGrid(int samples) {
   std::vector<double> grid;
   grid.reserve(static_cast<std::size_t>(samples) + 1);
@@ -19,36 +54,29 @@ std::vector<double> ThetaGrid(int samples) {
   return grid;
 }
 
-EndPointEnvelope EnvelopeOf(const CvGame& game, HalfPlane half, const EndPointOptions& options) {
+EndPointEnvelope EnvelopeOf(const CvGame& game, HalfPlane half, const ContourTable& table,
+                            const EndPointOptions& options) {
   // The ν = 0 Hamiltonian is dφ/dt while P holds boresight against E's optimal turn
   // (λ3 = 0 removes P's turn; χ is held). Where it is ≥ 0, P_K does not rise: these
   // are the valid end points. Its roots are the ν = 0 locus (thesis Figs 4–5).
+  // Reported when {θ : A(θ) ≥ 0} is one arc; its ends are the refined roots.
   EndPointEnvelope env;
-  const auto h0 = [&](double th) { return TerminalHamiltonian(game, half, th, 0.0); };
-  const std::vector<double> grid = ThetaGrid(options.contour_samples);
-  std::vector<BracketedRoot> roots = AllRootsOnGrid(h0, grid, options.theta_tolerance_rad);
-  // The valid arc is the one set {θ : H0(θ) ≥ 0}; report its extent when it is one arc.
-  double lo = NAN, hi = NAN;
   int arcs = 0;
   bool in = false;
-  for (double th : grid) {
-    const bool ok = h0(th) >= 0.0;
-    if (ok && !in) {
-      ++arcs;
-      if (arcs == 1) lo = th;
-    }
-    if (ok) hi = th;
+  std::size_t lo = 0, hi = 0;
+  for (std::size_t i = 0; i < table.theta.size(); ++i) {
+    const bool ok = table.terms[i].a >= 0.0;
+    if (ok && !in && ++arcs == 1) lo = i;
+    if (ok) hi = i;
     in = ok;
   }
-  if (arcs == 1) {
-    env.defined = true;
-    env.theta_min_rad = lo;
-    env.theta_max_rad = hi;
-    // Snap the ends to the refined roots.
-    for (const BracketedRoot& r : roots) {
-      if (std::abs(r.x - lo) <= M_PI / options.contour_samples) env.theta_min_rad = r.x;
-      if (std::abs(r.x - hi) <= M_PI / options.contour_samples) env.theta_max_rad = r.x;
-    }
+  if (arcs != 1) return env;
+  env.defined = true;
+  env.theta_min_rad = table.theta[lo];
+  env.theta_max_rad = table.theta[hi];
+  for (const BracketedRoot& r : RootsOnTable(game, half, table, 0.0, options.theta_tolerance_rad)) {
+    if (lo > 0 && r.x >= table.theta[lo - 1] && r.x <= table.theta[lo]) env.theta_min_rad = r.x;
+    if (hi + 1 < table.theta.size() && r.x >= table.theta[hi] && r.x <= table.theta[hi + 1]) env.theta_max_rad = r.x;
   }
   return env;
 }
@@ -72,9 +100,20 @@ Costate TerminalCostate(const TerminalContour& target, const State& x, double nu
   return target.PhiGradient(x) + nu * TanBoresightGradient(x);  // (3-9, 4-10)
 }
 
-double TerminalHamiltonian(const CvGame& game, HalfPlane half, double theta, double nu) {
+TerminalHamiltonianTerms TerminalHamiltonianTermsAt(const CvGame& game, HalfPlane half, double theta) {
   const State x = ContourState(game.target, half, theta);
-  return CvOptimalHamiltonian(game, x, TerminalCostate(game.target, x, nu));  // (4-11)
+  const Eigen::Vector4d phi = game.target.PhiGradient(x);
+  const Eigen::Vector4d chi = TanBoresightGradient(x);
+  const State f = CvDynamics(game, x, 0.0, 0.0);  // ẋ1, ẋ2 (ẋ3, ẋ4 enter through |λ|)
+  TerminalHamiltonianTerms t;
+  t.a = phi[0] * f[0] + phi[1] * f[1] + std::abs(phi[3]) * game.EvaderMaxTurnRate();
+  t.b = chi[0] * f[0] + chi[1] * f[1];
+  t.c = std::abs(chi[2]) * game.PursuerMaxTurnRate();
+  return t;
+}
+
+double TerminalHamiltonian(const CvGame& game, HalfPlane half, double theta, double nu) {
+  return TerminalHamiltonianTermsAt(game, half, theta).At(nu);  // (4-11)
 }
 
 Controls TerminalControls(const CvGame& game, const State& x, const Costate& lambda) {
@@ -113,6 +152,14 @@ ForwardCheck ForwardTimeCheck(const CvGame& game, const EndPoint& ep, double dur
   Eigen::Vector3d y(ep.x[0], ep.x[1], ep.x[3]);
   const double pk0 = game.target.PkAt(ep.x);
   check.pk_rate_per_s = pk_rate(y);
+  // P_K rates here are O(1e-2)/s; on the ν = 0 locus the analytic rate is round-off
+  // (≈ 1e-16/s), which must not count as rising.
+  constexpr double kPkRateNoisePerS = 1e-12;
+  if (check.pk_rate_per_s <= kPkRateNoisePerS) {
+    check.time_to_locus_s = 0.0;  // already on or inside the envelope: nothing to follow
+    check.boresight_holdable = std::abs(los_rate(y, rate(y))) <= omega_p_max;
+    return check;
+  }
   const double h = 0.01;
   const int steps = std::max(1, static_cast<int>(std::ceil(duration / h)));
   for (int i = 0; i < steps; ++i) {
@@ -126,10 +173,7 @@ ForwardCheck ForwardTimeCheck(const CvGame& game, const EndPoint& ep, double dur
       break;
     }
   }
-  // P_K rates here are O(1e-2)/s; on the ν = 0 locus the analytic rate is round-off
-  // (≈ 1e-16/s), which must not count as rising.
-  constexpr double kPkRateNoisePerS = 1e-12;
-  check.pk_increases = check.pk_rate_per_s > kPkRateNoisePerS && check.pk_gain > 0.0;
+  check.pk_increases = check.pk_gain > 0.0;
   return check;
 }
 
@@ -142,13 +186,13 @@ void ClassifyEndPoint(const CvGame& game, const EndPointOptions& options, EndPoi
   ep->spurious = !ep->inside_envelope;
 }
 
-std::vector<EndPoint> EndPointsForNu(const CvGame& game, HalfPlane half, double nu,
-                                     const EndPointOptions& options) {
-  const auto h = [&](double th) { return TerminalHamiltonian(game, half, th, nu); };
+namespace {
+
+std::vector<EndPoint> EndPointsOnTable(const CvGame& game, HalfPlane half, double nu,
+                                       const ContourTable& table, const EndPointOptions& options) {
   std::vector<EndPoint> points;
   int branch = 0;
-  for (const BracketedRoot& r :
-       AllRootsOnGrid(h, ThetaGrid(options.contour_samples), options.theta_tolerance_rad)) {
+  for (const BracketedRoot& r : RootsOnTable(game, half, table, nu, options.theta_tolerance_rad)) {
     EndPoint ep;
     ep.nu = nu;
     ep.half_plane = half;
@@ -161,6 +205,13 @@ std::vector<EndPoint> EndPointsForNu(const CvGame& game, HalfPlane half, double 
     points.push_back(ep);
   }
   return points;
+}
+
+}  // namespace
+
+std::vector<EndPoint> EndPointsForNu(const CvGame& game, HalfPlane half, double nu,
+                                     const EndPointOptions& options) {
+  return EndPointsOnTable(game, half, nu, MakeContourTable(game, half, options.contour_samples), options);
 }
 
 std::vector<EndPointLocus> EndPointLoci(const CvGame& game, const std::vector<double>& nus,
@@ -203,8 +254,10 @@ EndPointSet FindEndPoints(const CvGame& game, const std::vector<double>& nus,
   EndPointSet set;
   std::string error;
   if (!game.IsValid(&error)) throw std::invalid_argument(error);
-  set.upper_envelope = EnvelopeOf(game, HalfPlane::kUpper, options);
-  set.lower_envelope = EnvelopeOf(game, HalfPlane::kLower, options);
+  const ContourTable upper = MakeContourTable(game, HalfPlane::kUpper, options.contour_samples);
+  const ContourTable lower = MakeContourTable(game, HalfPlane::kLower, options.contour_samples);
+  set.upper_envelope = EnvelopeOf(game, HalfPlane::kUpper, upper, options);
+  set.lower_envelope = EnvelopeOf(game, HalfPlane::kLower, lower, options);
   for (std::size_t i = 0; i < nus.size(); ++i) {
     if (run.Cancelled()) {
       set.status = Status::kCancelled;
@@ -214,7 +267,7 @@ EndPointSet FindEndPoints(const CvGame& game, const std::vector<double>& nus,
     const double nu = nus[i];
     std::size_t found = 0;
     for (HalfPlane half : {HalfPlane::kUpper, HalfPlane::kLower}) {
-      for (EndPoint& ep : EndPointsForNu(game, half, nu, options)) {
+      for (EndPoint& ep : EndPointsOnTable(game, half, nu, half == HalfPlane::kUpper ? upper : lower, options)) {
         ClassifyEndPoint(game, options, &ep);
         set.points.push_back(ep);
         ++found;

@@ -50,6 +50,8 @@ struct BackwardOptions {
   double horizon_s = 60.0;
   // Stop at the k-th crossing of q = 0 (the p axis); 0 = never.
   int stop_at_q_crossing = 0;
+  // Stop at the k-th maximum of λ3 in backward time; 0 = never (the tangency search).
+  int stop_at_lambda3_maximum = 0;
   // Stop when (p, q) leaves this box.
   std::optional<PqBox> box;
   // Dense output spacing, s; 0 = samples only at t_f, events and the final point.
@@ -69,7 +71,8 @@ enum class EventKind {
   kPursuerSwitch,      // λ3 = 0: P's arc flips
   kEvaderSwitch,       // λ4 = 0: E's arc flips
   kQCrossing,          // q = 0
-  kLambda3Extremum,    // λ̇3 = 0 (used to find the tangency of λ3 to zero)
+  kLambda3Maximum,     // λ̇3 = 0 with λ3 at a maximum in backward time (the tangency search)
+  kLambda3Minimum,     // λ̇3 = 0 with λ3 at a minimum in backward time
   kSingularArcEnter,
   kSingularArcExit,
 };
@@ -88,12 +91,13 @@ struct TrajectoryPoint {
 struct TrajectoryEvent {
   EventKind kind = EventKind::kPursuerSwitch;
   TrajectoryPoint point;
-  int crossing_index = 0;  // for kQCrossing: 1 for the first crossing
+  int crossing_index = 0;  // kQCrossing / kLambda3Maximum: 1 for the first one
 };
 
 enum class Termination {
   kHorizon,       // reached t = −horizon_s
   kQCrossing,     // reached the requested q = 0 crossing
+  kLambda3Maximum,  // reached the requested maximum of λ3
   kLeftBox,       // (p, q) left the box
   kSolverFailure,
   kCancelled,

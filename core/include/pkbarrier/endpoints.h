@@ -9,6 +9,7 @@
 #ifndef PKBARRIER_ENDPOINTS_H_
 #define PKBARRIER_ENDPOINTS_H_
 
+#include <cmath>
 #include <vector>
 
 #include "pkbarrier/game.h"
@@ -24,7 +25,16 @@ const char* HalfPlaneToString(HalfPlane half);
 State ContourState(const TerminalContour& target, HalfPlane half, double theta_rad);
 // λ(t_f) = φ_x + ν χ_x (4-10).
 Costate TerminalCostate(const TerminalContour& target, const State& x, double nu);
-// H(t_f) as a function of θ for one ν, with the saddle-point controls (4-11).
+// H(t_f) as a function of θ for one ν, with the saddle-point controls (4-11). Since
+// λ(t_f) = φ_x + ν χ_x with χ_x4 = 0, it splits as H = A(θ) + ν B(θ) − |ν| C(θ):
+// A = φ_x1 ẋ1 + φ_x2 ẋ2 + |φ_x4| g u_emax/V_e (the ν = 0 Hamiltonian),
+// B = χ_x1 ẋ1 + χ_x2 ẋ2, C = sec² x3 · g u_pmax/V_p. A sweep over ν reuses A, B, C.
+struct TerminalHamiltonianTerms {
+  double a = 0.0, b = 0.0, c = 0.0;
+  double At(double nu) const { return a + nu * b - std::abs(nu) * c; }
+};
+TerminalHamiltonianTerms TerminalHamiltonianTermsAt(const CvGame& game, HalfPlane half,
+                                                    double theta_rad);
 double TerminalHamiltonian(const CvGame& game, HalfPlane half, double theta_rad, double nu);
 
 struct EndPointOptions {
@@ -46,7 +56,7 @@ struct EndPointOptions {
 struct ForwardCheck {
   double pk_rate_per_s = 0.0;      // dP_K/dt at t_f under boresight hold (analytic)
   double pk_gain = 0.0;            // P_K(stop) − P_K(t_f) ≥ 0: what P gains by holding on
-  double time_to_locus_s = -1.0;   // time until dP_K/dt ≤ 0 again; −1 if not within the window
+  double time_to_locus_s = -1.0;   // time until dP_K/dt ≤ 0 (0 if it is already); −1 if not within the window
   bool boresight_holdable = true;  // P's required turn rate stayed within u_pmax
   bool pk_increases = false;       // P_K rises while boresight is held: P would not stop here
 };
