@@ -504,8 +504,14 @@ Trajectory BackwardIntegrator::Integrate(const CvGame& game, const State& x_tf,
       }
       for (int i = 4; i < kNumRoots && !done; ++i) {
         if (roots_found[i] != 0) {
+          // The box is the analysis domain: outside it the result has no answer.
+          static const char* const kSides[] = {"p_min_ft", "p_max_ft", "q_min_ft", "q_max_ft"};
+          const TrajectoryPoint pt = m.MakePoint(t, s);
+          traj.status = Status::kOutOfDomain;
           traj.termination = Termination::kLeftBox;
-          traj.message = "the trajectory left the (p, q) box";
+          traj.message = std::string("the trajectory left the (p, q) domain box through ") + kSides[i - 4] +
+                         " at t = " + std::to_string(t) + " s (p = " + std::to_string(pt.p_ft) +
+                         " ft, q = " + std::to_string(pt.q_ft) + " ft)";
           done = true;
         }
       }

@@ -189,6 +189,8 @@ TEST(BackwardTest, StopsWhenLeavingTheBox) {
   o.box = PqBox{-3000.0, 3000.0, -5000.0, 5000.0};
   const Trajectory tr = IntegrateBackward(g, ep.x, ep.lambda, o);
   EXPECT_EQ(tr.termination, Termination::kLeftBox);
+  EXPECT_EQ(tr.status, Status::kOutOfDomain);  // no answer outside the domain, said plainly
+  EXPECT_NE(tr.message.find("domain box"), std::string::npos);
   const TrajectoryPoint& f = tr.final_point();
   const double edge = std::min({f.p_ft + 3000.0, 3000.0 - f.p_ft, f.q_ft + 5000.0, 5000.0 - f.q_ft});
   EXPECT_CLOSE(edge, 0.0, 1e-6);

@@ -52,7 +52,8 @@ struct BackwardOptions {
   int stop_at_q_crossing = 0;
   // Stop at the k-th maximum of λ3 in backward time; 0 = never (the tangency search).
   int stop_at_lambda3_maximum = 0;
-  // Stop when (p, q) leaves this box.
+  // The analysis domain in (p, q): leaving it stops the trajectory with
+  // Status::kOutOfDomain and a message naming the side.
   std::optional<PqBox> box;
   // Dense output spacing, s; 0 = samples only at t_f, events and the final point.
   double sample_spacing_s = 0.1;
@@ -98,7 +99,7 @@ enum class Termination {
   kHorizon,       // reached t = −horizon_s
   kQCrossing,     // reached the requested q = 0 crossing
   kLambda3Maximum,  // reached the requested maximum of λ3
-  kLeftBox,       // (p, q) left the box
+  kLeftBox,       // (p, q) left the domain box (status kOutOfDomain)
   kSolverFailure,
   kCancelled,
 };

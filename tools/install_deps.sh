@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs what pkbarrier needs to build and test, from Debian's packages only, and
+# only what is missing (a second run is a no-op). Needs root (apt-get).
+#   libeigen3-dev libsundials-dev    core/ (linear algebra, CVODE)
+#   nlohmann-json3-dev               api/ (JSON contract)
+#   libcpp-httplib-dev libspdlog-dev server/ (the HTTP service and its logs)
+#   libgtest-dev libgmock-dev        tests/ (GoogleTest)
+#   libbenchmark-dev                 bench/ (Google Benchmark)
+#   cmake g++ pkg-config             the build
+set -euo pipefail
+packages=(cmake g++ make pkg-config libeigen3-dev libsundials-dev nlohmann-json3-dev
+  libcpp-httplib-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all packages present"
+  exit 0
+fi
+echo "install_deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"
