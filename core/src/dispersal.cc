@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 #include "pkbarrier/root_finding.h"
@@ -16,6 +18,12 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kBranchContinuityRad = 0.3;
 // A sign change of the crossing heading larger than this is the ±π wrap, not a zero.
 constexpr double kWrapJumpRad = M_PI / 2.0;
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os << std::setprecision(6) << v;
+  return os.str();
+}
 
 const EndPoint* NearestEndPoint(const std::vector<EndPoint>& points, double theta) {
   const EndPoint* best = nullptr;
@@ -57,7 +65,7 @@ bool DispersalOptions::IsValid(std::string* error) const {
 
 double FirstLambda3Maximum(const CvGame& game, double nu, double theta_hint,
                            const DispersalOptions& options, BackwardIntegrator* integrator,
-                           SingularArcCandidate* candidate) {
+                           SingularArcCandidate* candidate, std::string* failure) {
   const std::vector<EndPoint> points = EndPointsForNu(game, HalfPlane::kUpper, nu, options.end_points);
   const EndPoint* ep = NearestEndPoint(points, theta_hint);
   if (!ep) return kNaN;
@@ -65,6 +73,7 @@ double FirstLambda3Maximum(const CvGame& game, double nu, double theta_hint,
   o.pursuer_switching = false;  // G is defined with P's arc held (smooth in ν)
   o.stop_at_lambda3_maximum = 1;
   const Trajectory tr = integrator->Integrate(game, ep->x, ep->lambda, ep->controls, o);
+  if (tr.status == Status::kSolverFailure && failure) *failure = tr.message;
   if (tr.status != Status::kOk || tr.termination != Termination::kLambda3Maximum) return kNaN;
   const TrajectoryEvent* maximum = nullptr;
   for (const TrajectoryEvent& e : tr.events) {
@@ -109,13 +118,15 @@ DispersalResult FindDispersalPoint(const CvGame& game, const DispersalOptions& o
     double theta;
     double g;
   };
+  std::string search_failure;  // the last CVODE failure met by the searches, if any
   std::vector<std::vector<Sample>> grid(static_cast<std::size_t>(options.nu_samples));
   std::vector<double> nus(grid.size());
   for (std::size_t i = 0; i < grid.size(); ++i) {
     nus[i] = options.nu_min + (options.nu_max - options.nu_min) * static_cast<double>(i) /
                                   static_cast<double>(grid.size() - 1);
     for (const EndPoint& ep : EndPointsForNu(game, HalfPlane::kUpper, nus[i], options.end_points)) {
-      grid[i].push_back({ep.theta_rad, FirstLambda3Maximum(game, nus[i], ep.theta_rad, options, &integrator)});
+      grid[i].push_back({ep.theta_rad, FirstLambda3Maximum(game, nus[i], ep.theta_rad, options,
+                                                           &integrator, nullptr, &search_failure)});
       ++result.trajectories_integrated;
     }
     if (cancelled()) return result;
@@ -134,7 +145,7 @@ DispersalResult FindDispersalPoint(const CvGame& game, const DispersalOptions& o
       double hint = a.theta;
       auto g = [&](double nu) {
         SingularArcCandidate c;
-        const double v = FirstLambda3Maximum(game, nu, hint, options, &integrator, &c);
+        const double v = FirstLambda3Maximum(game, nu, hint, options, &integrator, &c, &search_failure);
         ++result.trajectories_integrated;
         if (std::isfinite(v)) hint = c.theta_rad;
         return v;
@@ -156,12 +167,17 @@ DispersalResult FindDispersalPoint(const CvGame& game, const DispersalOptions& o
   for (const SingularArcCandidate& c : result.candidates) {
     if (c.kelley_ok && !c.end_point_spurious && (!chosen || c.nu > chosen->nu)) chosen = &c;
   }
+  if (!chosen && !search_failure.empty()) {
+    result.status = Status::kSolverFailure;
+    result.message = "the singular-arc search could not integrate: " + search_failure;
+    return result;
+  }
   if (!chosen) {
     result.status = Status::kNoSolution;
     result.message = result.candidates.empty()
                          ? "no singular arc: lambda3 has no tangency to zero for nu in [" +
-                               std::to_string(options.nu_min) + ", " + std::to_string(options.nu_max) +
-                               "] within " + std::to_string(options.search_horizon_s) + " s"
+                               Num(options.nu_min) + ", " + Num(options.nu_max) + "] within " +
+                               Num(options.search_horizon_s) + " s"
                          : "no singular arc: the tangencies found fail the Kelley condition or "
                            "start from spurious end points";
     return result;
@@ -210,8 +226,8 @@ DispersalResult FindDispersalPoint(const CvGame& game, const DispersalOptions& o
   }
   if (switches.empty()) {
     result.status = Status::kNoSolution;
-    result.message = "singular arc found (nu* = " + std::to_string(chosen->nu) +
-                     ") but no switch time in [0, " + std::to_string(options.max_dwell_s) +
+    result.message = "singular arc found (nu* = " + Num(chosen->nu) +
+                     ") but no switch time in [0, " + Num(options.max_dwell_s) +
                      "] s gives a co-heading q = 0 crossing: no dispersal point on the p axis";
     return result;
   }
@@ -227,11 +243,14 @@ DispersalResult FindDispersalPoint(const CvGame& game, const DispersalOptions& o
   o.stop_at_q_crossing = 1;
   o.box.reset();
   o.singular_arc = SingularArcPlan{chosen->enter_time_s, best.dwell, best.sign};
-  result.trajectory = integrator.Integrate(game, ep.x, ep.lambda, ep.controls, o, run);
+  RunContext final_run;  // cancellation and diagnostics only: progress is this function's
+  final_run.cancel = run.cancel;
+  final_run.on_diagnostic = run.on_diagnostic;
+  result.trajectory = integrator.Integrate(game, ep.x, ep.lambda, ep.controls, o, final_run);
   const State xm = MirrorState(ep.x);
   const Costate lm = MirrorCostate(ep.lambda);
   o.singular_arc->exit_sign = -best.sign;
-  result.mirror = integrator.Integrate(game, xm, lm, TerminalControls(game, xm, lm), o, run);
+  result.mirror = integrator.Integrate(game, xm, lm, TerminalControls(game, xm, lm), o, final_run);
   result.trajectories_integrated += 2;
   const TrajectoryEvent* c1 = result.trajectory.QCrossing(1);
   const TrajectoryEvent* c2 = result.mirror.QCrossing(1);

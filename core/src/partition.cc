@@ -122,6 +122,7 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
     progress();
   }
   const EndPoint& ep = ds.end_point;
+  bool dash_recorded = false;
   for (int sign : {-1, +1}) {
     for (int k = 0; k < options.singular_family_samples; ++k) {
       const double dwell = options.singular_family_samples > 1
@@ -135,7 +136,17 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
       cp.branch = ds.arc.branch;
       cp.from_singular_arc = true;
       cp.dwell_s = dwell;
-      add_crossing(integrator.Integrate(game, ep.x, ep.lambda, ep.controls, os), cp);
+      const Trajectory tr = integrator.Integrate(game, ep.x, ep.lambda, ep.controls, os);
+      // A member whose first crossing comes while still on the arc (the straight dash) is
+      // the same crossing for every longer dwell and either exit sign: keep it once.
+      const TrajectoryEvent* c = tr.QCrossing(1);
+      const bool on_arc = c && c->point.t_s > ds.arc.enter_time_s - dwell;
+      if (on_arc && dash_recorded) {
+        ++result.trajectories_integrated;
+      } else {
+        dash_recorded = dash_recorded || on_arc;
+        add_crossing(tr, cp);
+      }
       if (run.Cancelled()) {
         result.status = Status::kCancelled;
         result.message = "cancelled";

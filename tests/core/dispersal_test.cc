@@ -110,6 +110,29 @@ TEST(DispersalTest, CancellationIsReported) {
   EXPECT_EQ(r.status, Status::kCancelled);
 }
 
+// A CVODE failure inside the searches is a solver_failure, not "no singular arc".
+TEST(DispersalTest, IntegrationFailureIsASolverFailure) {
+  DispersalOptions o;
+  o.integration.max_steps = 1;
+  const DispersalResult r = FindDispersalPoint(ChapterFiveGame(), o);
+  EXPECT_EQ(r.status, Status::kSolverFailure);
+  EXPECT_NE(r.message.find("max_steps"), std::string::npos);
+}
+
+// Progress reaches 1 and never decreases.
+TEST(DispersalTest, ProgressIsMonotone) {
+  double last = 0.0;
+  bool monotone = true;
+  RunContext run;
+  run.on_progress = [&](double f) {
+    monotone = monotone && f >= last;
+    last = f;
+  };
+  ASSERT_EQ(FindDispersalPoint(ChapterFiveGame(), {}, run).status, Status::kOk);
+  EXPECT_TRUE(monotone);
+  EXPECT_DOUBLE_EQ(last, 1.0);
+}
+
 TEST(DispersalTest, RejectsInvalidOptions) {
   DispersalOptions o;
   o.nu_max = 0.5;

@@ -35,8 +35,9 @@ TEST(PartitionTest, HeadingBandIsSymmetricAndLensShaped) {
   EXPECT_GT(widest, 0.5);
   EXPECT_LT(r.band.front().heading_max_rad, widest);
   EXPECT_LT(r.band.back().heading_max_rad, widest);
-  // Crossings that leave [x_DS, x_PB] are counted, not hidden; those seen are the
-  // straight-dash (on-arc) crossings within a fraction of a foot of x_DS.
+  // Crossings that leave [x_DS, x_PB] are counted, not hidden. The one seen is the
+  // straight-dash (on-arc) crossing, 0.15 ft behind x_DS at ψ = ∓0.054 (docs/NUMERICS.md).
+  EXPECT_LE(r.crossings_outside_interval, 1);
   for (const CrossingPoint& c : r.crossings) {
     if (!c.within_interval) {
       EXPECT_GT(c.p_ft, r.rear_p_ft - 1.0) << "nu " << c.nu << " dwell " << c.dwell_s;

@@ -89,11 +89,13 @@ struct DispersalResult {
   int trajectories_integrated = 0;   // work done by the searches
 };
 
-// G(ν) of step 1 for the end point of `branch` nearest `theta_hint_rad`; NaN where no
-// maximum occurs within the horizon or no end point exists.
+// G(ν) of step 1 for the end point nearest `theta_hint_rad`; NaN where no maximum occurs
+// within the horizon or no end point exists. A CVODE failure also gives NaN and, when
+// `failure` is given, its message there (so the search can report kSolverFailure).
 double FirstLambda3Maximum(const CvGame& game, double nu, double theta_hint_rad,
                            const DispersalOptions& options, BackwardIntegrator* integrator,
-                           SingularArcCandidate* candidate = nullptr);
+                           SingularArcCandidate* candidate = nullptr,
+                           std::string* failure = nullptr);
 
 DispersalResult FindDispersalPoint(const CvGame& game, const DispersalOptions& options = {},
                                    const RunContext& run = {});

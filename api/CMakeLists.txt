@@ -1,0 +1,29 @@
+# pkbarrier::api — request/result types, JSON mapping, validation, the problem+json
+# builder and the schema/code version. Depends on core and nlohmann-json (both appear in
+# public headers, hence PUBLIC). No HTTP and no CLI code here: server/ reuses all of it.
+
+# The schema version is the version of the public JSON contract (requests and results);
+# bump it on any incompatible change. The code version is the project version.
+set(PKB_SCHEMA_VERSION "1")
+set(PKB_CODE_VERSION "${PROJECT_VERSION}")
+configure_file(src/version.h.in
+  ${CMAKE_CURRENT_BINARY_DIR}/include-generated/pkbarrier/api/version.h @ONLY)
+
+add_library(pkbarrier_api
+  src/errors.cc
+  src/json_document.cc
+  src/json_output.cc
+  src/violation.cc
+  src/problem.cc
+  src/request.cc
+  src/canonical.cc
+  src/analysis.cc
+)
+add_library(pkbarrier::api ALIAS pkbarrier_api)
+target_include_directories(pkbarrier_api PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${CMAKE_CURRENT_BINARY_DIR}/include-generated)
+target_compile_features(pkbarrier_api PUBLIC cxx_std_17)
+target_link_libraries(pkbarrier_api
+  PUBLIC pkbarrier::core nlohmann_json::nlohmann_json
+  PRIVATE pkb_warnings)

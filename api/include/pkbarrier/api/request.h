@@ -1,0 +1,167 @@
+// The analysis request of the public JSON contract v1 (docs in api/README.md): its
+// types, parsing with field-level validation, and the canonical form.
+//
+// A request that ParseAnalysisRequest accepts is guaranteed to satisfy every
+// precondition of the core calls RunAnalysis makes (core throws std::invalid_argument
+// otherwise; see analysis.h). All types are plain values; every function here is
+// reentrant and thread-safe (no globals), so server worker threads may call them freely.
+#ifndef PKBARRIER_API_REQUEST_H_
+#define PKBARRIER_API_REQUEST_H_
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pkbarrier/aircraft.h"
+#include "pkbarrier/backward.h"
+#include "pkbarrier/dispersal.h"
+#include "pkbarrier/endpoints.h"
+#include "pkbarrier/partition.h"
+#include "pkbarrier/game.h"
+#include "pkbarrier/target.h"
+#include "pkbarrier/api/expected.h"
+#include "pkbarrier/api/json_document.h"
+#include "pkbarrier/api/violation.h"
+
+namespace pkbarrier::api {
+
+enum class AnalysisKind { kEndpoints, kTrajectories, kDispersal, kPartition };
+const char* AnalysisKindToString(AnalysisKind kind);
+// Returns false (and leaves *kind unchanged) for an unknown name.
+bool StringToAnalysisKind(std::string_view name, AnalysisKind* kind);
+
+// A list of values given either explicitly or as an evenly spaced range
+// (min + (max − min)·i/(count − 1), i = 0 … count − 1, both ends included).
+struct ValueList {
+  bool is_range = false;
+  std::vector<double> values;  // when !is_range
+  double min = 0.0, max = 0.0;  // when is_range
+  int count = 0;
+  std::vector<double> Values() const;
+  std::size_t size() const { return is_range ? static_cast<std::size_t>(count) : values.size(); }
+};
+
+struct PlayerRequest {
+  double speed_ft_s = 0.0;
+  // kAircraftModel (default), or a direct load-factor / turn-rate override.
+  TurnLimit turn_limit;
+  // Used only with kAircraftModel; weight_lb, wing_area_ft2 and pilot_load_limit may be
+  // overridden by the request, the rest are the core defaults.
+  AircraftParameters aircraft;
+};
+
+struct TargetRequest {
+  // Exactly one of pk / contour_semi_minor_ft was given (the canonical form keeps the
+  // one given: converting is not exact in floating point).
+  bool given_as_pk = false;
+  double pk = 0.0;                       // when given_as_pk
+  double contour_semi_minor_ft = 2000.0;  // when !given_as_pk
+  PkContourModel contour_model;
+  double SemiMinorFt() const;  // the contour, from whichever was given
+};
+
+struct GameRequest {
+  // Only "constant_velocity" is supported by this version.
+  std::string model = "constant_velocity";
+  double altitude_ft = 20000.0;
+  PlayerRequest pursuer, evader;
+  TargetRequest target;
+};
+
+// Maps onto core BackwardOptions (rtol, horizon_s, sample_spacing_s, max_steps); the
+// defaults are core's. For dispersal and partition the horizons come from "search" and
+// "band" instead and "integration.horizon_s" is rejected; kind endpoints integrates
+// nothing and rejects "integration".
+struct IntegrationRequest {
+  double rtol = BackwardOptions{}.rtol;
+  double horizon_s = BackwardOptions{}.horizon_s;
+  double sample_spacing_s = BackwardOptions{}.sample_spacing_s;
+  long max_steps = BackwardOptions{}.max_steps;
+};
+
+struct EndpointsRequest {
+  ValueList nu;  // default {min −3, max 0.4, count 69}
+  // Optional loci of Figs 4–5 over contours given by semi-minor axis (a range) or by
+  // P_K values (a list).
+  bool has_loci = false;
+  bool loci_by_pk = false;
+  ValueList loci;  // contour_semi_minor_ft (range) or pk (list)
+  double forward_check_s = EndPointOptions{}.forward_check_s;
+};
+
+struct EndPointSelector {
+  double nu = 0.0;
+  HalfPlane half_plane = HalfPlane::kUpper;
+  int branch = 0;
+};
+
+struct TrajectoriesRequest {
+  bool by_end_point = false;
+  ValueList nu;                            // when !by_end_point; default [−0.05]
+  std::vector<EndPointSelector> end_points;  // when by_end_point
+  int stop_q_crossing = 0;
+  std::optional<PqBox> box;
+};
+
+// Maps onto core DispersalOptions (defaults are core's).
+struct SearchRequest {
+  double nu_min = DispersalOptions{}.nu_min;
+  double nu_max = DispersalOptions{}.nu_max;
+  int nu_samples = DispersalOptions{}.nu_samples;
+  double max_dwell_s = DispersalOptions{}.max_dwell_s;
+  int dwell_samples = DispersalOptions{}.dwell_samples;
+  double horizon_s = DispersalOptions{}.search_horizon_s;
+};
+
+// Maps onto the band fields of core PartitionOptions (defaults are core's).
+struct BandRequest {
+  ValueList nu;  // default {min −3, max 0.4, count 69}: core's DefaultBandNus as a range
+  int singular_family_samples = PartitionOptions{}.singular_family_samples;
+  int bins = PartitionOptions{}.band_bins;
+  double horizon_s = PartitionOptions{}.band_horizon_s;
+};
+
+struct AnalysisRequest {
+  AnalysisKind kind = AnalysisKind::kEndpoints;
+  GameRequest game;
+  IntegrationRequest integration;
+  // Only the member for `kind` is meaningful (search for dispersal and partition).
+  EndpointsRequest endpoints;
+  TrajectoriesRequest trajectories;
+  SearchRequest search;
+  BandRequest band;
+};
+
+// Upper bounds of the contract (also stated in the rules of the violations).
+inline constexpr int kMaxNuValues = 10000;
+inline constexpr double kMaxAbsNu = 1000.0;
+inline constexpr int kMaxTrajectories = 2000;
+// For kind "trajectories" a ν list yields up to ~4 end points per ν (2 per half plane).
+inline constexpr int kMaxTrajectoryNuValues = 500;
+inline constexpr int kMaxLociContours = 1000;
+inline constexpr long kMaxLociWork = 20000;  // ν values × contours
+
+// Parses and validates a request body: every violation is collected (not just the
+// first). On success the request has every default filled in.
+Expected<AnalysisRequest, std::vector<Violation>> ParseAnalysisRequest(std::string_view body,
+                                                                       const Limits& limits);
+// The same for an already parsed document (e.g. one element of a batch).
+Expected<AnalysisRequest, std::vector<Violation>> ValidateAnalysisRequest(
+    const nlohmann::json& document);
+
+// The canonical request: every default filled in, keys sorted (nlohmann's object order),
+// only the fields that apply to `kind`. Re-parsing it gives the same request, and two
+// requests that differ only in omitted defaults have the same canonical form, so its
+// compact dump (with the schema version) is the cache key.
+nlohmann::json Canonicalize(const AnalysisRequest& request);
+
+// The resolved core game. Throws InternalError if the request was not validated (the
+// core's preconditions fail).
+CvGame ResolveGame(const GameRequest& game);
+
+}  // namespace pkbarrier::api
+
+#endif  // PKBARRIER_API_REQUEST_H_

@@ -1,0 +1,468 @@
+// RunAnalysis: request → core call → result document (contract v1, api/README.md).
+#include "pkbarrier/api/analysis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "pkbarrier/backward.h"
+#include "pkbarrier/dispersal.h"
+#include "pkbarrier/endpoints.h"
+#include "pkbarrier/partition.h"
+#include "pkbarrier/status.h"
+#include "pkbarrier/api/errors.h"
+#include "pkbarrier/api/json_output.h"
+#include "pkbarrier/api/version.h"
+
+namespace pkbarrier::api {
+namespace {
+
+using nlohmann::json;
+
+json N(double v, const char* what) { return FiniteNumber(v, what); }
+
+json PlayerJson(double speed, double u_max, double gravity) {
+  return {{"speed_ft_s", N(speed, "speed_ft_s")},
+          {"u_max", N(u_max, "u_max")},
+          {"turn_rate_max_rad_s", N(gravity * u_max / speed, "turn_rate_max_rad_s")},
+          {"load_factor_max", N(std::sqrt(u_max * u_max + 1.0), "load_factor_max")}};
+}
+
+json GameJson(const CvGame& g, double altitude_ft) {
+  const PkContourModel& m = g.target.model;
+  return {{"altitude_ft", N(altitude_ft, "altitude_ft")},
+          {"pursuer", PlayerJson(g.pursuer_speed_ft_s, g.pursuer_u_max, g.gravity_ft_s2)},
+          {"evader", PlayerJson(g.evader_speed_ft_s, g.evader_u_max, g.gravity_ft_s2)},
+          {"target",
+           {{"pk", N(g.target.Pk(), "target.pk")},
+            {"contour_semi_minor_ft", N(g.target.semi_minor_ft, "target.contour_semi_minor_ft")},
+            {"offset_ft", N(m.offset_ft, "target.offset_ft")},
+            {"eccentricity", N(m.eccentricity_k, "target.eccentricity")},
+            {"zero_contour_semi_minor_ft", N(m.zero_contour_semi_minor_ft, "target.zero_contour_semi_minor_ft")}}}};
+}
+
+json EndPointJson(const CvGame& game, const EndPoint& ep) {
+  const EBodyPosition pq = ToEBody(game.target.model, ep.x[0], ep.x[1], ep.x[3]);
+  return {{"nu", N(ep.nu, "end_point.nu")},
+          {"half_plane", HalfPlaneToString(ep.half_plane)},
+          {"branch", ep.branch},
+          {"theta_rad", N(ep.theta_rad, "end_point.theta_rad")},
+          {"x1_ft", N(ep.x[0], "end_point.x1_ft")},
+          {"x2_ft", N(ep.x[1], "end_point.x2_ft")},
+          {"x3_rad", N(ep.x[2], "end_point.x3_rad")},
+          {"x4_rad", N(ep.x[3], "end_point.x4_rad")},
+          {"p_ft", N(pq.p_ft, "end_point.p_ft")},
+          {"q_ft", N(pq.q_ft, "end_point.q_ft")},
+          {"lambda", FiniteArray(ep.lambda, "end_point.lambda")},
+          {"controls",
+           {{"pursuer", N(ep.controls.pursuer, "end_point.controls.pursuer")},
+            {"evader", N(ep.controls.evader, "end_point.controls.evader")}}},
+          {"hamiltonian_residual", N(ep.hamiltonian_residual, "end_point.hamiltonian_residual")},
+          {"inside_envelope", ep.inside_envelope},
+          {"spurious", ep.spurious},
+          {"forward_check",
+           {{"pk_rate_per_s", N(ep.forward.pk_rate_per_s, "forward_check.pk_rate_per_s")},
+            {"pk_gain", N(ep.forward.pk_gain, "forward_check.pk_gain")},
+            {"time_to_locus_s", ep.forward.time_to_locus_s >= 0.0
+                                    ? N(ep.forward.time_to_locus_s, "forward_check.time_to_locus_s")
+                                    : json(nullptr)},
+            {"boresight_holdable", ep.forward.boresight_holdable},
+            {"pk_increases", ep.forward.pk_increases}}}};
+}
+
+json SampleJson(const TrajectoryPoint& s) {
+  return {{"t_s", N(s.t_s, "sample.t_s")},
+          {"x", FiniteArray(s.x, "sample.x")},
+          {"lambda", FiniteArray(s.lambda, "sample.lambda")},
+          {"p_ft", N(s.p_ft, "sample.p_ft")},
+          {"q_ft", N(s.q_ft, "sample.q_ft")},
+          {"relative_heading_rad", N(s.relative_heading_rad, "sample.relative_heading_rad")},
+          {"u_p", N(s.u_p, "sample.u_p")},
+          {"u_e", N(s.u_e, "sample.u_e")},
+          {"hamiltonian", N(s.hamiltonian, "sample.hamiltonian")}};
+}
+
+json EventJson(const TrajectoryEvent& e) {
+  const TrajectoryPoint& s = e.point;
+  return {{"kind", EventKindToString(e.kind)},
+          {"t_s", N(s.t_s, "event.t_s")},
+          {"p_ft", N(s.p_ft, "event.p_ft")},
+          {"q_ft", N(s.q_ft, "event.q_ft")},
+          {"relative_heading_rad", N(s.relative_heading_rad, "event.relative_heading_rad")},
+          {"x", FiniteArray(s.x, "event.x")},
+          {"lambda", FiniteArray(s.lambda, "event.lambda")},
+          {"crossing_index", e.crossing_index}};
+}
+
+// The trajectory fields shared by every kind (end_point added by the caller).
+json TrajectoryJson(const Trajectory& t) {
+  json samples = json::array(), events = json::array();
+  for (const TrajectoryPoint& s : t.samples) samples.push_back(SampleJson(s));
+  for (const TrajectoryEvent& e : t.events) events.push_back(EventJson(e));
+  return {{"status", StatusToString(t.status)},
+          {"termination", TerminationToString(t.termination)},
+          {"message", t.message},
+          {"max_abs_hamiltonian", N(t.max_abs_hamiltonian, "trajectory.max_abs_hamiltonian")},
+          {"max_abs_rotation_invariant", N(t.max_abs_rotation_invariant, "trajectory.max_abs_rotation_invariant")},
+          {"steps", t.steps},
+          {"samples", samples},
+          {"events", events}};
+}
+
+json EBodyJson(const EBodyCostate& c) {
+  return {{"lambda_p", N(c.lambda_p, "lambda_p")},
+          {"lambda_q", N(c.lambda_q, "lambda_q")},
+          {"lambda_psi", N(c.lambda_psi, "lambda_psi")},
+          {"lambda_rotation", N(c.lambda_rotation, "lambda_rotation")}};
+}
+
+json CandidateJson(const SingularArcCandidate& c) {
+  return {{"nu", N(c.nu, "singular_arc.nu")},
+          {"branch", c.branch},
+          {"theta_rad", N(c.theta_rad, "singular_arc.theta_rad")},
+          {"enter_time_s", N(c.enter_time_s, "singular_arc.enter_time_s")},
+          {"x_enter", FiniteArray(c.x_enter, "singular_arc.x_enter")},
+          {"lambda_enter", FiniteArray(c.lambda_enter, "singular_arc.lambda_enter")},
+          {"lambda3_residual", N(c.lambda3_residual, "singular_arc.lambda3_residual")},
+          {"kelley_cosine", N(c.kelley_cosine, "singular_arc.kelley_cosine")},
+          {"kelley_ok", c.kelley_ok},
+          {"end_point_spurious", c.end_point_spurious}};
+}
+
+json XdsJson(const DispersalPoint& x) {
+  return {{"p_ft", N(x.p_ft, "x_ds.p_ft")},
+          {"q_ft", N(x.q_ft, "x_ds.q_ft")},
+          {"relative_heading_rad", N(x.relative_heading_rad, "x_ds.relative_heading_rad")},
+          {"t0_s", N(x.t0_s, "x_ds.t0_s")},
+          {"state", FiniteArray(x.x, "x_ds.state")}};
+}
+
+BackwardOptions ToBackwardOptions(const IntegrationRequest& in) {
+  BackwardOptions o;
+  o.rtol = in.rtol;
+  o.horizon_s = in.horizon_s;
+  o.sample_spacing_s = in.sample_spacing_s;
+  o.max_steps = in.max_steps;
+  return o;
+}
+
+DispersalOptions ToDispersalOptions(const AnalysisRequest& r) {
+  DispersalOptions o;
+  o.nu_min = r.search.nu_min;
+  o.nu_max = r.search.nu_max;
+  o.nu_samples = r.search.nu_samples;
+  o.max_dwell_s = r.search.max_dwell_s;
+  o.dwell_samples = r.search.dwell_samples;
+  o.search_horizon_s = r.search.horizon_s;
+  o.integration = ToBackwardOptions(r.integration);
+  return o;
+}
+
+// A RunContext whose progress is mapped onto [lo, hi] of the caller's.
+RunContext SubContext(const RunContext& run, double lo, double hi) {
+  RunContext sub = run;
+  sub.on_progress = [&run, lo, hi](double f) { run.Progress(lo + (hi - lo) * f); };
+  return sub;
+}
+
+void SetStatus(json* out, Status status, const std::string& message) {
+  (*out)["status"] = StatusToString(status);
+  (*out)["message"] = message;
+}
+
+// ---- kinds -------------------------------------------------------------------------------
+
+void RunEndpoints(const AnalysisRequest& r, const CvGame& game, const RunContext& run, json* out) {
+  EndPointOptions options;
+  options.forward_check_s = r.endpoints.forward_check_s;
+  const std::vector<double> nus = r.endpoints.nu.Values();
+  const double split = r.endpoints.has_loci ? 0.5 : 1.0;
+  const EndPointSet set = FindEndPoints(game, nus, options, SubContext(run, 0.0, split));
+  SetStatus(out, set.status, set.message);
+  json points = json::array();
+  for (const EndPoint& ep : set.points) points.push_back(EndPointJson(game, ep));
+  (*out)["end_points"] = points;
+  json without = json::array();
+  for (double nu : set.nus_without_root) without.push_back(N(nu, "nus_without_root"));
+  (*out)["nus_without_root"] = without;
+  auto envelope = [](const EndPointEnvelope& e) {
+    json j = {{"defined", e.defined}};
+    if (e.defined) {
+      j["theta_min_rad"] = N(e.theta_min_rad, "envelope.theta_min_rad");
+      j["theta_max_rad"] = N(e.theta_max_rad, "envelope.theta_max_rad");
+    }
+    return j;
+  };
+  (*out)["envelope"] = {{"upper", envelope(set.upper_envelope)}, {"lower", envelope(set.lower_envelope)}};
+  if (!r.endpoints.has_loci || set.status == Status::kCancelled) return;
+
+  std::vector<double> contours = r.endpoints.loci.Values();
+  if (r.endpoints.loci_by_pk) {
+    for (double& c : contours) c = SemiMinorFromPk(game.target.model, c);
+  }
+  const std::vector<EndPointLocus> loci = EndPointLoci(game, nus, contours, options, SubContext(run, split, 1.0));
+  if (run.Cancelled()) {
+    SetStatus(out, Status::kCancelled, "cancelled");
+    return;
+  }
+  json lj = json::array();
+  for (const EndPointLocus& locus : loci) {
+    json pts = json::array();
+    for (const EndPointLocusPoint& p : locus.points) {
+      pts.push_back({{"contour_semi_minor_ft", N(p.semi_minor_ft, "loci.contour_semi_minor_ft")},
+                     {"pk", N(p.pk, "loci.pk")},
+                     {"branch", p.branch},
+                     {"x1_ft", N(p.x[0], "loci.x1_ft")},
+                     {"x2_ft", N(p.x[1], "loci.x2_ft")},
+                     {"spurious", p.spurious}});
+    }
+    lj.push_back({{"nu", N(locus.nu, "loci.nu")},
+                  {"half_plane", HalfPlaneToString(locus.half_plane)},
+                  {"points", pts}});
+  }
+  (*out)["loci"] = lj;
+}
+
+void RunTrajectories(const AnalysisRequest& r, const CvGame& game, const RunContext& run, json* out) {
+  const TrajectoriesRequest& t = r.trajectories;
+  EndPointOptions ep_options;
+  BackwardOptions options = ToBackwardOptions(r.integration);
+  options.stop_at_q_crossing = t.stop_q_crossing;
+  options.box = t.box;
+
+  // The work list: an end point each, or the reason it has none.
+  struct Item {
+    EndPointSelector requested;
+    bool found = false;
+    EndPoint end_point;
+  };
+  std::vector<Item> items;
+  std::string list_message;
+  if (t.by_end_point) {
+    for (const EndPointSelector& s : t.end_points) {
+      Item item;
+      item.requested = s;
+      for (EndPoint& ep : EndPointsForNu(game, s.half_plane, s.nu, ep_options)) {
+        if (ep.branch != s.branch) continue;
+        ClassifyEndPoint(game, ep_options, &ep);
+        item.end_point = ep;
+        item.found = true;
+      }
+      items.push_back(item);
+    }
+  } else {
+    const EndPointSet set = FindEndPoints(game, t.nu.Values(), ep_options, SubContext(run, 0.0, 0.1));
+    if (set.status != Status::kOk) {
+      SetStatus(out, set.status, set.message);
+      (*out)["trajectories"] = json::array();
+      (*out)["trajectories_omitted"] = 0;
+      return;
+    }
+    list_message = set.message;
+    for (const EndPoint& ep : set.points) items.push_back({{ep.nu, ep.half_plane, ep.branch}, true, ep});
+  }
+  std::size_t omitted = 0;
+  if (items.size() > static_cast<std::size_t>(kMaxTrajectories)) {
+    omitted = items.size() - static_cast<std::size_t>(kMaxTrajectories);
+    items.resize(static_cast<std::size_t>(kMaxTrajectories));
+  }
+
+  BackwardIntegrator integrator;
+  json trajectories = json::array();
+  Status overall = Status::kOk;
+  std::string overall_message;
+  std::size_t failed = 0;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const Item& item = items[i];
+    json tj;
+    Status status = Status::kOk;
+    if (!item.found) {
+      status = Status::kNoSolution;
+      tj = {{"status", StatusToString(status)},
+            {"message", "no end point with branch " + std::to_string(item.requested.branch) + " for nu = " +
+                            std::to_string(item.requested.nu) + " in the " +
+                            HalfPlaneToString(item.requested.half_plane) + " half plane"}};
+    } else {
+      if (run.Cancelled()) {
+        overall = Status::kCancelled;
+        overall_message = "cancelled after " + std::to_string(i) + " of " + std::to_string(items.size()) +
+                          " trajectories";
+        break;
+      }
+      const EndPoint& ep = item.end_point;
+      const double n = static_cast<double>(items.size());
+      const Trajectory tr = integrator.Integrate(
+          game, ep.x, ep.lambda, ep.controls, options,
+          SubContext(run, 0.1 + 0.9 * static_cast<double>(i) / n, 0.1 + 0.9 * static_cast<double>(i + 1) / n));
+      status = tr.status;
+      tj = TrajectoryJson(tr);
+      tj["end_point"] = EndPointJson(game, ep);
+    }
+    tj["requested"] = {{"nu", N(item.requested.nu, "requested.nu")},
+                       {"half_plane", HalfPlaneToString(item.requested.half_plane)},
+                       {"branch", item.requested.branch}};
+    if (status != Status::kOk) {
+      if (failed == 0) {
+        overall = status;
+        overall_message = tj["message"].get<std::string>();
+      }
+      ++failed;
+    }
+    trajectories.push_back(std::move(tj));
+    run.Progress(0.1 + 0.9 * static_cast<double>(i + 1) / static_cast<double>(items.size()));
+  }
+  if (failed > 0 && overall != Status::kCancelled) {
+    overall_message = std::to_string(failed) + " of " + std::to_string(items.size()) +
+                      " trajectories did not complete; the first: " + overall_message;
+  }
+  std::string message = overall != Status::kOk ? overall_message : list_message;
+  if (omitted > 0) {
+    message += std::string(message.empty() ? "" : "; ") + std::to_string(omitted) +
+               " end points beyond the limit of " + std::to_string(kMaxTrajectories) +
+               " trajectories were not integrated (see trajectories_omitted)";
+  }
+  SetStatus(out, overall, message);
+  (*out)["trajectories"] = std::move(trajectories);
+  (*out)["trajectories_omitted"] = omitted;
+}
+
+bool HasUsableCandidate(const DispersalResult& d) {
+  for (const SingularArcCandidate& c : d.candidates) {
+    if (c.kelley_ok && !c.end_point_spurious) return true;
+  }
+  return false;
+}
+
+void RunDispersal(const AnalysisRequest& r, const CvGame& game, const RunContext& run, json* out) {
+  const DispersalResult d = FindDispersalPoint(game, ToDispersalOptions(r), run);
+  SetStatus(out, d.status, d.message);
+  json candidates = json::array();
+  for (const SingularArcCandidate& c : d.candidates) candidates.push_back(CandidateJson(c));
+  (*out)["candidates"] = candidates;
+  (*out)["trajectories_integrated"] = d.trajectories_integrated;
+  // What exists depends on how far the search got (dispersal.cc): never a default point.
+  const bool arc_chosen =
+      d.status == Status::kOk ||
+      ((d.status == Status::kNoSolution || d.status == Status::kSolverFailure) && HasUsableCandidate(d));
+  const bool switch_found = d.status == Status::kOk || d.status == Status::kSolverFailure;
+  if (arc_chosen) {
+    (*out)["nu_star"] = N(d.arc.nu, "nu_star");
+    (*out)["singular_arc"] = CandidateJson(d.arc);
+    (*out)["end_point"] = EndPointJson(game, d.end_point);
+  }
+  if (switch_found) {
+    (*out)["dwell_s"] = N(d.dwell_s, "dwell_s");
+    (*out)["exit_sign"] = d.exit_sign;
+    json t1 = TrajectoryJson(d.trajectory);
+    t1["end_point"] = EndPointJson(game, d.end_point);
+    // The mirror image of the (ν, upper) end point is the (−ν, lower) one: the tan-form
+    // boresight constraint χ = tan x3 − x2/x1 changes sign under the mirror, so its
+    // multiplier does too (λ(t_f) = φ_x + ν χ_x).
+    EndPoint mirror = d.end_point;
+    mirror.nu = -d.end_point.nu;
+    mirror.half_plane = HalfPlane::kLower;
+    mirror.x = MirrorState(d.end_point.x);
+    mirror.lambda = MirrorCostate(d.end_point.lambda);
+    mirror.controls = TerminalControls(game, mirror.x, mirror.lambda);
+    json t2 = TrajectoryJson(d.mirror);
+    t2["end_point"] = EndPointJson(game, mirror);
+    (*out)["trajectories"] = {t1, t2};
+  }
+  if (d.status == Status::kOk) {
+    (*out)["x_ds"] = XdsJson(d.x_ds);
+    (*out)["lambda_t0"] = FiniteArray(d.lambda_t0, "lambda_t0");
+    (*out)["lambda_t0_mirror"] = FiniteArray(d.lambda_t0_mirror, "lambda_t0_mirror");
+    (*out)["lambda_t0_ebody"] = EBodyJson(d.lambda_t0_ebody);
+    (*out)["lambda_t0_ebody_mirror"] = EBodyJson(d.lambda_t0_ebody_mirror);
+  }
+}
+
+void RunPartition(const AnalysisRequest& r, const CvGame& game, const RunContext& run, json* out) {
+  PartitionOptions options;
+  options.dispersal = ToDispersalOptions(r);
+  options.band_nus = r.band.nu.Values();
+  options.singular_family_samples = r.band.singular_family_samples;
+  options.band_bins = r.band.bins;
+  options.band_horizon_s = r.band.horizon_s;
+  const PartitionResult p = ComputePartition(game, options, run);
+  SetStatus(out, p.status, p.message);
+  const BupCircle& b = p.bup;
+  (*out)["bup_circle"] = {{"center_x1_ft", N(b.center_x1_ft, "bup.center_x1_ft")},
+                          {"center_x2_ft", N(b.center_x2_ft, "bup.center_x2_ft")},
+                          {"radius_ft", N(b.radius_ft, "bup.radius_ft")}};
+  (*out)["trajectories_integrated"] = p.trajectories_integrated;
+  const DispersalResult& d = p.dispersal;
+  json dj = {{"status", StatusToString(d.status)}, {"message", d.message}};
+  if (d.status == Status::kOk) {
+    dj["nu_star"] = N(d.arc.nu, "dispersal.nu_star");
+    dj["x_ds"] = XdsJson(d.x_ds);
+    dj["lambda_t0"] = FiniteArray(d.lambda_t0, "dispersal.lambda_t0");
+  }
+  (*out)["dispersal"] = dj;
+  if (p.status != Status::kOk) return;  // the band and projection are incomplete or absent
+  json band = json::array(), crossings = json::array(), projection = json::array();
+  for (const HeadingBandBin& bin : p.band) {
+    band.push_back({{"p_min_ft", N(bin.p_min_ft, "band.p_min_ft")},
+                    {"p_max_ft", N(bin.p_max_ft, "band.p_max_ft")},
+                    {"count", bin.count},
+                    {"heading_min_rad", N(bin.heading_min_rad, "band.heading_min_rad")},
+                    {"heading_max_rad", N(bin.heading_max_rad, "band.heading_max_rad")}});
+  }
+  for (const CrossingPoint& c : p.crossings) {
+    crossings.push_back({{"p_ft", N(c.p_ft, "crossing.p_ft")},
+                         {"relative_heading_rad", N(c.relative_heading_rad, "crossing.relative_heading_rad")},
+                         {"t_s", N(c.t_s, "crossing.t_s")},
+                         {"nu", N(c.nu, "crossing.nu")},
+                         {"branch", c.branch},
+                         {"from_singular_arc", c.from_singular_arc},
+                         {"dwell_s", N(c.dwell_s, "crossing.dwell_s")},
+                         {"mirrored", c.mirrored},
+                         {"within_interval", c.within_interval}});
+  }
+  for (const PqPoint& q : p.projection) {
+    projection.push_back({{"p_ft", N(q.p_ft, "pq_projection.p_ft")}, {"q_ft", N(q.q_ft, "pq_projection.q_ft")}});
+  }
+  (*out)["p_axis"] = {{"rear_p_ft", N(p.rear_p_ft, "p_axis.rear_p_ft")},
+                      {"front_p_ft", N(p.front_p_ft, "p_axis.front_p_ft")},
+                      {"heading_band", band},
+                      {"crossings", crossings},
+                      {"crossings_outside_interval", p.crossings_outside_interval}};
+  (*out)["pq_projection"] = projection;
+}
+
+}  // namespace
+
+json RunAnalysis(const AnalysisRequest& request, const RunContext& run) {
+  json out;
+  out["schema_version"] = kSchemaVersion;
+  out["code_version"] = kCodeVersion;
+  out["kind"] = AnalysisKindToString(request.kind);
+  out["request"] = Canonicalize(request);
+  const CvGame game = ResolveGame(request.game);  // InternalError if not validated
+  out["game"] = GameJson(game, request.game.altitude_ft);
+  // RunContext promises non-decreasing progress; some core calls restart it for inner
+  // integrations (FindDispersalPoint's final trajectories), so forward only new maxima.
+  double last_progress = 0.0;
+  RunContext monotone = run;
+  monotone.on_progress = [&run, &last_progress](double f) {
+    if (!(f > last_progress)) return;
+    last_progress = std::min(f, 1.0);
+    run.Progress(last_progress);
+  };
+  try {
+    switch (request.kind) {
+      case AnalysisKind::kEndpoints: RunEndpoints(request, game, monotone, &out); break;
+      case AnalysisKind::kTrajectories: RunTrajectories(request, game, monotone, &out); break;
+      case AnalysisKind::kDispersal: RunDispersal(request, game, monotone, &out); break;
+      case AnalysisKind::kPartition: RunPartition(request, game, monotone, &out); break;
+    }
+  } catch (const std::invalid_argument& e) {
+    throw InternalError(std::string("core rejected a validated request (a validation bug): ") + e.what());
+  }
+  RequireFinite(out);
+  return out;
+}
+
+}  // namespace pkbarrier::api

@@ -1,0 +1,88 @@
+#include "analyze_command.h"
+
+#include <cerrno>
+#include <cstring>
+#include <exception>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <optional>
+
+#include "exit_codes.h"
+#include "pkbarrier/api/analysis.h"
+#include "pkbarrier/api/errors.h"
+#include "pkbarrier/api/json_document.h"
+#include "pkbarrier/api/json_output.h"
+#include "pkbarrier/api/problem.h"
+#include "pkbarrier/api/request.h"
+#include "pkbarrier/run_context.h"
+
+namespace pkbarrier::cli {
+namespace {
+
+// Reads at most limit + 1 bytes (enough to tell that the input is too large).
+std::string ReadLimited(std::istream& in, std::size_t limit) {
+  std::string body;
+  char buffer[65536];
+  while (body.size() <= limit) {
+    in.read(buffer, sizeof buffer);
+    if (in.gcount() <= 0) break;
+    body.append(buffer, static_cast<std::size_t>(in.gcount()));
+  }
+  if (body.size() > limit + 1) body.resize(limit + 1);
+  return body;
+}
+
+int BadInput(const std::vector<api::Violation>& violations, std::ostream& out, std::ostream& err) {
+  for (const api::Violation& v : violations) {
+    err << "pkbarrier: invalid request: " << api::FormatViolation(v) << '\n';
+  }
+  out << api::DumpJson(api::ValidationProblem(violations)) << '\n';
+  return kExitBadInput;
+}
+
+}  // namespace
+
+int RunAnalyzeCommand(const std::vector<std::string>& args, std::istream& in, std::ostream& out,
+                      std::ostream& err) {
+  if (args.size() > 1) {
+    err << "pkbarrier: analyze takes at most one argument (FILE or -)\n"
+        << "usage: pkbarrier analyze [FILE|-]\n";
+    return kExitBadInput;
+  }
+  const api::Limits limits;  // 1 MiB, depth 32
+  std::string body;
+  if (args.empty() || args[0] == "-") {
+    body = ReadLimited(in, limits.max_body_bytes);
+    if (in.bad()) {
+      return BadInput({{"", "cannot read the request from stdin", nullptr}}, out, err);
+    }
+  } else {
+    std::ifstream file(args[0], std::ios::binary);
+    if (!file) {
+      const std::string reason = std::strerror(errno);
+      return BadInput({{"", "cannot read request file '" + args[0] + "': " + reason, nullptr}}, out, err);
+    }
+    body = ReadLimited(file, limits.max_body_bytes);
+    if (file.bad()) {
+      return BadInput({{"", "cannot read request file '" + args[0] + "'", nullptr}}, out, err);
+    }
+  }
+  try {
+    auto request = api::ParseAnalysisRequest(body, limits);
+    if (!request) return BadInput(request.error(), out, err);
+    RunContext run;
+    run.on_diagnostic = [&err](const std::string& message) { err << "pkbarrier: diagnostic: " << message << '\n'; };
+    const nlohmann::json result = api::RunAnalysis(request.value(), run);
+    out << api::DumpJson(result) << '\n';
+    out.flush();
+    return result.at("status") == "ok" ? kExitOk : kExitNotOk;
+  } catch (const std::exception& e) {
+    // api::InternalError and anything unexpected (e.g. std::bad_alloc) are our fault.
+    err << "pkbarrier: internal error: " << e.what() << '\n';
+    out << api::InternalProblem(e.what()).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+    return kExitInternalError;
+  }
+}
+
+}  // namespace pkbarrier::cli

@@ -1,0 +1,6 @@
+# Unit tests of pkbarrier::api: JSON parsing limits, validation, canonical form,
+# serialisation guards, and RunAnalysis on small in-process requests.
+pkb_add_test(api_json_test SOURCES json_document_test.cc json_output_test.cc
+  LIBS pkbarrier::api LABELS api)
+pkb_add_test(api_request_test SOURCES request_test.cc LIBS pkbarrier::api LABELS api)
+pkb_add_test(api_analysis_test SOURCES analysis_test.cc LIBS pkbarrier::api LABELS api)

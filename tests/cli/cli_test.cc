@@ -1,0 +1,184 @@
+// `pkbarrier` as a subprocess: exit codes 0/1/2/3, the result on stdout, violations on
+// stderr, stdin input, the subcommand dispatcher.
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "cli_runner.h"
+#include "test_util.h"
+
+namespace pkbarrier::testing {
+namespace {
+
+using nlohmann::json;
+
+// Thesis chapter V values, as quoted in the issue (their precision: the last digit).
+constexpr double kNuStarTolerance = 1e-3;
+constexpr double kLambdaTolerance = 1e-5;
+constexpr double kXdsTolerance_ft = 5.0;
+// front_p_ft is the contour's semi-minor axis from pk = 0.5555555555555556 (one sqrt).
+constexpr double kFrontTolerance_ft = 1e-9;
+
+bool EndsWithNewline(const std::string& s) { return !s.empty() && s.back() == '\n'; }
+
+TEST(Cli, ChapterFiveDispersal) {
+  const CliRun run = RunCli("analyze " + Quote(DataFile("chapter5_dispersal.request.json")));
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.out.substr(0, 300);
+  EXPECT_TRUE(EndsWithNewline(run.out));
+  EXPECT_EQ(run.out.rfind("{\n  \"", 0), 0u);  // pretty, 2-space indent
+  const json r = run.Json();
+  EXPECT_EQ(r["status"], "ok");
+  EXPECT_EQ(r["kind"], "dispersal");
+  EXPECT_EQ(r["schema_version"], "1");
+  EXPECT_EQ(r["code_version"], "0.1.0");
+  EXPECT_CLOSE(r["nu_star"].get<double>(), -0.0485, kNuStarTolerance);
+  EXPECT_CLOSE(r["lambda_t0"][0].get<double>(), -0.00046, kLambdaTolerance);
+  EXPECT_CLOSE(r["lambda_t0"][1].get<double>(), 0.00044, kLambdaTolerance);
+  EXPECT_CLOSE(r["lambda_t0_mirror"][1].get<double>(), -0.00044, kLambdaTolerance);
+  EXPECT_CLOSE(r["x_ds"]["p_ft"].get<double>(), -2323.0, kXdsTolerance_ft);
+  ASSERT_EQ(r["trajectories"].size(), 2u);
+  EXPECT_EQ(r["trajectories"][0]["end_point"]["half_plane"], "upper");
+  EXPECT_EQ(r["trajectories"][1]["end_point"]["half_plane"], "lower");
+  EXPECT_EQ(r["trajectories"][1]["end_point"]["nu"], -r["nu_star"].get<double>());  // the mirror's multiplier
+  for (const json& t : r["trajectories"]) EXPECT_EQ(t["termination"], "q_crossing");
+  EXPECT_TRUE(r["singular_arc"]["kelley_ok"].get<bool>());
+  EXPECT_EQ(r["request"]["search"]["nu_samples"], 60);  // the canonical request, defaults filled
+}
+
+TEST(Cli, ChapterFivePartition) {
+  const CliRun run = RunCli("analyze " + Quote(DataFile("chapter5_partition.request.json")));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json r = run.Json();
+  EXPECT_EQ(r["status"], "ok");
+  EXPECT_CLOSE(r["p_axis"]["rear_p_ft"].get<double>(), -2323.0, kXdsTolerance_ft);
+  EXPECT_CLOSE(r["p_axis"]["front_p_ft"].get<double>(), 2000.0, kFrontTolerance_ft);
+  EXPECT_FALSE(r["p_axis"]["heading_band"].empty());
+  EXPECT_FALSE(r["p_axis"]["crossings"].empty());
+  EXPECT_GT(r["pq_projection"].size(), 3u);
+  EXPECT_EQ(r["dispersal"]["status"], "ok");
+  EXPECT_GT(r["bup_circle"]["radius_ft"].get<double>(), 0.0);
+}
+
+TEST(Cli, Endpoints) {
+  const CliRun run = RunCli("analyze " + Quote(DataFile("cli_endpoints.request.json")));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json r = run.Json();
+  EXPECT_EQ(r["kind"], "endpoints");
+  ASSERT_FALSE(r["end_points"].empty());
+  bool upper = false, lower = false;
+  for (const json& ep : r["end_points"]) {
+    upper = upper || ep["half_plane"] == "upper";
+    lower = lower || ep["half_plane"] == "lower";
+    EXPECT_GE(ep["nu"].get<double>(), -1.0);
+    EXPECT_LE(ep["nu"].get<double>(), 0.4 + 1e-12);
+  }
+  EXPECT_TRUE(upper && lower);
+}
+
+TEST(Cli, Trajectories) {
+  const CliRun run = RunCli("analyze " + Quote(DataFile("cli_trajectories.request.json")));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json r = run.Json();
+  ASSERT_EQ(r["trajectories"].size(), 2u);
+  for (const json& t : r["trajectories"]) {
+    EXPECT_EQ(t["status"], "ok");
+    EXPECT_EQ(t["termination"], "q_crossing");
+    ASSERT_GT(t["samples"].size(), 1u);
+    EXPECT_EQ(t["samples"][0]["t_s"], 0.0);
+    EXPECT_EQ(t["samples"][0]["x"].size(), 4u);
+  }
+  // (ν, upper) and (−ν, lower) are mirror images (the tan-form multiplier flips sign):
+  // equal p, opposite q at t_f and at every sample.
+  const json& up = r["trajectories"][0];
+  const json& down = r["trajectories"][1];
+  EXPECT_CLOSE(up["end_point"]["q_ft"].get<double>(), -down["end_point"]["q_ft"].get<double>(), 1e-9);
+  ASSERT_EQ(up["samples"].size(), down["samples"].size());
+  for (std::size_t i = 0; i < up["samples"].size(); ++i) {
+    EXPECT_CLOSE(up["samples"][i]["p_ft"].get<double>(), down["samples"][i]["p_ft"].get<double>(), 1e-5);
+    EXPECT_CLOSE(up["samples"][i]["q_ft"].get<double>(), -down["samples"][i]["q_ft"].get<double>(), 1e-5);
+  }
+}
+
+TEST(Cli, StdinIsReadForDashAndForNoArgument) {
+  const std::string file = DataFile("chapter5_dispersal.request.json");
+  const CliRun dash = RunCli("analyze -", file);
+  ASSERT_EQ(dash.exit_code, 0) << dash.err;
+  const CliRun none = RunCli("analyze", file);
+  ASSERT_EQ(none.exit_code, 0) << none.err;
+  const CliRun by_name = RunCli("analyze " + Quote(file));
+  EXPECT_EQ(dash.Json()["nu_star"], by_name.Json()["nu_star"]);
+  EXPECT_EQ(none.out, by_name.out);
+}
+
+TEST(Cli, InvalidRequestExits2WithOneLinePerViolationAndAProblem) {
+  const CliRun run = RunCli("analyze " + Quote(DataFile("invalid_speed.request.json")));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("pkbarrier: invalid request: /game/pursuer/speed_ft_s: must be a finite number > 0 (got -850)\n"),
+            std::string::npos)
+      << run.err;
+  EXPECT_NE(run.err.find("pkbarrier: invalid request: /game/evader/speed_ft_s: must lie in the aircraft model's speed "
+                         "domain"),
+            std::string::npos)
+      << run.err;
+  EXPECT_NE(run.err.find("pkbarrier: invalid request: /colour: unknown field (got \"red\")\n"), std::string::npos) << run.err;
+  const json problem = run.Json();
+  EXPECT_EQ(problem["type"], "https://pkbarrier.dev/problems/validation");
+  EXPECT_EQ(problem["title"], "Invalid request");
+  EXPECT_EQ(problem["status"], 400);
+  ASSERT_EQ(problem["errors"].size(), 3u);
+  EXPECT_EQ(problem["errors"][0]["field"], "/game/pursuer/speed_ft_s");
+  EXPECT_EQ(problem["errors"][0]["value"], -850);
+}
+
+TEST(Cli, MalformedJsonExits2) {
+  for (const std::string& body : {std::string("{\"kind\": "), std::string(""), std::string("{\"kind\":1e400}"),
+                                 std::string(1000, '[')}) {
+    const CliRun run = RunCli("analyze -", WriteTempFile(body));
+    EXPECT_EQ(run.exit_code, 2) << body.substr(0, 20);
+    EXPECT_EQ(run.err.rfind("pkbarrier: invalid request: ", 0), 0u) << run.err;
+    EXPECT_EQ(run.Json()["status"], 400);
+  }
+}
+
+TEST(Cli, OversizedInputExits2) {
+  const CliRun run = RunCli("analyze -", WriteTempFile(std::string((1 << 20) + 10, ' ')));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("too large"), std::string::npos) << run.err;
+}
+
+TEST(Cli, UnreadableFileExits2) {
+  const CliRun run = RunCli("analyze /nonexistent/request.json");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("cannot read request file '/nonexistent/request.json'"), std::string::npos) << run.err;
+  EXPECT_EQ(run.Json()["type"], "https://pkbarrier.dev/problems/validation");
+}
+
+// Thesis ch. VII: with the evader limited to 2.5 g no singular arc is expected.
+TEST(Cli, EvaderLimitedTo2Point5GHasNoSingularArc) {
+  const CliRun run = RunCli("analyze " + Quote(DataFile("chapter7_evader_2_5g.request.json")));
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  const json r = run.Json();
+  EXPECT_EQ(r["status"], "no_solution");
+  EXPECT_FALSE(r["message"].get<std::string>().empty());
+  EXPECT_FALSE(r.contains("x_ds"));
+  EXPECT_CLOSE(r["game"]["evader"]["load_factor_max"].get<double>(), 2.5, 1e-12);
+}
+
+TEST(Cli, Dispatcher) {
+  const CliRun version = RunCli("--version");
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_EQ(version.out, "pkbarrier 0.1.0 (schema 1)\n");
+  const CliRun help = RunCli("help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("analyze [FILE|-]"), std::string::npos);
+  const CliRun unknown = RunCli("frobnicate");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_TRUE(unknown.out.empty());
+  EXPECT_NE(unknown.err.find("unknown command 'frobnicate'"), std::string::npos);
+  EXPECT_NE(unknown.err.find("usage: pkbarrier"), std::string::npos);
+  EXPECT_EQ(RunCli("").exit_code, 2);
+  EXPECT_EQ(RunCli("analyze a.json b.json").exit_code, 2);
+}
+
+}  // namespace
+}  // namespace pkbarrier::testing
