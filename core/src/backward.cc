@@ -394,8 +394,9 @@ Trajectory BackwardIntegrator::Integrate(const CvGame& game, const State& x_tf,
   restart(0.0);
 
   double t = 0.0;
-  add_sample(m.MakePoint(t, s));
   const double spacing = options.sample_spacing_s;
+  if (spacing > 0.0) traj.samples.reserve(static_cast<std::size_t>(options.horizon_s / spacing) + 2);
+  add_sample(m.MakePoint(t, s));
   double next_sample = spacing > 0.0 ? -spacing : t_end - 1.0;
   int q_crossings = 0;
   int lambda3_maxima = 0;
