@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The README's first command: installs what is missing, builds, and runs pkbarrier on its
-# embedded defaults. Until the HTTP service lands (`pkbarrier serve`, issue 3) this runs
-# the chapter V dispersal analysis through the CLI and prints its JSON result.
+# The README's first command: installs what is missing, builds, and starts the service
+# (`pkbarrier serve`) on its embedded defaults: 127.0.0.1:8080, in-process queue and
+# cache. Configure with PKB_* environment variables or flags passed to this script, e.g.
+#   bash tools/run.sh --port 9000 --workers 2
+# Stop it with Ctrl-C (SIGINT) or SIGTERM: it drains and exits 0.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/install_deps.sh
 PKB_BUILD_DIR=build bash tools/build.sh
-exec build/server/pkbarrier analyze examples/chapter5_dispersal.json
+exec build/server/pkbarrier serve "$@"

@@ -2,7 +2,7 @@
 //   pkbarrier analyze [FILE|-]   run one analysis request (JSON) and print the result
 //   pkbarrier --version          print the code and schema versions
 //   pkbarrier help               print usage
-// (`serve`, the HTTP service, will be added as another subcommand.)
+//   pkbarrier serve [flags]      run the HTTP service (serve_command.h)
 #include <iostream>
 #include <string>
 #include <vector>
@@ -10,6 +10,7 @@
 #include "analyze_command.h"
 #include "exit_codes.h"
 #include "pkbarrier/api/version.h"
+#include "serve_command.h"
 
 namespace {
 
@@ -19,6 +20,10 @@ constexpr const char kUsage[] =
     "commands:\n"
     "  analyze [FILE|-]  read an analysis request (JSON) from FILE, or stdin when FILE is '-'\n"
     "                    or absent, run it and print the result JSON on stdout\n"
+    "  serve [flags]     run the HTTP service (default 127.0.0.1:8080); flags and PKB_*\n"
+    "                    environment variables: --host --port --workers --http-threads\n"
+    "                    --queue-capacity --max-body-bytes --operation-ttl-s --deadline-s\n"
+    "                    --cache-bytes --grace-s --keep-alive-s --log-level\n"
     "  help              print this help\n"
     "  --version         print the version\n"
     "\n"
@@ -42,6 +47,9 @@ int main(int argc, char** argv) {
   const std::string& command = args[0];
   if (command == "analyze") {
     return pkbarrier::cli::RunAnalyzeCommand({args.begin() + 1, args.end()}, std::cin, std::cout, std::cerr);
+  }
+  if (command == "serve") {
+    return pkbarrier::server::RunServeCommand({args.begin() + 1, args.end()});
   }
   if (command == "--version" || command == "version") {
     std::cout << "pkbarrier " << pkbarrier::api::kCodeVersion << " (schema " << pkbarrier::api::kSchemaVersion

@@ -1,0 +1,142 @@
+// The analysis service behind the HTTP routes: content hashing, the result cache,
+// single-flight, the operation store, the bounded queue, a fixed pool of numerical
+// workers (separate from the HTTP threads), the deadline watchdog, TTL expiry, batches
+// and draining. No HTTP here.
+//
+// Thread-safe: every public member function may be called from any thread. Owns its
+// worker and watchdog threads; Shutdown() (or the destructor) joins them.
+#ifndef PKBARRIER_SERVER_ANALYSIS_SERVICE_H_
+#define PKBARRIER_SERVER_ANALYSIS_SERVICE_H_
+
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/logger.h>
+
+#include "job_queue.h"
+#include "metrics.h"
+#include "operation.h"
+#include "operation_store.h"
+#include "pkbarrier/api/request.h"
+#include "pkbarrier/run_context.h"
+#include "result_cache.h"
+
+namespace pkbarrier::server {
+
+// The computation a worker runs (api::RunAnalysis in production; tests inject others).
+using AnalysisFunction = std::function<nlohmann::json(const api::AnalysisRequest&, const RunContext&)>;
+
+struct ServiceOptions {
+  int workers = 1;
+  std::size_t queue_capacity = 1024;
+  double operation_ttl_s = 3600.0;
+  double deadline_s = 300.0;
+  std::size_t cache_bytes = std::size_t{256} << 20;
+  AnalysisFunction analyze;  // empty: api::RunAnalysis
+  std::shared_ptr<spdlog::logger> logger;  // required
+};
+
+// SHA-256 hex over the compact canonical request, the schema version and the code version.
+std::string ResultHash(const api::AnalysisRequest& request);
+
+struct SubmitOutcome {
+  enum class Kind { kCached, kQueued, kJoined, kQueueFull, kDraining };
+  Kind kind = Kind::kQueued;
+  std::string hash;
+  std::shared_ptr<const CachedResult> cached;  // kCached
+  std::shared_ptr<Operation> op;               // kQueued, kJoined
+};
+
+struct BatchItem {
+  std::string hash;
+  std::shared_ptr<const CachedResult> cached;  // a cache hit at submission
+  std::shared_ptr<Operation> op;               // otherwise
+};
+
+struct Batch {
+  std::string id;
+  std::uint64_t sequence = 0;
+  WallClock::time_point create_time;
+  std::vector<BatchItem> items;
+};
+
+class AnalysisService {
+ public:
+  AnalysisService(ServiceOptions options, Metrics* metrics, std::unique_ptr<JobQueue> queue,
+                  std::unique_ptr<OperationStore> store, std::unique_ptr<ResultCache> cache);
+  ~AnalysisService();
+  AnalysisService(const AnalysisService&) = delete;
+  AnalysisService& operator=(const AnalysisService&) = delete;
+
+  // Cache hit → kCached; an identical request in flight → kJoined (same operation);
+  // else a new queued operation, or kQueueFull / kDraining.
+  SubmitOutcome Submit(const api::AnalysisRequest& request, const std::string& request_id);
+  // All items or none (kQueueFull / kDraining in `*refused`); returns the batch.
+  std::shared_ptr<Batch> SubmitBatch(const std::vector<api::AnalysisRequest>& requests,
+                                     const std::string& request_id, SubmitOutcome::Kind* refused);
+
+  std::shared_ptr<Operation> GetOperation(const std::string& id) const;
+  std::vector<std::shared_ptr<Operation>> ListOperations(std::uint64_t after, std::size_t limit) const;
+  std::shared_ptr<Batch> GetBatch(const std::string& id) const;
+  std::shared_ptr<const CachedResult> PeekResult(const std::string& hash) const;
+
+  // Readiness: false while draining or when the queue is full.
+  bool Ready() const;
+  bool draining() const { return draining_.load(); }
+  // Refuse new work from now on (readiness → 503).
+  void BeginDrain();
+  // BeginDrain, wait up to `grace` for queued and running operations, cancel the rest,
+  // then stop and join the workers. Idempotent.
+  void Shutdown(Clock::duration grace);
+
+  std::size_t QueueDepth() const { return queue_->Size(); }
+  int BusyWorkers() const { return busy_.load(); }
+  const ResultCache& cache() const { return *cache_; }
+  spdlog::logger& logger() const { return *options_.logger; }
+
+ private:
+  std::shared_ptr<Operation> NewOperationLocked(const api::AnalysisRequest& request, const std::string& hash,
+                                                const std::string& request_id);
+  void WorkerLoop();
+  void RunOne(const std::shared_ptr<Operation>& op);
+  void WatchdogLoop();
+  void Finished(const std::shared_ptr<Operation>& op);
+
+  ServiceOptions options_;
+  Metrics* metrics_;
+  std::unique_ptr<JobQueue> queue_;
+  std::unique_ptr<OperationStore> store_;
+  std::unique_ptr<ResultCache> cache_;
+
+  mutable std::mutex mu_;  // inflight_, running_, batches_, sequence_
+  std::unordered_map<std::string, std::shared_ptr<Operation>> inflight_;  // hash → operation
+  std::set<std::shared_ptr<Operation>> running_;
+  std::map<std::string, std::shared_ptr<Batch>> batches_;
+  std::uint64_t sequence_ = 0;
+
+  std::atomic<bool> draining_{false};
+  std::atomic<int> busy_{0};
+  std::vector<std::thread> workers_;
+  std::thread watchdog_;
+  std::mutex stop_mu_;
+  std::condition_variable stop_cv_;
+  bool stopping_ = false;
+  std::once_flag shutdown_once_;
+};
+
+// A random id of 16 lower-case hex digits (operations, batches, request ids).
+std::string RandomId();
+
+}  // namespace pkbarrier::server
+
+#endif  // PKBARRIER_SERVER_ANALYSIS_SERVICE_H_

@@ -1,0 +1,63 @@
+// Configuration of `pkbarrier serve`: environment variables (PKB_*) overridden by flags.
+// Plain value type.
+#ifndef PKBARRIER_SERVER_CONFIG_H_
+#define PKBARRIER_SERVER_CONFIG_H_
+
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace pkbarrier::server {
+
+struct ServerConfig {
+  // Address to bind (PKB_HOST, --host). 0.0.0.0 to accept connections from other hosts.
+  std::string host = "127.0.0.1";
+  // TCP port (PKB_PORT, --port); 0 picks a free port (read back after bind and logged).
+  int port = 8080;
+  // Numerical worker threads (PKB_WORKERS, --workers); 0 = the number of cores.
+  int workers = 0;
+  // HTTP connection threads (PKB_HTTP_THREADS, --http-threads). Long-polls and event
+  // streams hold one each; at most half of them may be held that way.
+  int http_threads = 16;
+  // Queued (not yet running) operations (PKB_QUEUE_CAPACITY); beyond it POST answers 429.
+  // A batch needs room for all of its new items at once.
+  std::size_t queue_capacity = 1024;
+  // Largest request body, bytes (PKB_MAX_BODY_BYTES): 413 beyond it.
+  std::size_t max_body_bytes = std::size_t{1} << 20;
+  // Seconds a finished operation stays readable (PKB_OPERATION_TTL_S).
+  double operation_ttl_s = 3600.0;
+  // Longest run of one operation, seconds (PKB_DEADLINE_S); then it is cancelled and
+  // fails with a deadline problem.
+  double deadline_s = 300.0;
+  // Result cache budget, bytes of result JSON (PKB_CACHE_BYTES).
+  std::size_t cache_bytes = std::size_t{256} << 20;
+  // On SIGTERM/SIGINT: seconds running operations may take to finish before they are
+  // cancelled (PKB_GRACE_S).
+  double grace_s = 20.0;
+  // Idle keep-alive connections are closed after this many seconds (PKB_KEEP_ALIVE_S);
+  // short, because an idle connection delays shutdown by as much.
+  int keep_alive_s = 2;
+  // spdlog level name (PKB_LOG_LEVEL, --log-level): trace, debug, info, warn, error, off.
+  std::string log_level = "info";
+
+  int EffectiveWorkers() const;
+  nlohmann::json ToJson() const;
+};
+
+// Reads the environment through `getenv` (nullptr when unset) then the flags
+// (`--name value` or `--name=value`). Returns the error message for an unknown flag or
+// an invalid value, or nullopt on success.
+// The flags and their environment variables, for `pkbarrier serve --help`.
+std::string ServerConfigUsage();
+
+std::optional<std::string> ParseServerConfig(const std::vector<std::string>& args,
+                                             const std::function<const char*(const char*)>& getenv,
+                                             ServerConfig* config);
+
+}  // namespace pkbarrier::server
+
+#endif  // PKBARRIER_SERVER_CONFIG_H_

@@ -1,0 +1,163 @@
+#include "operation.h"
+
+#include <algorithm>
+#include <ctime>
+
+namespace pkbarrier::server {
+
+const char* OperationStateToString(OperationState state) {
+  switch (state) {
+    case OperationState::kQueued: return "queued";
+    case OperationState::kRunning: return "running";
+    case OperationState::kSucceeded: return "succeeded";
+    case OperationState::kFailed: return "failed";
+    case OperationState::kCancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+std::string FormatTime(WallClock::time_point t) {
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count();
+  const std::time_t secs = static_cast<std::time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[40];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  char out[48];
+  std::snprintf(out, sizeof out, "%s.%03dZ", buf, static_cast<int>(ms % 1000));
+  return out;
+}
+
+Operation::Operation(std::string id, std::uint64_t sequence, std::string kind, std::string result_hash,
+                     api::AnalysisRequest request, std::string request_id)
+    : id_(std::move(id)),
+      sequence_(sequence),
+      kind_(std::move(kind)),
+      result_hash_(std::move(result_hash)),
+      request_(std::move(request)),
+      request_id_(std::move(request_id)) {
+  s_.create_time = WallClock::now();
+}
+
+OperationSnapshot Operation::Snapshot() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return s_;
+}
+
+void Operation::ChangedLocked() {
+  ++s_.version;
+  if (s_.done() && !done_at_) done_at_ = Clock::now();
+  cv_.notify_all();
+}
+
+bool Operation::MarkRunning(Clock::time_point deadline) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (s_.done()) return false;
+  s_.state = OperationState::kRunning;
+  s_.started = true;
+  s_.start_time = WallClock::now();
+  deadline_ = deadline;
+  ChangedLocked();
+  return true;
+}
+
+void Operation::SetProgress(double fraction) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (s_.done()) return;
+  const double f = std::clamp(fraction, 0.0, 1.0);
+  // Publish only visible steps (1 %) so that event streams are not flooded.
+  if (f < s_.progress + 0.01 && f < 1.0) return;
+  if (f <= s_.progress) return;
+  s_.progress = f;
+  ChangedLocked();
+}
+
+void Operation::Succeed(std::shared_ptr<const std::string> response) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (s_.done()) return;
+  s_.state = OperationState::kSucceeded;
+  s_.progress = 1.0;
+  s_.end_time = WallClock::now();
+  s_.response = std::move(response);
+  ChangedLocked();
+}
+
+void Operation::Fail(OperationState state, nlohmann::json problem) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (s_.done()) return;
+  s_.state = state;
+  s_.end_time = WallClock::now();
+  s_.error = std::move(problem);
+  ChangedLocked();
+}
+
+OperationSnapshot Operation::RequestCancel(CancelReason reason) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (s_.done()) return s_;
+  if (cancel_reason_ == CancelReason::kNone) cancel_reason_ = reason;
+  cancel_.RequestCancel();
+  if (s_.state == OperationState::kQueued) {
+    s_.state = OperationState::kCancelled;
+    s_.end_time = WallClock::now();
+    s_.error = nlohmann::json{{"type", "https://pkbarrier.dev/problems/cancelled"},
+                              {"title", "Operation cancelled"},
+                              {"status", 409},
+                              {"detail", "the operation was cancelled before it started"}};
+    ChangedLocked();
+  }
+  return s_;
+}
+
+Operation::CancelReason Operation::cancel_reason() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return cancel_reason_;
+}
+
+std::optional<Clock::time_point> Operation::deadline() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return deadline_;
+}
+
+std::optional<Clock::time_point> Operation::done_at() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return done_at_;
+}
+
+OperationSnapshot Operation::WaitForChange(std::uint64_t seen_version, Clock::time_point until) const {
+  std::unique_lock<std::mutex> lock(mu_);
+  cv_.wait_until(lock, until, [&] { return s_.version != seen_version || s_.done(); });
+  return s_;
+}
+
+OperationSnapshot Operation::WaitUntilDone(Clock::time_point until) const {
+  std::unique_lock<std::mutex> lock(mu_);
+  cv_.wait_until(lock, until, [&] { return s_.done(); });
+  return s_;
+}
+
+nlohmann::json Operation::MetadataJson(const OperationSnapshot& s) const {
+  nlohmann::json m = {{"state", OperationStateToString(s.state)},
+                      {"progress", s.progress},
+                      {"kind", kind_},
+                      {"create_time", FormatTime(s.create_time)},
+                      {"result_hash", result_hash_}};
+  if (s.started) m["start_time"] = FormatTime(s.start_time);
+  if (s.done()) m["end_time"] = FormatTime(s.end_time);
+  if (!request_id_.empty()) m["request_id"] = request_id_;
+  return m;
+}
+
+std::string Operation::ToJsonText(const OperationSnapshot& s) const {
+  nlohmann::json op = {{"name", "operations/" + id_}, {"done", s.done()}, {"metadata", MetadataJson(s)}};
+  if (s.done() && s.error) op["error"] = *s.error;
+  std::string text = op.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  if (s.done() && !s.error && s.response) {
+    text.pop_back();  // '}'
+    text += ",\"response\":";
+    text += *s.response;
+    text += '}';
+  }
+  return text;
+}
+
+}  // namespace pkbarrier::server

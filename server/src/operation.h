@@ -1,0 +1,112 @@
+// One long-running analysis (AIP-151 operation) and its JSON shape:
+//   {"name": "operations/{id}", "done": bool,
+//    "metadata": {"state", "progress", "kind", "create_time", "start_time", "end_time",
+//                 "result_hash", "request_id"},
+//    exactly one of "error" (an RFC 9457 problem) / "response" (the result document) when done}.
+// A result whose status is not "ok" (no_solution, out_of_domain, solver_failure) is a
+// *response*: the numerics answered, the document says why; only bugs, deadlines and
+// cancellation are errors.
+//
+// Thread-safe: every member function may be called from any thread (one mutex per
+// operation; waiters are woken on every change).
+#ifndef PKBARRIER_SERVER_OPERATION_H_
+#define PKBARRIER_SERVER_OPERATION_H_
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "pkbarrier/api/request.h"
+#include "pkbarrier/run_context.h"
+
+namespace pkbarrier::server {
+
+enum class OperationState { kQueued, kRunning, kSucceeded, kFailed, kCancelled };
+const char* OperationStateToString(OperationState state);
+
+using Clock = std::chrono::steady_clock;
+using WallClock = std::chrono::system_clock;
+
+// A consistent copy of an operation's mutable part.
+struct OperationSnapshot {
+  OperationState state = OperationState::kQueued;
+  double progress = 0.0;
+  WallClock::time_point create_time, start_time, end_time;
+  bool started = false;
+  std::optional<nlohmann::json> error;            // when failed / cancelled
+  std::shared_ptr<const std::string> response;    // compact result JSON when succeeded
+  std::uint64_t version = 0;                      // bumps on every change
+  bool done() const {
+    return state == OperationState::kSucceeded || state == OperationState::kFailed ||
+           state == OperationState::kCancelled;
+  }
+};
+
+class Operation {
+ public:
+  Operation(std::string id, std::uint64_t sequence, std::string kind, std::string result_hash,
+            api::AnalysisRequest request, std::string request_id);
+
+  const std::string& id() const { return id_; }
+  std::uint64_t sequence() const { return sequence_; }
+  const std::string& kind() const { return kind_; }
+  const std::string& result_hash() const { return result_hash_; }
+  const api::AnalysisRequest& request() const { return request_; }
+  const std::string& request_id() const { return request_id_; }
+  CancellationToken& cancel_token() { return cancel_; }
+
+  OperationSnapshot Snapshot() const;
+  // False if the operation was already done (e.g. cancelled while queued).
+  bool MarkRunning(Clock::time_point deadline);
+  void SetProgress(double fraction);
+  void Succeed(std::shared_ptr<const std::string> response);
+  void Fail(OperationState state, nlohmann::json problem);
+  // Why the cancel token fired: a client cancel or the deadline.
+  enum class CancelReason { kNone, kClient, kDeadline, kShutdown };
+  // Requests cancellation; a queued operation is done at once. Returns the new snapshot.
+  OperationSnapshot RequestCancel(CancelReason reason);
+  CancelReason cancel_reason() const;
+  std::optional<Clock::time_point> deadline() const;
+  std::optional<Clock::time_point> done_at() const;  // steady time it became done
+
+  // Waits until the version differs from `seen_version` or the operation is done, or
+  // until `until`. Returns the snapshot at return.
+  OperationSnapshot WaitForChange(std::uint64_t seen_version, Clock::time_point until) const;
+  OperationSnapshot WaitUntilDone(Clock::time_point until) const;
+  // Wakes every waiter (used at shutdown).
+  void Notify() const { cv_.notify_all(); }
+
+  // The AIP-151 JSON text of `snapshot` (splices the response text in without re-parsing).
+  std::string ToJsonText(const OperationSnapshot& snapshot) const;
+  nlohmann::json MetadataJson(const OperationSnapshot& snapshot) const;
+
+ private:
+  void ChangedLocked();
+
+  const std::string id_;
+  const std::uint64_t sequence_;
+  const std::string kind_;
+  const std::string result_hash_;
+  const api::AnalysisRequest request_;
+  const std::string request_id_;
+  CancellationToken cancel_;
+
+  mutable std::mutex mu_;
+  mutable std::condition_variable cv_;
+  OperationSnapshot s_;
+  CancelReason cancel_reason_ = CancelReason::kNone;
+  std::optional<Clock::time_point> deadline_;
+  std::optional<Clock::time_point> done_at_;
+};
+
+std::string FormatTime(WallClock::time_point t);  // RFC 3339 UTC, milliseconds
+
+}  // namespace pkbarrier::server
+
+#endif  // PKBARRIER_SERVER_OPERATION_H_

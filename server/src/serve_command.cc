@@ -1,0 +1,112 @@
+#include "serve_command.h"
+
+#include <pthread.h>
+#include <signal.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <ctime>
+#include <iostream>
+#include <thread>
+
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "analysis_service.h"
+#include "config.h"
+#include "http_server.h"
+#include "pkbarrier/api/version.h"
+
+#if __has_include("pkbarrier/api/openapi.h")
+#include "pkbarrier/api/openapi.h"
+#define PKB_HAVE_OPENAPI 1
+#endif
+
+namespace pkbarrier::server {
+
+std::shared_ptr<spdlog::logger> MakeJsonLogger(const std::string& name, const std::string& level) {
+  auto logger = std::make_shared<spdlog::logger>(name, std::make_shared<spdlog::sinks::stderr_sink_mt>());
+  logger->set_pattern("{\"time\":\"%Y-%m-%dT%H:%M:%S.%eZ\",\"level\":\"%l\",\"log\":%v}", spdlog::pattern_time_type::utc);
+  logger->set_level(spdlog::level::from_str(level));
+  logger->flush_on(spdlog::level::info);
+  return logger;
+}
+
+int RunServeCommand(const std::vector<std::string>& args) {
+  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
+    std::cout << ServerConfigUsage();
+    return 0;
+  }
+  ServerConfig config;
+  if (auto error = ParseServerConfig(args, [](const char* n) { return std::getenv(n); }, &config)) {
+    std::cerr << "pkbarrier serve: " << *error << '\n';
+    return 2;
+  }
+  // Block the termination signals in every thread; one thread waits for them.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  auto logger = MakeJsonLogger("pkbarrier", config.log_level);
+  Metrics metrics;
+  ServiceOptions options;
+  options.workers = config.EffectiveWorkers();
+  options.queue_capacity = config.queue_capacity;
+  options.operation_ttl_s = config.operation_ttl_s;
+  options.deadline_s = config.deadline_s;
+  options.cache_bytes = config.cache_bytes;
+  options.logger = logger;
+  AnalysisService service(options, &metrics, std::make_unique<InMemoryJobQueue>(config.queue_capacity),
+                          std::make_unique<InMemoryOperationStore>(),
+                          std::make_unique<LruResultCache>(config.cache_bytes));
+  metrics.Gauge("pkbarrier_queue_depth", "Operations waiting in the queue.",
+                [&service] { return static_cast<double>(service.QueueDepth()); });
+  metrics.Gauge("pkbarrier_busy_workers", "Workers running an operation.",
+                [&service] { return static_cast<double>(service.BusyWorkers()); });
+  metrics.Gauge("pkbarrier_cache_hits", "Result cache hits since start.",
+                [&service] { return static_cast<double>(service.cache().Hits()); });
+  metrics.Gauge("pkbarrier_cache_misses", "Result cache misses since start.",
+                [&service] { return static_cast<double>(service.cache().Misses()); });
+  metrics.Gauge("pkbarrier_cache_bytes", "Bytes of results held by the cache.",
+                [&service] { return static_cast<double>(service.cache().Bytes()); });
+  metrics.Inc("pkbarrier_build_info", {{"version", api::kCodeVersion}, {"schema_version", api::kSchemaVersion}}, 1.0);
+#ifdef PKB_HAVE_OPENAPI
+  OpenApiProvider openapi = [] { return pkbarrier::api::OpenApiDocument(); };
+#else
+  OpenApiProvider openapi = nullptr;
+#endif
+  HttpServer http(config, &service, &metrics, logger, openapi);
+  const int port = http.Bind();
+  if (port < 0) {
+    logger->error(nlohmann::json{{"event", "bind_failed"}, {"host", config.host}, {"port", config.port}}.dump());
+    return 1;
+  }
+  nlohmann::json effective = config.ToJson();
+  effective["bound_port"] = port;
+  logger->info(nlohmann::json{{"event", "starting"}, {"version", api::kCodeVersion}, {"config", effective}}.dump());
+
+  std::atomic<bool> listening_done{false};
+  std::thread signal_thread([&] {
+    const timespec slice{0, 100 * 1000 * 1000};
+    while (!listening_done) {
+      const int sig = sigtimedwait(&signals, nullptr, &slice);
+      if (sig == SIGTERM || sig == SIGINT) {
+        logger->info(nlohmann::json{{"event", "signal"}, {"signal", sig == SIGTERM ? "SIGTERM" : "SIGINT"}}.dump());
+        service.BeginDrain();
+        service.Shutdown(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config.grace_s)));
+        http.Stop();
+        return;
+      }
+    }
+  });
+  const bool ok = http.Listen();
+  listening_done = true;
+  signal_thread.join();
+  service.Shutdown(Clock::duration::zero());
+  logger->info(nlohmann::json{{"event", "stopped"}, {"clean", ok}}.dump());
+  return 0;
+}
+
+}  // namespace pkbarrier::server

@@ -1,0 +1,68 @@
+// Unit tests of the server's building blocks (no HTTP).
+#include <gtest/gtest.h>
+
+#include "config.h"
+#include "job_queue.h"
+#include "result_cache.h"
+#include "sha256.h"
+
+namespace pkbarrier::server {
+namespace {
+
+TEST(Sha256, KnownVectors) {
+  EXPECT_EQ(Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(Sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  EXPECT_EQ(Sha256Hex(std::string(1000000, 'a')), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+TEST(Config, FlagsWinOverEnvironment) {
+  ServerConfig c;
+  auto env = [](const char* n) -> const char* {
+    if (std::string(n) == "PKB_PORT") return "9000";
+    if (std::string(n) == "PKB_HOST") return "0.0.0.0";
+    return nullptr;
+  };
+  EXPECT_FALSE(ParseServerConfig({"--port", "0", "--workers=3"}, env, &c));
+  EXPECT_EQ(c.port, 0);
+  EXPECT_EQ(c.host, "0.0.0.0");
+  EXPECT_EQ(c.workers, 3);
+  EXPECT_TRUE(ParseServerConfig({"--port", "70000"}, env, &c));
+  EXPECT_TRUE(ParseServerConfig({"--bogus", "1"}, env, &c));
+  ServerConfig d;
+  EXPECT_FALSE(ParseServerConfig({}, nullptr, &d));
+  EXPECT_EQ(d.host, "127.0.0.1");
+  EXPECT_EQ(d.port, 8080);
+}
+
+TEST(JobQueue, BoundedAllOrNothing) {
+  InMemoryJobQueue q(2);
+  EXPECT_TRUE(q.TryPush({"a"}));
+  EXPECT_FALSE(q.TryPush({"b", "c"}));
+  EXPECT_TRUE(q.TryPush({"b"}));
+  EXPECT_EQ(*q.Pop(), "a");
+  q.Close();
+  EXPECT_EQ(*q.Pop(), "b");
+  EXPECT_FALSE(q.Pop());
+}
+
+TEST(LruResultCache, EvictsLeastRecentlyUsedByBytes) {
+  LruResultCache cache(10);
+  auto entry = [](std::string body) { return std::make_shared<CachedResult>(CachedResult{std::move(body), "ok", ""}); };
+  cache.Put("a", entry("aaaa"));
+  cache.Put("b", entry("bbbb"));
+  ASSERT_TRUE(cache.Get("a"));  // a is now most recent
+  cache.Put("c", entry("cccc"));
+  EXPECT_TRUE(cache.Get("a"));
+  EXPECT_FALSE(cache.Get("b"));
+  EXPECT_TRUE(cache.Get("c"));
+  EXPECT_EQ(cache.Bytes(), 8u);
+  cache.Put("big", entry(std::string(11, 'x')));  // larger than the budget: not kept
+  EXPECT_FALSE(cache.Peek("big"));
+  EXPECT_EQ(cache.Hits(), 3u);
+  EXPECT_EQ(cache.Misses(), 1u);
+}
+
+}  // namespace
+}  // namespace pkbarrier::server
