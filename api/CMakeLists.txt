@@ -9,7 +9,21 @@ set(PKB_CODE_VERSION "${PROJECT_VERSION}")
 configure_file(src/version.h.in
   ${CMAKE_CURRENT_BINARY_DIR}/include-generated/pkbarrier/api/version.h @ONLY)
 
+# The OpenAPI document (api/openapi/openapi.json) is embedded into the library at build
+# time: embed_openapi.cmake writes it as raw string literals into a generated source
+# (re-run whenever the document or the script changes).
+set(PKB_OPENAPI_JSON ${CMAKE_CURRENT_SOURCE_DIR}/openapi/openapi.json)
+set(PKB_OPENAPI_CC ${CMAKE_CURRENT_BINARY_DIR}/generated/openapi_document.cc)
+add_custom_command(
+  OUTPUT ${PKB_OPENAPI_CC}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${PKB_OPENAPI_JSON} -DOUTPUT=${PKB_OPENAPI_CC}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/openapi/embed_openapi.cmake
+  DEPENDS ${PKB_OPENAPI_JSON} ${CMAKE_CURRENT_SOURCE_DIR}/openapi/embed_openapi.cmake
+  COMMENT "Embedding api/openapi/openapi.json"
+  VERBATIM)
+
 add_library(pkbarrier_api
+  ${PKB_OPENAPI_CC}
   src/errors.cc
   src/json_document.cc
   src/json_output.cc

@@ -7,13 +7,27 @@
 #   libgtest-dev libgmock-dev        tests/ (GoogleTest)
 #   libbenchmark-dev                 bench/ (Google Benchmark)
 #   cmake g++ pkg-config             the build
+#   clang-14 libclang-rt-14-dev      tools/fuzz.sh (libFuzzer and the ASan/UBSan runtimes
+#                                    of clang 14: -fsanitize=fuzzer,address,undefined)
+#   nodejs npm                       tools/lint_openapi.sh (Redocly CLI from npm, pinned in
+#                                    package-lock.json); installed only when `node` or `npm`
+#                                    is not on PATH, so a Node.js already installed (e.g.
+#                                    NodeSource's, which bundles npm) is left alone. The
+#                                    pinned @redocly/cli needs Node >= 20.19: bookworm's own
+#                                    nodejs (18) is too old for it, and the lint says so.
 set -euo pipefail
 packages=(cmake g++ make pkg-config libeigen3-dev libsundials-dev nlohmann-json3-dev
-  libcpp-httplib-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev)
+  libcpp-httplib-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
+  clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  for p in nodejs npm; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+fi
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install_deps: all packages present"
   exit 0

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The README's test command (and what CI runs): installs what is missing, builds with
 # warnings as errors, runs every test but the benchmarks, then builds the unit tests
-# again under AddressSanitizer + UndefinedBehaviorSanitizer and runs them.
+# again under AddressSanitizer + UndefinedBehaviorSanitizer and runs them, lints the
+# OpenAPI document (Redocly CLI) and fuzzes request parsing for PKB_FUZZ_SECONDS
+# (default 60) with libFuzzer + ASan/UBSan.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/install_deps.sh
@@ -15,3 +17,7 @@ if [ "${PKB_SKIP_SANITIZERS:-0}" != 1 ]; then
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan -LE Benchmark --output-on-failure -j"$(nproc)" --timeout 900
 fi
+echo "== OpenAPI lint"
+bash tools/lint_openapi.sh
+echo "== fuzz (${PKB_FUZZ_SECONDS:-60} s)"
+bash tools/fuzz.sh
