@@ -10,6 +10,14 @@ add_library(pkbarrier_core
   src/backward.cc
   src/dispersal.cc
   src/partition.cc
+  src/levelset/grid.cc
+  src/levelset/derivatives.cc
+  src/levelset/hamiltonian.cc
+  src/levelset/cv_game_hamiltonian.cc
+  src/levelset/numerical_hamiltonian.cc
+  src/levelset/time_integration.cc
+  src/levelset/slab_pool.cc
+  src/levelset/level_set_solver.cc
 )
 add_library(pkbarrier::core ALIAS pkbarrier_core)
 target_include_directories(pkbarrier_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

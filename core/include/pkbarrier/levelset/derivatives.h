@@ -1,0 +1,78 @@
+// One-sided (upwind) approximations of ∂V/∂x_d at every node (issue 4), for the
+// Lax–Friedrichs numerical Hamiltonian. Each scheme returns the left-biased D⁻ and the
+// right-biased D⁺ (Osher & Fedkiw, "Level Set Methods and Dynamic Implicit Surfaces", 2003,
+// §3.2–3.4; ToolboxLS upwindFirst*.m):
+//   kUpwind1: D⁻ = (φ_i − φ_{i−1})/h, D⁺ = (φ_{i+1} − φ_i)/h              order 1, 1 ghost
+//   kEno2:    Newton divided differences, the smoother of two stencils    order 2, 2 ghosts
+//   kEno3:    the smoothest of three 4-point stencils                      order 3, 3 ghosts
+//   kWeno5:   Jiang & Peng (SIAM J. Sci. Comput. 21, 2000) weighting of the three ENO3
+//             candidates, smoothness indicators as Jiang & Shu, ε = kWeno5Epsilon
+//             (constant, in squared derivative units), ideal weights 0.1, 0.6, 0.3   order 5
+// Exactness: upwind1 on linear, ENO2 on quadratic, ENO3 and WENO5 on cubic φ (every
+// candidate stencil interpolates a cubic exactly, so any convex combination does too).
+//
+// Boundaries are ghost cells (a boundary condition is a pad function, as in hj_reachability):
+//   periodic:    φ_{−k} = φ_{n−k}, φ_{n−1+k} = φ_{k−1}
+//   extrapolate: linear extrapolation of the two edge nodes,
+//                φ_{−k} = φ_0 + k (φ_0 − φ_1), φ_{n−1+k} = φ_{n−1} + k (φ_{n−1} − φ_{n−2})
+//                (plain linear, not ToolboxLS's "away from zero" variant).
+//
+// Units: derivatives are value units per unit of the dimension's coordinate.
+// Thread-safety: free functions without shared state; each caller passes its own scratch.
+#ifndef PKBARRIER_LEVELSET_DERIVATIVES_H_
+#define PKBARRIER_LEVELSET_DERIVATIVES_H_
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "pkbarrier/levelset/grid.h"
+
+namespace pkbarrier::levelset {
+
+enum class SpatialScheme { kUpwind1, kEno2, kEno3, kWeno5 };
+const char* SpatialSchemeToString(SpatialScheme scheme);  // "upwind1", "eno2", "eno3", "weno5"
+// Returns false (and leaves *scheme unchanged) for an unknown name.
+bool StringToSpatialScheme(const std::string& name, SpatialScheme* scheme);
+
+// Jiang & Peng's ε in the WENO5 weights α_k = w_k/(ε + S_k)².
+constexpr double kWeno5Epsilon = 1e-6;
+
+// Ghost cells each side that `scheme` reads: 1, 2, 3, 3. Also its formal order: 1, 2, 3, 5
+// (SchemeOrder).
+int GhostCells(SpatialScheme scheme);
+int SchemeOrder(SpatialScheme scheme);
+
+// Copies line[0..n) into padded[g..g+n) and fills g ghost cells each side per `boundary`
+// (see the header comment). padded has n + 2g entries. Requires n ≥ 2 (throws otherwise).
+void PadLine(BoundaryKind boundary, const double* line, int n, int g, double* padded);
+
+// D⁻ and D⁺ at the n interior nodes of a padded line (n + 2·GhostCells(scheme) entries,
+// interior at [g, g+n)), node spacing h. `differences` is scratch of ≥ 3(n + 2g) entries.
+void LineDerivatives(SpatialScheme scheme, const double* padded, int n, double h,
+                     double* differences, double* dminus, double* dplus);
+
+// Per-thread scratch for DerivativesAlongLines; sized once for a grid (no allocation after).
+struct LineScratch {
+  explicit LineScratch(const Grid& grid);
+  std::vector<double> line, padded, differences, dminus, dplus;
+};
+
+// Number of grid lines along dimension d (size()/nodes(d)).
+std::size_t LineCount(const Grid& grid, int d);
+
+// D⁻, D⁺ along dimension d for lines [first_line, last_line) (line ℓ: the nodes whose other
+// indices decode from ℓ in row-major order), written into dminus/dplus (size() entries, flat
+// order). Lines are independent: disjoint line ranges may run concurrently with separate
+// scratch. Values are read from `values` (size() entries).
+void DerivativesAlongLines(const Grid& grid, SpatialScheme scheme, int d, const double* values,
+                           std::size_t first_line, std::size_t last_line, double* dminus,
+                           double* dplus, LineScratch* scratch);
+
+// Convenience: all lines of dimension d, serial. Resizes the outputs to grid.size().
+void UpwindDerivatives(const Grid& grid, SpatialScheme scheme, int d, const std::vector<double>& values,
+                       std::vector<double>* dminus, std::vector<double>* dplus);
+
+}  // namespace pkbarrier::levelset
+
+#endif  // PKBARRIER_LEVELSET_DERIVATIVES_H_

@@ -1,0 +1,164 @@
+#include "pkbarrier/levelset/derivatives.h"
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "test_util.h"
+
+namespace pkbarrier::levelset {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// A scheme that is exact on a polynomial reproduces its derivative up to rounding of
+// differences of O(1) values divided by h ~ 0.1: ~1e-14·10 per operation; 1e-9 is loose.
+constexpr double kExactTolerance = 1e-9;
+// The observed order on sin(x) must reach this fraction of the formal order.
+constexpr double kOrderMargin = 0.8;
+
+const SpatialScheme kSchemes[] = {SpatialScheme::kUpwind1, SpatialScheme::kEno2, SpatialScheme::kEno3,
+                                  SpatialScheme::kWeno5};
+
+// The polynomial degree each scheme differentiates exactly.
+int ExactDegree(SpatialScheme s) {
+  switch (s) {
+    case SpatialScheme::kUpwind1: return 1;
+    case SpatialScheme::kEno2: return 2;
+    case SpatialScheme::kEno3: return 3;
+    case SpatialScheme::kWeno5: return 3;
+  }
+  return 0;
+}
+
+TEST(PadLineTest, PeriodicGhostsWrap) {
+  const double line[] = {1, 2, 3, 4};
+  double padded[10];
+  PadLine(BoundaryKind::kPeriodic, line, 4, 3, padded);
+  const double expected[] = {2, 3, 4, 1, 2, 3, 4, 1, 2, 3};
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(padded[i], expected[i]) << i;
+}
+
+TEST(PadLineTest, PeriodicGhostsWiderThanTheLine) {
+  const double line[] = {5, 7};
+  double padded[8];
+  PadLine(BoundaryKind::kPeriodic, line, 2, 3, padded);
+  const double expected[] = {7, 5, 7, 5, 7, 5, 7, 5};
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(padded[i], expected[i]) << i;
+}
+
+TEST(PadLineTest, ExtrapolationIsLinear) {
+  const double line[] = {1, 2, 4};
+  double padded[7];
+  PadLine(BoundaryKind::kExtrapolate, line, 3, 2, padded);
+  const double expected[] = {-1, 0, 1, 2, 4, 6, 8};
+  for (int i = 0; i < 7; ++i) EXPECT_EQ(padded[i], expected[i]) << i;
+  EXPECT_THROW(PadLine(BoundaryKind::kExtrapolate, line, 1, 2, padded), std::invalid_argument);
+}
+
+// Each scheme on a random polynomial of its exact degree, ghosts filled with exact values.
+TEST(LineDerivativesTest, ExactOnPolynomialsOfTheirOrder) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> coef(-1.0, 1.0);
+  const int n = 12;
+  const double h = 0.1, x0 = -0.4;
+  for (SpatialScheme s : kSchemes) {
+    const int g = GhostCells(s), deg = ExactDegree(s);
+    for (int trial = 0; trial < 5; ++trial) {
+      std::vector<double> c(static_cast<std::size_t>(deg + 1));
+      for (double& v : c) v = coef(rng);
+      auto f = [&](double x) {
+        double y = 0.0;
+        for (int k = deg; k >= 0; --k) y = y * x + c[static_cast<std::size_t>(k)];
+        return y;
+      };
+      auto df = [&](double x) {
+        double y = 0.0;
+        for (int k = deg; k >= 1; --k) y = y * x + k * c[static_cast<std::size_t>(k)];
+        return y;
+      };
+      std::vector<double> padded(static_cast<std::size_t>(n + 2 * g)), dd(3 * padded.size()), dm(n), dp(n);
+      for (int j = 0; j < n + 2 * g; ++j) padded[static_cast<std::size_t>(j)] = f(x0 + (j - g) * h);
+      LineDerivatives(s, padded.data(), n, h, dd.data(), dm.data(), dp.data());
+      for (int i = 0; i < n; ++i) {
+        const double exact = df(x0 + i * h);
+        EXPECT_CLOSE(dm[static_cast<std::size_t>(i)], exact, kExactTolerance) << SpatialSchemeToString(s) << " D- " << i;
+        EXPECT_CLOSE(dp[static_cast<std::size_t>(i)], exact, kExactTolerance) << SpatialSchemeToString(s) << " D+ " << i;
+      }
+    }
+  }
+}
+
+// One degree more is not exact (the test above is not vacuous): ENO2 on x³ has error ~h².
+TEST(LineDerivativesTest, Eno2IsNotExactOnCubics) {
+  const int n = 4, g = 2;
+  const double h = 0.1;
+  std::vector<double> padded(n + 2 * g), dd(3 * padded.size()), dm(n), dp(n);
+  for (int j = 0; j < n + 2 * g; ++j) padded[static_cast<std::size_t>(j)] = std::pow((j - g) * h, 3);
+  LineDerivatives(SpatialScheme::kEno2, padded.data(), n, h, dd.data(), dm.data(), dp.data());
+  EXPECT_GT(std::abs(dm[2] - 3.0 * 0.04), 1e-4);
+}
+
+// On a 2-D grid with extrapolated boundaries, every scheme is exact on a linear function at
+// every node, boundary nodes included (linear extrapolation preserves linear data), along
+// both the strided and the contiguous dimension.
+TEST(UpwindDerivativesTest, LinearDataExactEverywhereWithExtrapolation) {
+  const Grid grid({{-1.0, 1.0, 7, BoundaryKind::kExtrapolate}, {0.0, 3.0, 9, BoundaryKind::kExtrapolate}});
+  const std::vector<double> v = grid.Sample([](const Grid::Point& x) { return 2.0 * x[0] - 0.5 * x[1] + 1.0; });
+  for (SpatialScheme s : kSchemes) {
+    for (int d = 0; d < 2; ++d) {
+      std::vector<double> dm, dp;
+      UpwindDerivatives(grid, s, d, v, &dm, &dp);
+      const double exact = d == 0 ? 2.0 : -0.5;
+      for (std::size_t i = 0; i < grid.size(); ++i) {
+        EXPECT_CLOSE(dm[i], exact, kExactTolerance) << SpatialSchemeToString(s) << " dim " << d << " node " << i;
+        EXPECT_CLOSE(dp[i], exact, kExactTolerance) << SpatialSchemeToString(s) << " dim " << d << " node " << i;
+      }
+    }
+  }
+}
+
+// Max-norm error of D⁻ and D⁺ for sin(x) on a periodic grid of n nodes, along dimension
+// `dim` of a 2-D grid (the other dimension constant), so the periodic padding is exercised.
+double SineError(SpatialScheme s, int n, int dim) {
+  std::vector<GridAxis> axes(2, GridAxis{0.0, 1.0, 3, BoundaryKind::kExtrapolate});
+  axes[static_cast<std::size_t>(dim)] = GridAxis{0.0, 2.0 * kPi, n, BoundaryKind::kPeriodic};
+  const Grid grid(axes);
+  const std::vector<double> v = grid.Sample([dim](const Grid::Point& x) { return std::sin(x[static_cast<std::size_t>(dim)] + 0.3); });
+  std::vector<double> dm, dp;
+  UpwindDerivatives(grid, s, dim, v, &dm, &dp);
+  double err = 0.0;
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const double exact = std::cos(grid.NodeCoordinates(i)[static_cast<std::size_t>(dim)] + 0.3);
+    err = std::max({err, std::abs(dm[i] - exact), std::abs(dp[i] - exact)});
+  }
+  return err;
+}
+
+TEST(UpwindDerivativesTest, ObservedOrderOnSineMatchesFormalOrder) {
+  for (SpatialScheme s : kSchemes) {
+    for (int dim = 0; dim < 2; ++dim) {
+      const double e1 = SineError(s, 40, dim), e2 = SineError(s, 80, dim), e3 = SineError(s, 160, dim);
+      const double order1 = std::log2(e1 / e2), order2 = std::log2(e2 / e3);
+      std::printf("%-8s dim %d: max errors %.3e %.3e %.3e, observed orders %.2f %.2f\n", SpatialSchemeToString(s),
+                  dim, e1, e2, e3, order1, order2);
+      EXPECT_GE(order2, kOrderMargin * SchemeOrder(s)) << SpatialSchemeToString(s);
+    }
+  }
+}
+
+TEST(SpatialSchemeTest, StringRoundTrip) {
+  for (SpatialScheme s : kSchemes) {
+    SpatialScheme back = SpatialScheme::kUpwind1;
+    ASSERT_TRUE(StringToSpatialScheme(SpatialSchemeToString(s), &back));
+    EXPECT_EQ(back, s);
+  }
+  SpatialScheme s = SpatialScheme::kEno2;
+  EXPECT_FALSE(StringToSpatialScheme("weno7", &s));
+  EXPECT_EQ(s, SpatialScheme::kEno2);
+}
+
+}  // namespace
+}  // namespace pkbarrier::levelset
