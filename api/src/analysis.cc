@@ -174,12 +174,16 @@ void SetStatus(json* out, Status status, const std::string& message) {
 
 // ---- kinds -------------------------------------------------------------------------------
 
-void RunEndpoints(const AnalysisRequest& r, const CvGame& game, const RunContext& run, json* out) {
+void RunEndpoints(const AnalysisRequest& r, const CvGame& game, const RunContext& run,
+                  const AnalysisIntermediates& given, AnalysisIntermediates* produced, json* out) {
   EndPointOptions options;
   options.forward_check_s = r.endpoints.forward_check_s;
   const std::vector<double> nus = r.endpoints.nu.Values();
   const double split = r.endpoints.has_loci ? 0.5 : 1.0;
-  const EndPointSet set = FindEndPoints(game, nus, options, SubContext(run, 0.0, split));
+  std::shared_ptr<const EndPointSet> shared = given.end_points;
+  if (!shared) shared = std::make_shared<const EndPointSet>(FindEndPoints(game, nus, options, SubContext(run, 0.0, split)));
+  if (produced && shared->status != Status::kCancelled) produced->end_points = shared;
+  const EndPointSet& set = *shared;
   SetStatus(out, set.status, set.message);
   json points = json::array();
   for (const EndPoint& ep : set.points) points.push_back(EndPointJson(game, ep));
@@ -335,8 +339,12 @@ bool HasUsableCandidate(const DispersalResult& d) {
   return false;
 }
 
-void RunDispersal(const AnalysisRequest& r, const CvGame& game, const RunContext& run, json* out) {
-  const DispersalResult d = FindDispersalPoint(game, ToDispersalOptions(r), run);
+void RunDispersal(const AnalysisRequest& r, const CvGame& game, const RunContext& run,
+                  const AnalysisIntermediates& given, AnalysisIntermediates* produced, json* out) {
+  std::shared_ptr<const DispersalResult> shared = given.dispersal;
+  if (!shared) shared = std::make_shared<const DispersalResult>(FindDispersalPoint(game, ToDispersalOptions(r), run));
+  if (produced && shared->status != Status::kCancelled) produced->dispersal = shared;
+  const DispersalResult& d = *shared;
   SetStatus(out, d.status, d.message);
   json candidates = json::array();
   for (const SingularArcCandidate& c : d.candidates) candidates.push_back(CandidateJson(c));
@@ -379,14 +387,32 @@ void RunDispersal(const AnalysisRequest& r, const CvGame& game, const RunContext
   }
 }
 
-void RunPartition(const AnalysisRequest& r, const CvGame& game, const RunContext& run, json* out) {
+void RunPartition(const AnalysisRequest& r, const CvGame& game, const RunContext& run,
+                  const AnalysisIntermediates& given, AnalysisIntermediates* produced, json* out) {
   PartitionOptions options;
   options.dispersal = ToDispersalOptions(r);
   options.band_nus = r.band.nu.Values();
   options.singular_family_samples = r.band.singular_family_samples;
   options.band_bins = r.band.bins;
   options.band_horizon_s = r.band.horizon_s;
-  const PartitionResult p = ComputePartition(game, options, run);
+  // The DAG made explicit: dispersal, then the band's end points, then the partition,
+  // each taken from `given` when the cache had it.
+  std::shared_ptr<const DispersalResult> dispersal = given.dispersal;
+  if (!dispersal) {
+    dispersal = std::make_shared<const DispersalResult>(
+        FindDispersalPoint(game, options.dispersal, SubContext(run, 0.0, 0.4)));
+  }
+  std::shared_ptr<const EndPointSet> end_points = given.end_points;
+  if (!end_points && dispersal->status == Status::kOk) {
+    end_points = std::make_shared<const EndPointSet>(
+        FindEndPoints(game, options.band_nus, options.dispersal.end_points, SubContext(run, 0.4, 0.45)));
+  }
+  if (produced) {
+    if (dispersal->status != Status::kCancelled) produced->dispersal = dispersal;
+    if (end_points && end_points->status != Status::kCancelled) produced->end_points = end_points;
+  }
+  const PartitionResult p =
+      ComputePartition(game, options, SubContext(run, 0.45, 1.0), dispersal.get(), end_points.get());
   SetStatus(out, p.status, p.message);
   const BupCircle& b = p.bup;
   (*out)["bup_circle"] = {{"center_x1_ft", N(b.center_x1_ft, "bup.center_x1_ft")},
@@ -434,7 +460,30 @@ void RunPartition(const AnalysisRequest& r, const CvGame& game, const RunContext
 
 }  // namespace
 
+AnalysisRequest DispersalRequestFor(const AnalysisRequest& partition) {
+  AnalysisRequest r;
+  r.kind = AnalysisKind::kDispersal;
+  r.game = partition.game;
+  r.integration = partition.integration;
+  r.search = partition.search;
+  return r;
+}
+
+AnalysisRequest BandEndPointsRequestFor(const AnalysisRequest& partition) {
+  AnalysisRequest r;
+  r.kind = AnalysisKind::kEndpoints;
+  r.game = partition.game;
+  r.endpoints.nu = partition.band.nu;
+  r.endpoints.forward_check_s = EndPointOptions{}.forward_check_s;  // what the partition uses
+  return r;
+}
+
 json RunAnalysis(const AnalysisRequest& request, const RunContext& run) {
+  return RunAnalysisWith(request, run, AnalysisIntermediates{}, nullptr);
+}
+
+json RunAnalysisWith(const AnalysisRequest& request, const RunContext& run,
+                     const AnalysisIntermediates& given, AnalysisIntermediates* produced) {
   json out;
   out["schema_version"] = kSchemaVersion;
   out["code_version"] = kCodeVersion;
@@ -453,10 +502,10 @@ json RunAnalysis(const AnalysisRequest& request, const RunContext& run) {
   };
   try {
     switch (request.kind) {
-      case AnalysisKind::kEndpoints: RunEndpoints(request, game, monotone, &out); break;
+      case AnalysisKind::kEndpoints: RunEndpoints(request, game, monotone, given, produced, &out); break;
       case AnalysisKind::kTrajectories: RunTrajectories(request, game, monotone, &out); break;
-      case AnalysisKind::kDispersal: RunDispersal(request, game, monotone, &out); break;
-      case AnalysisKind::kPartition: RunPartition(request, game, monotone, &out); break;
+      case AnalysisKind::kDispersal: RunDispersal(request, game, monotone, given, produced, &out); break;
+      case AnalysisKind::kPartition: RunPartition(request, game, monotone, given, produced, &out); break;
     }
   } catch (const std::invalid_argument& e) {
     throw InternalError(std::string("core rejected a validated request (a validation bug): ") + e.what());

@@ -57,7 +57,8 @@ bool PartitionOptions::IsValid(std::string* error) const {
 }
 
 PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& options,
-                                 const RunContext& run, const DispersalResult* cached) {
+                                 const RunContext& run, const DispersalResult* cached,
+                                 const EndPointSet* band_end_points) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
   if (!game.IsValid(&error)) throw std::invalid_argument(error);
@@ -105,15 +106,25 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
     ++done;
     run.Progress(0.4 + 0.6 * static_cast<double>(done) / static_cast<double>(std::max<std::size_t>(total, 1)));
   };
-  for (double nu : options.band_nus) {
-    for (EndPoint ep : EndPointsForNu(game, HalfPlane::kUpper, nu, options.dispersal.end_points)) {
-      ClassifyEndPoint(game, options.dispersal.end_points, &ep);
-      if (ep.spurious) continue;  // not a termination P would accept (endpoints.h)
+  // The band's end points: the given set (the same FindEndPoints call), or computed per ν.
+  auto band_from = [&](const std::vector<EndPoint>& points) {
+    for (const EndPoint& ep : points) {
+      if (ep.half_plane != HalfPlane::kUpper || ep.spurious) continue;  // see endpoints.h
       CrossingPoint cp;
-      cp.nu = nu;
+      cp.nu = ep.nu;
       cp.branch = ep.branch;
       add_crossing(integrator.Integrate(game, ep.x, ep.lambda, ep.controls, o), cp);
     }
+  };
+  if (band_end_points) {
+    band_from(band_end_points->points);
+    done += options.band_nus.size();
+  }
+  for (std::size_t i = 0; !band_end_points && i < options.band_nus.size(); ++i) {
+    std::vector<EndPoint> points =
+        EndPointsForNu(game, HalfPlane::kUpper, options.band_nus[i], options.dispersal.end_points);
+    for (EndPoint& ep : points) ClassifyEndPoint(game, options.dispersal.end_points, &ep);
+    band_from(points);
     if (run.Cancelled()) {
       result.status = Status::kCancelled;
       result.message = "cancelled";

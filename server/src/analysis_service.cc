@@ -45,7 +45,16 @@ AnalysisService::AnalysisService(ServiceOptions options, Metrics* metrics, std::
       queue_(std::move(queue)),
       store_(std::move(store)),
       cache_(std::move(cache)) {
-  if (!options_.analyze) options_.analyze = api::RunAnalysis;
+  // Production reuses cached intermediates (api::RunAnalysisWith); an injected function
+  // (tests) runs as given, without them.
+  if (options_.analyze) {
+    analyze_with_ = [f = options_.analyze](const api::AnalysisRequest& r, const RunContext& run,
+                                           const api::AnalysisIntermediates&, api::AnalysisIntermediates*) {
+      return f(r, run);
+    };
+  } else {
+    analyze_with_ = api::RunAnalysisWith;
+  }
   for (int i = 0; i < std::max(1, options_.workers); ++i) workers_.emplace_back([this] { WorkerLoop(); });
   watchdog_ = std::thread([this] { WatchdogLoop(); });
 }
@@ -223,6 +232,19 @@ void AnalysisService::Finished(const std::shared_ptr<Operation>& op) {
   running_.erase(op);
 }
 
+void AnalysisService::CacheIntermediate(const std::string& hash, const api::AnalysisRequest& request,
+                                        const api::AnalysisIntermediates& intermediates) {
+  // Renders the dependency's own result document from the core object (no computation):
+  // the same document its own request would produce.
+  const nlohmann::json document = api::RunAnalysisWith(request, RunContext{}, intermediates, nullptr);
+  auto cached = std::make_shared<CachedResult>();
+  cached->body = api::DumpJson(document, -1);
+  cached->status = document.value("status", "");
+  cached->message = document.value("message", "");
+  cached->intermediates = intermediates;
+  cache_->Put(hash, cached);
+}
+
 void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
   const Clock::time_point start = Clock::now();
   const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
@@ -253,7 +275,18 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
   // operation done also sees it counted.
   std::function<void()> publish;
   try {
-    const nlohmann::json result = options_.analyze(op->request(), run);
+    // A partition depends on a dispersal result and an end-point set: take them from the
+    // cache when it has them (counted as hits or misses), and cache what it computed.
+    api::AnalysisIntermediates given, produced;
+    std::string dispersal_hash, end_points_hash;
+    const bool partition = op->request().kind == api::AnalysisKind::kPartition;
+    if (partition) {
+      dispersal_hash = ResultHash(api::DispersalRequestFor(op->request()));
+      end_points_hash = ResultHash(api::BandEndPointsRequestFor(op->request()));
+      if (auto c = cache_->Get(dispersal_hash)) given.dispersal = c->intermediates.dispersal;
+      if (auto c = cache_->Get(end_points_hash)) given.end_points = c->intermediates.end_points;
+    }
+    const nlohmann::json result = analyze_with_(op->request(), run, given, &produced);
     const std::string status = result.value("status", "");
     if (op->cancel_token().IsCancelled() || status == "cancelled") {
       const auto reason = op->cancel_reason();
@@ -273,7 +306,14 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
       cached->body = api::DumpJson(result, -1);
       cached->status = status;
       cached->message = result.value("message", "");
+      if (!partition) cached->intermediates = produced;
       cache_->Put(op->result_hash(), cached);
+      if (partition && !given.dispersal && produced.dispersal) {
+        CacheIntermediate(dispersal_hash, api::DispersalRequestFor(op->request()), {produced.dispersal, nullptr});
+      }
+      if (partition && !given.end_points && produced.end_points) {
+        CacheIntermediate(end_points_hash, api::BandEndPointsRequestFor(op->request()), {nullptr, produced.end_points});
+      }
       publish = [op, cached] { op->Succeed(std::shared_ptr<const std::string>(cached, &cached->body)); };
       outcome = status == "ok" ? "ok" : "not_ok";
     }
@@ -336,6 +376,20 @@ void AnalysisService::WatchdogLoop() {
       if (n > 0) metrics_->Inc("pkbarrier_operations_expired_total", {}, static_cast<double>(n));
     }
   }
+}
+
+void RegisterServiceMetrics(Metrics* metrics, const AnalysisService& service) {
+  const AnalysisService* svc = &service;
+  metrics->Gauge("pkbarrier_queue_depth", "Operations waiting in the queue.",
+                 [svc] { return static_cast<double>(svc->QueueDepth()); });
+  metrics->Gauge("pkbarrier_busy_workers", "Workers running an operation.",
+                 [svc] { return static_cast<double>(svc->BusyWorkers()); });
+  metrics->Gauge("pkbarrier_cache_hits", "Result cache hits since start (a partition's dependencies included).",
+                 [svc] { return static_cast<double>(svc->cache().Hits()); });
+  metrics->Gauge("pkbarrier_cache_misses", "Result cache misses since start (a partition's dependencies included).",
+                 [svc] { return static_cast<double>(svc->cache().Misses()); });
+  metrics->Gauge("pkbarrier_cache_bytes", "Bytes held by the result cache (documents and core objects).",
+                 [svc] { return static_cast<double>(svc->cache().Bytes()); });
 }
 
 }  // namespace pkbarrier::server

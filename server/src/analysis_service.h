@@ -27,6 +27,7 @@
 #include "metrics.h"
 #include "operation.h"
 #include "operation_store.h"
+#include "pkbarrier/api/analysis.h"
 #include "pkbarrier/api/request.h"
 #include "pkbarrier/run_context.h"
 #include "result_cache.h"
@@ -107,12 +108,17 @@ class AnalysisService {
  private:
   std::shared_ptr<Operation> NewOperationLocked(const api::AnalysisRequest& request, const std::string& hash,
                                                 const std::string& request_id);
+  void CacheIntermediate(const std::string& hash, const api::AnalysisRequest& request,
+                         const api::AnalysisIntermediates& intermediates);
   void WorkerLoop();
   void RunOne(const std::shared_ptr<Operation>& op);
   void WatchdogLoop();
   void Finished(const std::shared_ptr<Operation>& op);
 
   ServiceOptions options_;
+  std::function<nlohmann::json(const api::AnalysisRequest&, const RunContext&, const api::AnalysisIntermediates&,
+                               api::AnalysisIntermediates*)>
+      analyze_with_;
   Metrics* metrics_;
   std::unique_ptr<JobQueue> queue_;
   std::unique_ptr<OperationStore> store_;
@@ -133,6 +139,11 @@ class AnalysisService {
   bool stopping_ = false;
   std::once_flag shutdown_once_;
 };
+
+// Registers the service's gauges (queue depth, busy workers, cache hits/misses/bytes —
+// hits and misses include a partition's look-ups of its dependencies) on `metrics`.
+// `service` must outlive the metrics' use.
+void RegisterServiceMetrics(Metrics* metrics, const AnalysisService& service);
 
 // A random id of 16 lower-case hex digits (operations, batches, request ids).
 std::string RandomId();

@@ -14,6 +14,20 @@ std::shared_ptr<const CachedResult> LruResultCache::Get(const std::string& hash)
   return it->second->second;
 }
 
+std::size_t CachedResult::Bytes() const {
+  std::size_t bytes = body.size();
+  if (const auto& d = intermediates.dispersal) {
+    bytes += sizeof(DispersalResult) + d->candidates.size() * sizeof(SingularArcCandidate);
+    for (const Trajectory* t : {&d->trajectory, &d->mirror}) {
+      bytes += t->samples.size() * sizeof(TrajectoryPoint) + t->events.size() * sizeof(TrajectoryEvent);
+    }
+  }
+  if (const auto& e = intermediates.end_points) {
+    bytes += sizeof(EndPointSet) + e->points.size() * sizeof(EndPoint) + e->nus_without_root.size() * sizeof(double);
+  }
+  return bytes;
+}
+
 std::shared_ptr<const CachedResult> LruResultCache::Peek(const std::string& hash) const {
   std::lock_guard<std::mutex> lock(mu_);
   auto it = index_.find(hash);
@@ -21,17 +35,17 @@ std::shared_ptr<const CachedResult> LruResultCache::Peek(const std::string& hash
 }
 
 void LruResultCache::Put(const std::string& hash, std::shared_ptr<const CachedResult> result) {
-  const std::size_t size = result->body.size();
+  const std::size_t size = result->Bytes();
   if (size > max_bytes_) return;
   std::lock_guard<std::mutex> lock(mu_);
   auto it = index_.find(hash);
   if (it != index_.end()) {
-    bytes_ -= it->second->second->body.size();
+    bytes_ -= it->second->second->Bytes();
     lru_.erase(it->second);
     index_.erase(it);
   }
   while (!lru_.empty() && bytes_ + size > max_bytes_) {
-    bytes_ -= lru_.back().second->body.size();
+    bytes_ -= lru_.back().second->Bytes();
     index_.erase(lru_.back().first);
     lru_.pop_back();
   }

@@ -11,12 +11,21 @@
 #include <string>
 #include <unordered_map>
 
+#include "pkbarrier/api/analysis.h"
+
 namespace pkbarrier::server {
 
 struct CachedResult {
   std::string body;     // the compact result JSON
   std::string status;   // its "status" member
   std::string message;  // its "message" member
+  // The core objects behind the body, for analyses that depend on this one (a partition
+  // reuses a cached dispersal result and end-point set instead of recomputing them).
+  api::AnalysisIntermediates intermediates;
+
+  // What the entry holds in memory, for the cache's byte bound: the body and an estimate
+  // of the core objects (dominated by their trajectory samples and end points).
+  std::size_t Bytes() const;
 };
 
 class ResultCache {

@@ -84,3 +84,27 @@ TEST(PartitionTest, BupCircleFromFirstPrinciples) {
 
 }  // namespace
 }  // namespace pkbarrier
+
+namespace pkbarrier {
+namespace {
+
+// Reusing a cached dispersal result and end-point set gives the same partition.
+TEST(PartitionTest, ReusingIntermediatesGivesTheSameResult) {
+  const CvGame g = ChapterFiveGame();
+  const PartitionOptions options;
+  const DispersalResult d = FindDispersalPoint(g, options.dispersal);
+  const EndPointSet e = FindEndPoints(g, options.band_nus, options.dispersal.end_points);
+  const PartitionResult reused = ComputePartition(g, options, {}, &d, &e);
+  const PartitionResult& fresh = ChapterFive();
+  ASSERT_EQ(reused.status, Status::kOk);
+  EXPECT_DOUBLE_EQ(reused.rear_p_ft, fresh.rear_p_ft);
+  ASSERT_EQ(reused.crossings.size(), fresh.crossings.size());
+  for (std::size_t i = 0; i < fresh.crossings.size(); ++i) {
+    EXPECT_DOUBLE_EQ(reused.crossings[i].p_ft, fresh.crossings[i].p_ft);
+    EXPECT_DOUBLE_EQ(reused.crossings[i].relative_heading_rad, fresh.crossings[i].relative_heading_rad);
+  }
+  EXPECT_EQ(reused.trajectories_integrated, fresh.trajectories_integrated);
+}
+
+}  // namespace
+}  // namespace pkbarrier

@@ -96,8 +96,8 @@ class TestServer {
     service_ = std::make_unique<AnalysisService>(o, &metrics_, std::make_unique<InMemoryJobQueue>(config_.queue_capacity),
                                                  std::make_unique<InMemoryOperationStore>(),
                                                  std::make_unique<LruResultCache>(config_.cache_bytes));
-    metrics_.Gauge("pkbarrier_queue_depth", "Queue depth.", [this] { return static_cast<double>(service_->QueueDepth()); });
-    #ifdef PKB_TEST_HAVE_OPENAPI
+    RegisterServiceMetrics(&metrics_, *service_);
+#ifdef PKB_TEST_HAVE_OPENAPI
     OpenApiProvider openapi = [] { return api::OpenApiDocument(); };
 #else
     OpenApiProvider openapi = nullptr;
@@ -593,6 +593,49 @@ TEST(Server, OpenApiDocumentDescribesEveryRoute) {
   }
 }
 #endif
+
+}  // namespace
+}  // namespace pkbarrier::server
+
+namespace pkbarrier::server {
+namespace {
+
+// A partition reuses the cached dispersal result of its game (a cache hit, visible in the
+// metrics), caches the end-point set and dispersal it computes for later requests, and
+// its documents equal what RunAnalysis computes from scratch.
+TEST(Server, PartitionReusesCachedIntermediates) {
+  TestServer s;
+  auto c = s.Client();
+  const std::string game = R"({"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},"target":{"contour_semi_minor_ft":2000}})";
+  const std::string dispersal = R"({"kind":"dispersal","game":)" + game + "}";
+  const std::string partition = R"({"kind":"partition","game":)" + game + R"(,"band":{"nu":{"min":-1,"max":0.4,"count":15}}})";
+  auto d = PostJson(c, "/v1/analyses", dispersal, {{"Prefer", "wait=30"}});
+  ASSERT_TRUE(d);
+  ASSERT_EQ(d->status, 200);
+  const double hits_before = Metric(c, "pkbarrier_cache_hits");
+  auto p = PostJson(c, "/v1/analyses", partition, {{"Prefer", "wait=30"}});
+  ASSERT_TRUE(p);
+  ASSERT_EQ(p->status, 200);
+  EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits_before + 1.0);  // the dispersal dependency
+  const auto parsed = api::ParseAnalysisRequest(partition, api::Limits{});
+  ASSERT_TRUE(parsed.has_value());
+  EXPECT_EQ(json::parse(p->body), api::RunAnalysis(parsed.value(), RunContext{}));
+
+  // The other way round: a partition for a new game caches its dispersal, so the
+  // dispersal request is then answered from the cache at once, identical to a fresh one.
+  const std::string game2 = R"({"pursuer":{"speed_ft_s":860},"evader":{"speed_ft_s":780},"target":{"contour_semi_minor_ft":2000}})";
+  auto p2 = PostJson(c, "/v1/analyses", R"({"kind":"partition","game":)" + game2 + R"(,"band":{"nu":[-0.5,0.0,0.2]}})",
+                     {{"Prefer", "wait=30"}});
+  ASSERT_TRUE(p2);
+  ASSERT_EQ(p2->status, 200);
+  const std::string dispersal2 = R"({"kind":"dispersal","game":)" + game2 + "}";
+  auto d2 = PostJson(c, "/v1/analyses", dispersal2, {});
+  ASSERT_TRUE(d2);
+  EXPECT_EQ(d2->status, 200);  // a cache hit, not 202
+  const auto parsed2 = api::ParseAnalysisRequest(dispersal2, api::Limits{});
+  ASSERT_TRUE(parsed2.has_value());
+  EXPECT_EQ(json::parse(d2->body), api::RunAnalysis(parsed2.value(), RunContext{}));
+}
 
 }  // namespace
 }  // namespace pkbarrier::server

@@ -49,7 +49,7 @@ TEST(JobQueue, BoundedAllOrNothing) {
 
 TEST(LruResultCache, EvictsLeastRecentlyUsedByBytes) {
   LruResultCache cache(10);
-  auto entry = [](std::string body) { return std::make_shared<CachedResult>(CachedResult{std::move(body), "ok", ""}); };
+  auto entry = [](std::string body) { return std::make_shared<CachedResult>(CachedResult{std::move(body), "ok", "", {}}); };
   cache.Put("a", entry("aaaa"));
   cache.Put("b", entry("bbbb"));
   ASSERT_TRUE(cache.Get("a"));  // a is now most recent

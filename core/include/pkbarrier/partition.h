@@ -82,11 +82,13 @@ struct PartitionResult {
   int trajectories_integrated = 0;
 };
 
-// `dispersal`, when given, is reused instead of recomputed (it must be for `game` and
-// options.dispersal); the service passes a cached one.
+// `dispersal` and `band_end_points`, when given, are reused instead of recomputed: they
+// must be FindDispersalPoint(game, options.dispersal) and FindEndPoints(game,
+// options.band_nus, options.dispersal.end_points); the service passes cached ones.
 PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& options = {},
                                  const RunContext& run = {},
-                                 const DispersalResult* dispersal = nullptr);
+                                 const DispersalResult* dispersal = nullptr,
+                                 const EndPointSet* band_end_points = nullptr);
 
 }  // namespace pkbarrier
 

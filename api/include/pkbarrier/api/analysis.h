@@ -3,7 +3,12 @@
 #ifndef PKBARRIER_API_ANALYSIS_H_
 #define PKBARRIER_API_ANALYSIS_H_
 
+#include <memory>
+
 #include <nlohmann/json.hpp>
+
+#include "pkbarrier/dispersal.h"
+#include "pkbarrier/endpoints.h"
 
 #include "pkbarrier/run_context.h"
 #include "pkbarrier/api/request.h"
@@ -24,6 +29,27 @@ namespace pkbarrier::api {
 // Reentrant: it allocates its own integrators; `run` is borrowed for the call (its
 // callbacks run on the calling thread). The returned document passed RequireFinite.
 nlohmann::json RunAnalysis(const AnalysisRequest& request, const RunContext& run);
+
+// Intermediate core results of the analysis DAG (endpoints → dispersal → partition),
+// shared between analyses through the service's cache. Immutable once made; shared_ptr
+// so a cache and several readers can hold one copy.
+struct AnalysisIntermediates {
+  std::shared_ptr<const DispersalResult> dispersal;  // of kind dispersal, or a partition's
+  std::shared_ptr<const EndPointSet> end_points;     // of kind endpoints, or a partition's band
+};
+
+// The requests whose results a partition depends on: its dispersal (same game, search
+// and integration) and its band's end points (same game, ν = the band's ν list, default
+// forward check). Their result hashes are the cache keys of the intermediates.
+AnalysisRequest DispersalRequestFor(const AnalysisRequest& partition);
+AnalysisRequest BandEndPointsRequestFor(const AnalysisRequest& partition);
+
+// RunAnalysis that takes the intermediates in `given` instead of computing them (they
+// must be the results of the requests above, or of `request` itself for kinds endpoints
+// and dispersal) and reports in `*produced` (may be null) the ones it used or computed.
+// Same document as RunAnalysis, bit for bit.
+nlohmann::json RunAnalysisWith(const AnalysisRequest& request, const RunContext& run,
+                               const AnalysisIntermediates& given, AnalysisIntermediates* produced);
 
 }  // namespace pkbarrier::api
 
