@@ -7,3 +7,21 @@ if(PKB_BUILD_TESTS)
   add_test(NAME bench_core_smoke COMMAND bench_core --benchmark_min_time=0.01)
   set_tests_properties(bench_core_smoke PROPERTIES LABELS Benchmark)
 endif()
+
+# HTTP load test of `pkbarrier serve` (bench/load_test.sh runs it against a server). Needs
+# cpp-httplib, as the server does; built only with the server, and skipped (with a
+# message) if the package cannot be found, so that the build stays green without it.
+if(PKB_BUILD_API AND PKB_BUILD_SERVER)
+  find_package(PkgConfig QUIET)
+  find_package(Threads REQUIRED)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(PKB_BENCH_HTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
+  endif()
+  if(PKB_BENCH_HTTPLIB_FOUND)
+    add_executable(load_test load_test.cc)
+    target_link_libraries(load_test PRIVATE PkgConfig::PKB_BENCH_HTTPLIB nlohmann_json::nlohmann_json
+      Threads::Threads pkb_warnings)
+  else()
+    message(STATUS "bench: cpp-httplib not found, load_test not built")
+  endif()
+endif()

@@ -7,6 +7,7 @@
 #   libgtest-dev libgmock-dev        tests/ (GoogleTest)
 #   libbenchmark-dev                 bench/ (Google Benchmark)
 #   cmake g++ pkg-config             the build
+#   wrk curl                         bench/http_bench.sh (HTTP benchmarks of `pkbarrier serve`)
 #   clang-14 libclang-rt-14-dev      tools/fuzz.sh (libFuzzer and the ASan/UBSan runtimes
 #                                    of clang 14: -fsanitize=fuzzer,address,undefined)
 #   nodejs npm                       tools/lint_openapi.sh (Redocly CLI from npm, pinned in
@@ -18,7 +19,7 @@
 set -euo pipefail
 packages=(cmake g++ make pkg-config libeigen3-dev libsundials-dev nlohmann-json3-dev
   libcpp-httplib-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
-  clang-14 libclang-rt-14-dev)
+  clang-14 libclang-rt-14-dev wrk curl)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -20,9 +20,11 @@ struct ServerConfig {
   int port = 8080;
   // Numerical worker threads (PKB_WORKERS, --workers); 0 = the number of cores.
   int workers = 0;
-  // HTTP connection threads (PKB_HTTP_THREADS, --http-threads). Long-polls and event
-  // streams hold one each; at most half of them may be held that way.
-  int http_threads = 16;
+  // HTTP connection threads (PKB_HTTP_THREADS, --http-threads). Every keep-alive
+  // connection holds one while open (so 64 serve wrk's 32 connections with p99 ≈ 2 ms,
+  // bench/RESULTS.md; 16 gave p99 ≈ 0.7 s); long-polls and event streams hold one each,
+  // and at most half of them may be held that way.
+  int http_threads = 64;
   // Queued (not yet running) operations (PKB_QUEUE_CAPACITY); beyond it POST answers 429.
   // A batch needs room for all of its new items at once.
   std::size_t queue_capacity = 1024;

@@ -1,10 +1,13 @@
 #include "http_server.h"
 
 #include <httplib.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <filesystem>
 #include <regex>
 
 #include "pkbarrier/api/json_document.h"
@@ -21,29 +24,50 @@ constexpr double kMaxWaitS = 60.0;
 constexpr std::size_t kMaxBatchItems = 1000;
 constexpr std::size_t kDefaultPageSize = 50, kMaxPageSize = 1000;
 
+// A route's path template; "{name}" matches one or more characters other than '/' and
+// the characters in `exclude`. Matched by hand: std::regex cost several microseconds per
+// request in the access log and metrics of the hot GET /v1/results path.
 struct RouteInfo {
-  std::regex pattern;
   std::string path_template;
   std::string methods;  // comma-separated
+  std::string exclude;  // characters a parameter may not contain, besides '/'
 };
 
 const std::vector<RouteInfo>& RouteTable() {
   static const std::vector<RouteInfo> table = {
-      {std::regex(R"(/v1/analyses)"), "/v1/analyses", "POST, OPTIONS"},
-      {std::regex(R"(/v1/operations)"), "/v1/operations", "GET, OPTIONS"},
-      {std::regex(R"(/v1/operations/[^/:]+)"), "/v1/operations/{id}", "GET, OPTIONS"},
-      {std::regex(R"(/v1/operations/[^/:]+:cancel)"), "/v1/operations/{id}:cancel", "POST, OPTIONS"},
-      {std::regex(R"(/v1/operations/[^/:]+/events)"), "/v1/operations/{id}/events", "GET, OPTIONS"},
-      {std::regex(R"(/v1/results/[^/]+)"), "/v1/results/{hash}", "GET, HEAD, OPTIONS"},
-      {std::regex(R"(/v1/batches)"), "/v1/batches", "POST, OPTIONS"},
-      {std::regex(R"(/v1/batches/[^/]+)"), "/v1/batches/{id}", "GET, OPTIONS"},
-      {std::regex(R"(/v1/batches/[^/]+/results)"), "/v1/batches/{id}/results", "GET, OPTIONS"},
-      {std::regex(R"(/livez)"), "/livez", "GET, HEAD, OPTIONS"},
-      {std::regex(R"(/readyz)"), "/readyz", "GET, HEAD, OPTIONS"},
-      {std::regex(R"(/metrics)"), "/metrics", "GET, HEAD, OPTIONS"},
-      {std::regex(R"(/openapi\.json)"), "/openapi.json", "GET, HEAD, OPTIONS"},
+      {"/v1/analyses", "POST, OPTIONS", ""},
+      {"/v1/operations", "GET, OPTIONS", ""},
+      {"/v1/operations/{id}", "GET, OPTIONS", ":"},
+      {"/v1/operations/{id}:cancel", "POST, OPTIONS", ":"},
+      {"/v1/operations/{id}/events", "GET, OPTIONS", ":"},
+      {"/v1/results/{hash}", "GET, HEAD, OPTIONS", ""},
+      {"/v1/batches", "POST, OPTIONS", ""},
+      {"/v1/batches/{id}", "GET, OPTIONS", ""},
+      {"/v1/batches/{id}/results", "GET, OPTIONS", ""},
+      {"/livez", "GET, HEAD, OPTIONS", ""},
+      {"/readyz", "GET, HEAD, OPTIONS", ""},
+      {"/metrics", "GET, HEAD, OPTIONS", ""},
+      {"/openapi.json", "GET, HEAD, OPTIONS", ""},
   };
   return table;
+}
+
+bool MatchesTemplate(const std::string& path, const RouteInfo& route) {
+  const std::string& t = route.path_template;
+  std::size_t i = 0, j = 0;
+  while (j < t.size()) {
+    if (t[j] == '{') {
+      j = t.find('}', j) + 1;
+      const std::size_t start = i;
+      while (i < path.size() && path[i] != '/' && route.exclude.find(path[i]) == std::string::npos) ++i;
+      if (i == start) return false;
+    } else {
+      if (i >= path.size() || path[i] != t[j]) return false;
+      ++i;
+      ++j;
+    }
+  }
+  return i == path.size();
 }
 
 nlohmann::json ProblemJson(int status, const std::string& type, const std::string& title, const std::string& detail) {
@@ -160,6 +184,32 @@ std::string BatchJsonText(const Batch& batch) {
   return Dump(j);
 }
 
+// Debian's cpp-httplib 0.11 is a compiled library built with a listen backlog of 5
+// (CPPHTTPLIB_LISTEN_BACKLOG): a burst of new connections (64 clients without keep-alive)
+// overflows it, and the kernel drops the handshakes, which clients see as 1 s SYN
+// retransmissions or reset connections. The listening socket is private to httplib, so
+// find it among this process's descriptors (listening, bound to `port`) and listen()
+// again with a wider backlog: on Linux that only changes the backlog.
+void WidenListenBacklog(int port) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd", ec)) {
+    char* end = nullptr;
+    const std::string name = entry.path().filename().string();
+    const long fd = std::strtol(name.c_str(), &end, 10);
+    if (*end != '\0' || fd < 0) continue;
+    int listening = 0;
+    socklen_t len = sizeof listening;
+    if (::getsockopt(static_cast<int>(fd), SOL_SOCKET, SO_ACCEPTCONN, &listening, &len) != 0 || !listening) continue;
+    sockaddr_storage addr{};
+    socklen_t addr_len = sizeof addr;
+    if (::getsockname(static_cast<int>(fd), reinterpret_cast<sockaddr*>(&addr), &addr_len) != 0) continue;
+    int bound = -1;
+    if (addr.ss_family == AF_INET) bound = ntohs(reinterpret_cast<const sockaddr_in*>(&addr)->sin_port);
+    if (addr.ss_family == AF_INET6) bound = ntohs(reinterpret_cast<const sockaddr_in6*>(&addr)->sin6_port);
+    if (bound == port) ::listen(static_cast<int>(fd), SOMAXCONN);
+  }
+}
+
 }  // namespace
 
 HttpServer::HttpServer(const ServerConfig& config, AnalysisService* service, Metrics* metrics,
@@ -173,6 +223,10 @@ HttpServer::HttpServer(const ServerConfig& config, AnalysisService* service, Met
   max_held_ = std::max(1, config_.http_threads / 2);
   const int threads = config_.http_threads;
   http_->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
+  // Headers and body go out in separate writes: without TCP_NODELAY, Nagle's algorithm
+  // holds the body's last segment until the client's delayed ACK (~40 ms per response on
+  // a keep-alive connection).
+  http_->set_tcp_nodelay(true);
   http_->set_keep_alive_timeout(config_.keep_alive_s);
   http_->set_keep_alive_max_count(1000);
   http_->set_read_timeout(10, 0);
@@ -189,6 +243,7 @@ int HttpServer::Bind() {
   } else {
     port_ = http_->bind_to_port(config_.host, config_.port) ? config_.port : -1;
   }
+  if (port_ > 0) WidenListenBacklog(port_);
   return port_;
 }
 
@@ -231,7 +286,7 @@ OperationSnapshot HttpServer::WaitDone(const Operation& op, Clock::time_point un
 
 std::string HttpServer::RouteTemplate(const std::string& method, const std::string& path, std::string* allow) const {
   for (const RouteInfo& r : RouteTable()) {
-    if (std::regex_match(path, r.pattern)) {
+    if (MatchesTemplate(path, r)) {
       if (allow) *allow = r.methods;
       (void)method;
       return r.path_template;
@@ -326,9 +381,17 @@ void HttpServer::Routes() {
   s.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
     const std::string route = RouteTemplate(req.method, req.path, nullptr);
     metrics_->Inc("http_requests_total", {{"route", route}, {"method", req.method}, {"code", std::to_string(res.status)}});
-    logger_->info(Dump({{"event", "http_request"}, {"method", req.method}, {"route", route}, {"path", req.path},
-                        {"status", res.status}, {"request_id", res.get_header_value("X-Request-Id")},
-                        {"remote", req.remote_addr}}));
+    // Successful reads of results and of the probes and scrapes are logged at debug (they
+    // are counted in http_requests_total); everything else at info. A synchronous log
+    // line per cached-result read cost about a fifth of the throughput of that path.
+    const bool quiet = res.status < 400 && (req.method == "GET" || req.method == "HEAD") &&
+                       (route == "/v1/results/{hash}" || route == "/livez" || route == "/readyz" ||
+                        route == "/metrics" || route == "/openapi.json");
+    const spdlog::level::level_enum level = quiet ? spdlog::level::debug : spdlog::level::info;
+    if (!logger_->should_log(level)) return;
+    logger_->log(level, Dump({{"event", "http_request"}, {"method", req.method}, {"route", route}, {"path", req.path},
+                              {"status", res.status}, {"request_id", res.get_header_value("X-Request-Id")},
+                              {"remote", req.remote_addr}}));
   });
 
   s.Post("/v1/analyses", [this](const httplib::Request& q, httplib::Response& r) { Analyses(q, r); });

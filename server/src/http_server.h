@@ -17,6 +17,13 @@
 //  - Long-polls (?wait=, Prefer: wait) and event streams hold an HTTP thread: at most half
 //    of the HTTP threads may be held; beyond that a long-poll answers at once and a
 //    stream is refused with 503 + Retry-After.
+//  - Access log: one JSON line per request at info, except successful GET/HEAD of
+//    /v1/results/{hash}, /livez, /readyz, /metrics and /openapi.json, which are at debug
+//    (all are counted in http_requests_total).
+//  - Sockets: TCP_NODELAY on every connection; the listen backlog is widened to SOMAXCONN
+//    after bind (the packaged cpp-httplib listens with a backlog of 5). A keep-alive
+//    connection holds an HTTP thread while it is open: serve more concurrent keep-alive
+//    clients than config.http_threads and the rest wait (bench/http_bench.sh uses 64).
 //
 // Thread-safety: Start/Stop from one controlling thread; handlers run on httplib's pool.
 #ifndef PKBARRIER_SERVER_HTTP_SERVER_H_

@@ -61,16 +61,7 @@ int RunServeCommand(const std::vector<std::string>& args) {
   AnalysisService service(options, &metrics, std::make_unique<InMemoryJobQueue>(config.queue_capacity),
                           std::make_unique<InMemoryOperationStore>(),
                           std::make_unique<LruResultCache>(config.cache_bytes));
-  metrics.Gauge("pkbarrier_queue_depth", "Operations waiting in the queue.",
-                [&service] { return static_cast<double>(service.QueueDepth()); });
-  metrics.Gauge("pkbarrier_busy_workers", "Workers running an operation.",
-                [&service] { return static_cast<double>(service.BusyWorkers()); });
-  metrics.Gauge("pkbarrier_cache_hits", "Result cache hits since start.",
-                [&service] { return static_cast<double>(service.cache().Hits()); });
-  metrics.Gauge("pkbarrier_cache_misses", "Result cache misses since start.",
-                [&service] { return static_cast<double>(service.cache().Misses()); });
-  metrics.Gauge("pkbarrier_cache_bytes", "Bytes of results held by the cache.",
-                [&service] { return static_cast<double>(service.cache().Bytes()); });
+  RegisterServiceMetrics(&metrics, service);
   metrics.Inc("pkbarrier_build_info", {{"version", api::kCodeVersion}, {"schema_version", api::kSchemaVersion}}, 1.0);
 #ifdef PKB_HAVE_OPENAPI
   OpenApiProvider openapi = [] { return pkbarrier::api::OpenApiDocument(); };

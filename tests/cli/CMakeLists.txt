@@ -1,6 +1,7 @@
 # Tests that run the built `pkbarrier` executable as a subprocess: exit codes, stdout
-# (result / problem JSON) and stderr, and the golden results in tests/data.
-pkb_add_test(cli_test SOURCES cli_test.cc golden_test.cc cli_runner.cc
+# (result / problem JSON) and stderr, the golden results in tests/data, and `serve` as a
+# process (SIGTERM with an operation in flight; plain sockets, no HTTP library).
+pkb_add_test(cli_test SOURCES cli_test.cc golden_test.cc serve_test.cc cli_runner.cc
   LIBS nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(cli_test pkbarrier)
 target_compile_definitions(cli_test PRIVATE PKB_CLI_PATH="$<TARGET_FILE:pkbarrier>")

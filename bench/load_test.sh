@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Load test of `pkbarrier serve` (issue 3), figures in bench/RESULTS.md: starts a server on
+# 127.0.0.1 with a small queue (--queue-capacity 16, 2 workers, otherwise the defaults),
+# runs build/bench/load_test (64 clients submitting mixed analyses for 60 s, then every
+# accepted operation followed to done), stops the server with SIGTERM and checks it exits 0.
+# Builds nothing (tools/build.sh builds both programs). Exit status: load_test's, or 1 when
+# the server did not exit 0.
+# Environment: PKB_BIN, LOAD_TEST (the programs), CLIENTS (64), DURATION_S (60), QUEUE (16).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BIN=${PKB_BIN:-build/server/pkbarrier}
+LOAD_TEST=${LOAD_TEST:-build/bench/load_test}
+CLIENTS=${CLIENTS:-64}
+DURATION_S=${DURATION_S:-60}
+QUEUE=${QUEUE:-16}
+for f in "$BIN" "$LOAD_TEST"; do
+  [ -x "$f" ] || { echo "load_test.sh: $f not built (tools/build.sh)" >&2; exit 2; }
+done
+port=""
+for _ in $(seq 50); do
+  p=$((20000 + RANDOM % 30000))
+  if ! ss -Hltn "sport = :$p" | grep -q .; then port=$p; break; fi
+done
+[ -n "$port" ] || { echo "load_test.sh: no free port found" >&2; exit 2; }
+log=$(mktemp)
+"$BIN" serve --host 127.0.0.1 --port "$port" --workers 2 --queue-capacity "$QUEUE" 2>"$log" &
+pid=$!
+cleanup() {
+  if kill -0 "$pid" 2>/dev/null; then kill -TERM "$pid"; wait "$pid" || true; fi
+  rm -f "$log"
+}
+trap cleanup EXIT
+for _ in $(seq 100); do
+  curl -sf "http://127.0.0.1:$port/readyz" >/dev/null 2>&1 && break
+  kill -0 "$pid" 2>/dev/null || { echo "load_test.sh: server exited:" >&2; cat "$log" >&2; exit 1; }
+  sleep 0.1
+done
+echo "load_test.sh: server pid $pid on 127.0.0.1:$port (workers 2, queue capacity $QUEUE)"
+set +e
+"$LOAD_TEST" --port "$port" --clients "$CLIENTS" --duration-s "$DURATION_S"
+rc=$?
+echo
+echo "server metrics:"
+curl -sf "http://127.0.0.1:$port/metrics" | grep -E '^(pkbarrier_cache_(hits|misses)|pkbarrier_operation_duration_seconds_(count|sum)|pkbarrier_queue_wait_seconds_(count|sum)|http_requests_total\{route="/v1/analyses")'
+kill -TERM "$pid"
+wait "$pid"
+server_rc=$?
+set -e
+echo "server exit code after SIGTERM: $server_rc"
+[ "$server_rc" = 0 ] || rc=1
+exit "$rc"
