@@ -449,16 +449,21 @@ void HttpServer::SendResult(httplib::Response& res, const std::string& hash, con
   res.set_content(text, kProblemJson);
 }
 
-void HttpServer::Analyses(const httplib::Request& req, httplib::Response& res) {
+bool HttpServer::AcceptsNewWork(const httplib::Request& req, httplib::Response& res) {
   if (!IsJsonContentType(req.get_header_value("Content-Type"))) {
     SendProblem(res, 415, "unsupported-media-type", "Unsupported Media Type", "the request body must be application/json");
-    return;
+    return false;
   }
   if (service_->draining()) {
     res.set_header("Retry-After", "5");
     SendProblem(res, 503, "draining", "Service Unavailable", "the service is shutting down");
-    return;
+    return false;
   }
+  return true;
+}
+
+void HttpServer::Analyses(const httplib::Request& req, httplib::Response& res) {
+  if (!AcceptsNewWork(req, res)) return;
   api::Limits limits;
   limits.max_body_bytes = config_.max_body_bytes;
   auto request = api::ParseAnalysisRequest(req.body, limits);
@@ -655,15 +660,7 @@ void HttpServer::GetResult(const httplib::Request& req, httplib::Response& res) 
 }
 
 void HttpServer::PostBatch(const httplib::Request& req, httplib::Response& res) {
-  if (!IsJsonContentType(req.get_header_value("Content-Type"))) {
-    SendProblem(res, 415, "unsupported-media-type", "Unsupported Media Type", "the request body must be application/json");
-    return;
-  }
-  if (service_->draining()) {
-    res.set_header("Retry-After", "5");
-    SendProblem(res, 503, "draining", "Service Unavailable", "the service is shutting down");
-    return;
-  }
+  if (!AcceptsNewWork(req, res)) return;
   api::Limits limits;
   limits.max_body_bytes = config_.max_body_bytes;
   auto doc = api::ParseJsonDocument(req.body, limits);

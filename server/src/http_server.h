@@ -71,6 +71,8 @@ class HttpServer {
 
  private:
   void Routes();
+  // The checks before a POST that submits work: a JSON body (415) and not draining (503).
+  bool AcceptsNewWork(const httplib::Request& req, httplib::Response& res);
   void Analyses(const httplib::Request& req, httplib::Response& res);
   void GetOperation(const httplib::Request& req, httplib::Response& res);
   void ListOperations(const httplib::Request& req, httplib::Response& res);
