@@ -29,7 +29,11 @@ add_library(pkb_warnings INTERFACE)
 target_compile_options(pkb_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
   -Wno-sign-conversion $<$<BOOL:${PKB_WARNINGS_AS_ERRORS}>:-Werror>)
 if(PKB_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # GCC 12 reports -Wmaybe-uninitialized inside libstdc++'s <regex> (std::function in
+  # _StateT) once ASan instrumentation changes inlining; cpp-httplib's routes instantiate it
+  # in server/. A false positive in a system header: keep it a warning in this build only.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+                      $<$<CXX_COMPILER_ID:GNU>:-Wno-error=maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
