@@ -23,29 +23,13 @@ for tool in wrk curl; do
 done
 [ -x "$BIN" ] || { echo "http_bench: $BIN not built (tools/build.sh)" >&2; exit 2; }
 
-# An ephemeral port nobody listens on.
-port=""
-for _ in $(seq 50); do
-  p=$((20000 + RANDOM % 30000))
-  if ! ss -Hltn "sport = :$p" | grep -q .; then port=$p; break; fi
-done
-[ -n "$port" ] || { echo "http_bench: no free port found" >&2; exit 2; }
-base="http://127.0.0.1:$port"
 work=$(mktemp -d)
 log="$work/server.log"
-"$BIN" serve --host 127.0.0.1 --port "$port" --workers 2 --http-threads "$HTTP_THREADS" 2>"$log" &
-pid=$!
-cleanup() {
-  if kill -0 "$pid" 2>/dev/null; then kill -TERM "$pid"; wait "$pid" || true; fi
-  rm -rf "$work"
-}
-trap cleanup EXIT
-for _ in $(seq 100); do
-  curl -sf "$base/readyz" >/dev/null 2>&1 && break
-  kill -0 "$pid" 2>/dev/null || { echo "http_bench: server exited:" >&2; cat "$log" >&2; exit 1; }
-  sleep 0.1
-done
-curl -sf "$base/readyz" >/dev/null || { echo "http_bench: server not ready" >&2; exit 1; }
+# shellcheck source=bench/serve_lib.sh
+source bench/serve_lib.sh
+pkb_cleanup_extra() { rm -rf "$work"; }
+pkb_start_server http_bench "$BIN" "$log" --workers 2 --http-threads "$HTTP_THREADS"
+base="http://127.0.0.1:$port"
 echo "http_bench: server pid $pid on $base (workers 2, http threads $HTTP_THREADS)"
 
 # (a) the cached result: end points of six ν values, ~8.6 KB of result JSON.

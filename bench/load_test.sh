@@ -16,25 +16,11 @@ QUEUE=${QUEUE:-16}
 for f in "$BIN" "$LOAD_TEST"; do
   [ -x "$f" ] || { echo "load_test.sh: $f not built (tools/build.sh)" >&2; exit 2; }
 done
-port=""
-for _ in $(seq 50); do
-  p=$((20000 + RANDOM % 30000))
-  if ! ss -Hltn "sport = :$p" | grep -q .; then port=$p; break; fi
-done
-[ -n "$port" ] || { echo "load_test.sh: no free port found" >&2; exit 2; }
 log=$(mktemp)
-"$BIN" serve --host 127.0.0.1 --port "$port" --workers 2 --queue-capacity "$QUEUE" 2>"$log" &
-pid=$!
-cleanup() {
-  if kill -0 "$pid" 2>/dev/null; then kill -TERM "$pid"; wait "$pid" || true; fi
-  rm -f "$log"
-}
-trap cleanup EXIT
-for _ in $(seq 100); do
-  curl -sf "http://127.0.0.1:$port/readyz" >/dev/null 2>&1 && break
-  kill -0 "$pid" 2>/dev/null || { echo "load_test.sh: server exited:" >&2; cat "$log" >&2; exit 1; }
-  sleep 0.1
-done
+# shellcheck source=bench/serve_lib.sh
+source bench/serve_lib.sh
+pkb_cleanup_extra() { rm -f "$log"; }
+pkb_start_server load_test.sh "$BIN" "$log" --workers 2 --queue-capacity "$QUEUE"
 echo "load_test.sh: server pid $pid on 127.0.0.1:$port (workers 2, queue capacity $QUEUE)"
 set +e
 "$LOAD_TEST" --port "$port" --clients "$CLIENTS" --duration-s "$DURATION_S"
