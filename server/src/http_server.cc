@@ -276,6 +276,13 @@ bool HttpServer::TryHold() {
 
 void HttpServer::Release() { held_.fetch_sub(1); }
 
+bool HttpServer::HoldStream(httplib::Response& res, const char* what) {
+  if (TryHold()) return true;
+  res.set_header("Retry-After", "1");
+  SendProblem(res, 503, "too-many-streams", "Service Unavailable", std::string("too many concurrent ") + what);
+  return false;
+}
+
 OperationSnapshot HttpServer::WaitDone(const Operation& op, Clock::time_point until) {
   OperationSnapshot s = op.Snapshot();
   while (!s.done() && !stopping_ && Clock::now() < until) {
@@ -602,11 +609,7 @@ void HttpServer::Events(const httplib::Request& req, httplib::Response& res) {
     SendProblem(res, 404, "not-found", "Not Found", "no such operation (it may have expired)");
     return;
   }
-  if (!TryHold()) {
-    res.set_header("Retry-After", "1");
-    SendProblem(res, 503, "too-many-streams", "Service Unavailable", "too many concurrent event streams");
-    return;
-  }
+  if (!HoldStream(res, "event streams")) return;
   res.set_header("Cache-Control", "no-store");
   auto seen = std::make_shared<std::uint64_t>(~std::uint64_t{0});
   res.set_chunked_content_provider(
@@ -798,11 +801,7 @@ void HttpServer::BatchResults(const httplib::Request& req, httplib::Response& re
     SendProblem(res, 404, "not-found", "Not Found", "no such batch (it may have expired)");
     return;
   }
-  if (!TryHold()) {
-    res.set_header("Retry-After", "1");
-    SendProblem(res, 503, "too-many-streams", "Service Unavailable", "too many concurrent streams");
-    return;
-  }
+  if (!HoldStream(res, "streams")) return;
   auto next = std::make_shared<std::size_t>(0);
   // One line per item, in item order, each written once the item is done:
   // {"index", "result_hash", "state", "result"} or {..., "error"}.

@@ -84,6 +84,8 @@ class HttpServer {
   void BatchResults(const httplib::Request& req, httplib::Response& res);
   void SendResult(httplib::Response& res, const std::string& hash, const CachedResult& result);
   bool TryHold();
+  // TryHold for a streaming response; when refused, answers 503 + Retry-After itself.
+  bool HoldStream(httplib::Response& res, const char* what);
   void Release();
   // Waits (in slices, so that Stop() interrupts it) until `op` is done or `until`.
   OperationSnapshot WaitDone(const Operation& op, Clock::time_point until);
