@@ -18,6 +18,10 @@ add_library(pkbarrier_core
   src/levelset/time_integration.cc
   src/levelset/slab_pool.cc
   src/levelset/level_set_solver.cc
+  src/capture/capture_target.cc
+  src/capture/capture_region.cc
+  src/capture/isosurface.cc
+  src/capture/engagement.cc
 )
 add_library(pkbarrier::core ALIAS pkbarrier_core)
 target_include_directories(pkbarrier_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
