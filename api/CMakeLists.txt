@@ -30,8 +30,10 @@ add_library(pkbarrier_api
   src/violation.cc
   src/problem.cc
   src/request.cc
+  src/capture_request.cc
   src/canonical.cc
   src/analysis.cc
+  src/capture_analysis.cc
 )
 add_library(pkbarrier::api ALIAS pkbarrier_api)
 target_include_directories(pkbarrier_api PUBLIC

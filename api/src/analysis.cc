@@ -15,6 +15,7 @@
 #include "pkbarrier/api/errors.h"
 #include "pkbarrier/api/json_output.h"
 #include "pkbarrier/api/version.h"
+#include "capture_analysis.h"
 
 namespace pkbarrier::api {
 namespace {
@@ -478,6 +479,14 @@ AnalysisRequest BandEndPointsRequestFor(const AnalysisRequest& partition) {
   return r;
 }
 
+AnalysisRequest CaptureRegionRequestFor(const AnalysisRequest& simulate) {
+  AnalysisRequest r;
+  r.kind = AnalysisKind::kCaptureRegion;
+  r.game = simulate.game;
+  r.capture_region.computation = simulate.simulate.value_function;
+  return r;
+}
+
 json RunAnalysis(const AnalysisRequest& request, const RunContext& run) {
   return RunAnalysisWith(request, run, AnalysisIntermediates{}, nullptr);
 }
@@ -490,7 +499,8 @@ json RunAnalysisWith(const AnalysisRequest& request, const RunContext& run,
   out["kind"] = AnalysisKindToString(request.kind);
   out["request"] = Canonicalize(request);
   const CvGame game = ResolveGame(request.game);  // InternalError if not validated
-  out["game"] = GameJson(game, request.game.altitude_ft);
+  const bool level_set = request.kind == AnalysisKind::kCaptureRegion || request.kind == AnalysisKind::kSimulate;
+  out["game"] = level_set ? LevelSetGameJson(request.game, request.game.altitude_ft) : GameJson(game, request.game.altitude_ft);
   // RunContext promises non-decreasing progress; some core calls restart it for inner
   // integrations (FindDispersalPoint's final trajectories), so forward only new maxima.
   double last_progress = 0.0;
@@ -506,6 +516,8 @@ json RunAnalysisWith(const AnalysisRequest& request, const RunContext& run,
       case AnalysisKind::kTrajectories: RunTrajectories(request, game, monotone, &out); break;
       case AnalysisKind::kDispersal: RunDispersal(request, game, monotone, given, produced, &out); break;
       case AnalysisKind::kPartition: RunPartition(request, game, monotone, given, produced, &out); break;
+      case AnalysisKind::kCaptureRegion: RunCaptureRegion(request, monotone, given, produced, &out); break;
+      case AnalysisKind::kSimulate: RunSimulate(request, monotone, given, produced, &out); break;
     }
   } catch (const std::invalid_argument& e) {
     throw InternalError(std::string("core rejected a validated request (a validation bug): ") + e.what());

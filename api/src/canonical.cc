@@ -1,6 +1,7 @@
 // The canonical request (request.h): defaults filled, only the fields of the kind.
 #include "pkbarrier/api/json_output.h"
 #include "pkbarrier/api/request.h"
+#include "capture_request.h"
 
 namespace pkbarrier::api {
 namespace {
@@ -50,6 +51,14 @@ json Canonicalize(const AnalysisRequest& r) {
     target["pk"] = g.target.pk;
   } else {
     target["contour_semi_minor_ft"] = g.target.contour_semi_minor_ft;
+  }
+  // The level-set kinds name the target's type and its δ (the others have no choice).
+  const bool level_set = r.kind == AnalysisKind::kCaptureRegion || r.kind == AnalysisKind::kSimulate;
+  if (level_set && g.target.shape == capture::TargetShape::kCircle) {
+    target = {{"type", "circle"}, {"radius_ft", g.target.radius_ft}};
+  } else if (level_set) {
+    target["type"] = "pk_contour";
+    target["boresight_tolerance_deg"] = g.target.boresight_tolerance_deg;
   }
   out["game"] = {{"model", g.model},
                  {"altitude_ft", g.altitude_ft},
@@ -108,6 +117,12 @@ json Canonicalize(const AnalysisRequest& r) {
                      {"singular_family_samples", r.band.singular_family_samples},
                      {"bins", r.band.bins},
                      {"horizon_s", r.band.horizon_s}};
+      break;
+    case AnalysisKind::kCaptureRegion:
+      out.update(CanonicalCaptureRegion(r.capture_region));
+      break;
+    case AnalysisKind::kSimulate:
+      out.update(CanonicalSimulate(r.simulate));
       break;
   }
   RequireFinite(out);

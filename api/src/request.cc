@@ -10,13 +10,15 @@
 #include <utility>
 
 #include "pkbarrier/api/errors.h"
+#include "capture_request.h"
+#include "request_reader.h"
 
 namespace pkbarrier::api {
 namespace {
 
 using nlohmann::json;
+using namespace request_reader;
 
-constexpr std::size_t kMaxViolations = 100;
 constexpr double kMaxSpeedOverrideFtS = 5000.0;
 constexpr double kMaxLoadFactor = 20.0;
 constexpr double kMaxTurnRateRadS = 5.0;
@@ -26,173 +28,6 @@ constexpr double kMaxSamplesPerTrajectory = 100000.0;
 constexpr double kMaxTotalSamples = 250000;
 constexpr int kMaxBandNuValues = 2000;
 constexpr int kMaxSearchSamples = 2000;
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
-
-// Collects violations, at most kMaxViolations of them (plus one saying how many more).
-class Checker {
- public:
-  explicit Checker(std::vector<Violation>* out) : out_(out) {}
-  void Add(std::string field, std::string rule, json value = nullptr) {
-    ++total_;
-    if (out_->size() < kMaxViolations) out_->push_back({std::move(field), std::move(rule), std::move(value)});
-  }
-  void Finish() {
-    if (total_ > kMaxViolations) {
-      out_->push_back({"", std::to_string(total_ - kMaxViolations) + " more violations not listed", nullptr});
-    }
-  }
-  std::size_t total() const { return total_; }
-
- private:
-  std::vector<Violation>* out_;
-  std::size_t total_ = 0;
-};
-
-// An object being read: Get() marks keys as known; RejectUnknown() reports the others.
-class Object {
- public:
-  Object(const json& value, std::string pointer, Checker* checker)
-      : value_(value), pointer_(std::move(pointer)), checker_(checker) {}
-
-  const json* Get(const std::string& key) {
-    known_.insert(key);
-    auto it = value_.find(key);
-    return it == value_.end() ? nullptr : &*it;
-  }
-  bool Has(const std::string& key) const { return value_.contains(key); }
-  // Marks `key` known without reading it (handled elsewhere, or rejected specifically).
-  void Skip(const std::string& key) { known_.insert(key); }
-  std::string Ptr(const std::string& key) const { return AppendPointer(pointer_, key); }
-  const std::string& pointer() const { return pointer_; }
-  const json& value() const { return value_; }
-  Checker& checker() { return *checker_; }
-
-  // Reports every key not read. Keys in `noted` get "unknown field (<note>)": fields that
-  // exist elsewhere in the contract but not here.
-  void RejectUnknown(const std::string& note = "", const std::set<std::string>& noted = {}) {
-    for (auto it = value_.begin(); it != value_.end(); ++it) {
-      if (known_.count(it.key()) == 0) {
-        const bool explain = !note.empty() && noted.count(it.key()) > 0;
-        checker_->Add(Ptr(it.key()), explain ? "unknown field (" + note + ")" : "unknown field", it.value());
-      }
-    }
-  }
-
- private:
-  const json& value_;
-  std::string pointer_;
-  Checker* checker_;
-  std::set<std::string> known_;
-};
-
-// A rule on a finite number: the sentence and the predicate.
-struct NumberRule {
-  std::string text;
-  std::function<bool(double)> ok;
-};
-
-NumberRule Positive() { return {"must be a finite number > 0", [](double v) { return v > 0.0; }}; }
-NumberRule OpenClosed(double lo, double hi) {
-  return {"must be a finite number within (" + Num(lo) + ", " + Num(hi) + "]",
-          [lo, hi](double v) { return v > lo && v <= hi; }};
-}
-NumberRule Open(double lo, double hi) {
-  return {"must be a finite number within (" + Num(lo) + ", " + Num(hi) + ")",
-          [lo, hi](double v) { return v > lo && v < hi; }};
-}
-NumberRule Closed(double lo, double hi) {
-  return {"must be a finite number within [" + Num(lo) + ", " + Num(hi) + "]",
-          [lo, hi](double v) { return v >= lo && v <= hi; }};
-}
-
-// Checks a present value against a number rule; reports and returns false otherwise.
-bool CheckNumber(Checker& c, const json& v, const std::string& ptr, const NumberRule& rule, double* out) {
-  if (!v.is_number()) {
-    c.Add(ptr, rule.text, v);
-    return false;
-  }
-  const double d = v.get<double>();
-  if (!std::isfinite(d) || !rule.ok(d)) {
-    c.Add(ptr, rule.text, v);
-    return false;
-  }
-  *out = d;
-  return true;
-}
-
-// Reads an optional (or required) number field into *out (left at its default when absent).
-bool ReadNumber(Object& o, const std::string& key, const NumberRule& rule, double* out,
-                bool required = false) {
-  const json* v = o.Get(key);
-  if (!v) {
-    if (required) o.checker().Add(o.Ptr(key), "is required (" + rule.text + ")");
-    return !required;
-  }
-  return CheckNumber(o.checker(), *v, o.Ptr(key), rule, out);
-}
-
-bool CheckInteger(Checker& c, const json& v, const std::string& ptr, long lo, long hi, long* out) {
-  const std::string rule = "must be an integer within [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-  double d = 0.0;
-  if (v.is_number_integer() || v.is_number_unsigned()) {
-    if (v.is_number_unsigned() && v.get<unsigned long long>() > static_cast<unsigned long long>(hi)) {
-      c.Add(ptr, rule, v);
-      return false;
-    }
-    const long long i = v.get<long long>();
-    if (i < lo || i > hi) {
-      c.Add(ptr, rule, v);
-      return false;
-    }
-    *out = static_cast<long>(i);
-    return true;
-  }
-  if (v.is_number_float()) {
-    d = v.get<double>();
-    if (std::isfinite(d) && d == std::floor(d) && d >= static_cast<double>(lo) && d <= static_cast<double>(hi)) {
-      *out = static_cast<long>(d);
-      return true;
-    }
-  }
-  c.Add(ptr, rule, v);
-  return false;
-}
-
-template <typename Int>
-bool ReadInteger(Object& o, const std::string& key, long lo, long hi, Int* out, bool required = false) {
-  const json* v = o.Get(key);
-  if (!v) {
-    if (required) {
-      o.checker().Add(o.Ptr(key), "is required (an integer within [" + std::to_string(lo) + ", " +
-                                      std::to_string(hi) + "])");
-    }
-    return !required;
-  }
-  long value = 0;
-  if (!CheckInteger(o.checker(), *v, o.Ptr(key), lo, hi, &value)) return false;
-  *out = static_cast<Int>(value);
-  return true;
-}
-
-// Returns the object at `key`, or nullptr (reporting a violation if it is present but not an object).
-const json* GetObject(Object& o, const std::string& key, bool required = false) {
-  const json* v = o.Get(key);
-  if (!v) {
-    if (required) o.checker().Add(o.Ptr(key), "is required (an object)");
-    return nullptr;
-  }
-  if (!v->is_object()) {
-    o.checker().Add(o.Ptr(key), "must be an object", *v);
-    return nullptr;
-  }
-  return v;
-}
 
 // --- value lists (ν lists, contour lists) ----------------------------------------------
 
@@ -336,11 +171,27 @@ void ReadPlayer(Object& game_obj, const std::string& key, bool altitude_ok, doub
   }
 }
 
-void ReadTarget(Object& game_obj, TargetRequest* target) {
+// level_set: the kind is capture_region or simulate (type circle and δ are theirs).
+void ReadTarget(Object& game_obj, bool level_set, TargetRequest* target) {
   const json* tv = GetObject(game_obj, "target");
   if (!tv) return;
   Checker& c = game_obj.checker();
   Object o(*tv, game_obj.Ptr("target"), &c);
+  if (level_set) {
+    std::string type = "pk_contour";
+    if (ReadChoice(o, "type", {"pk_contour", "circle"}, &type) && type == "circle") {
+      target->shape = capture::TargetShape::kCircle;
+      ReadNumber(o, "radius_ft", OpenClosed(0.0, kMaxLengthFt), &target->radius_ft, true);
+      o.RejectUnknown("a circle target has only type and radius_ft",
+                      {"pk", "contour_semi_minor_ft", "contour_model", "boresight_tolerance_deg"});
+      return;
+    }
+    ReadNumber(o, "boresight_tolerance_deg", OpenClosed(0.0, 45.0), &target->boresight_tolerance_deg);
+  } else if (const json* type = o.Get("type")) {
+    if (!(type->is_string() && *type == "pk_contour")) {
+      c.Add(o.Ptr("type"), "must be \"pk_contour\" (type \"circle\" is for kinds capture_region and simulate)", *type);
+    }
+  }
   bool model_ok = true;
   if (const json* mv = GetObject(o, "contour_model")) {
     Object m(*mv, o.Ptr("contour_model"), &c);
@@ -379,7 +230,7 @@ void ReadTarget(Object& game_obj, TargetRequest* target) {
                                    : Positive(),
                           &target->contour_semi_minor_ft);
   }
-  o.RejectUnknown();
+  o.RejectUnknown(level_set ? "" : "only kinds capture_region and simulate use it", {"boresight_tolerance_deg", "radius_ft"});
   if (model_ok && value_ok && !(target->SemiMinorFt() < target->contour_model.offset_ft)) {
     c.Add(o.Ptr("contour_model") + "/offset_ft",
           "must be > the contour's semi-minor axis (" + Num(target->SemiMinorFt()) +
@@ -388,7 +239,7 @@ void ReadTarget(Object& game_obj, TargetRequest* target) {
   }
 }
 
-void ReadGame(Object& top, GameRequest* game, bool* ok_out) {
+void ReadGame(Object& top, bool level_set, GameRequest* game, bool* ok_out) {
   const std::size_t before = top.checker().total();
   const json* gv = GetObject(top, "game", true);
   if (gv) {
@@ -406,17 +257,21 @@ void ReadGame(Object& top, GameRequest* game, bool* ok_out) {
         ReadNumber(o, "altitude_ft", Closed(kMinAltitudeFt, kMaxAltitudeFt), &game->altitude_ft);
     ReadPlayer(o, "pursuer", altitude_ok, game->altitude_ft, &game->pursuer);
     ReadPlayer(o, "evader", altitude_ok, game->altitude_ft, &game->evader);
-    ReadTarget(o, &game->target);
+    ReadTarget(o, level_set, &game->target);
     o.RejectUnknown();
   }
   *ok_out = top.checker().total() == before;
+}
+
+bool IsLevelSetKind(AnalysisKind kind) {
+  return kind == AnalysisKind::kCaptureRegion || kind == AnalysisKind::kSimulate;
 }
 
 // --- integration -----------------------------------------------------------------------
 
 void ReadIntegration(Object& top, AnalysisKind kind, bool kind_known, IntegrationRequest* in) {
   // Endpoints integrate nothing: "integration" is then an unknown field.
-  if (kind_known && kind == AnalysisKind::kEndpoints) return;
+  if (kind_known && (kind == AnalysisKind::kEndpoints || IsLevelSetKind(kind))) return;
   const json* iv = GetObject(top, "integration");
   if (!iv) return;
   Object o(*iv, "/integration", &top.checker());
@@ -459,6 +314,14 @@ void CheckSampleSpacing(Checker& c, const json& top, double spacing, double hori
 }
 
 // --- kinds -----------------------------------------------------------------------------
+
+// Every kind-specific top-level key, of any kind.
+std::set<std::string> KindKeys() {
+  std::set<std::string> keys = {"nu", "loci", "forward_check_s", "end_points", "stop", "search", "band"};
+  for (const char* key : kCaptureRegionKeys) keys.insert(key);
+  for (const char* key : kSimulateKeys) keys.insert(key);
+  return keys;
+}
 
 void ReadEndpoints(Object& top, const GameRequest& game, bool game_ok, EndpointsRequest* r) {
   Checker& c = top.checker();
@@ -648,13 +511,14 @@ const char* AnalysisKindToString(AnalysisKind kind) {
     case AnalysisKind::kTrajectories: return "trajectories";
     case AnalysisKind::kDispersal: return "dispersal";
     case AnalysisKind::kPartition: return "partition";
+    case AnalysisKind::kCaptureRegion: return "capture_region";
+    case AnalysisKind::kSimulate: return "simulate";
   }
   return "unknown";
 }
 
 bool StringToAnalysisKind(std::string_view name, AnalysisKind* kind) {
-  for (AnalysisKind k : {AnalysisKind::kEndpoints, AnalysisKind::kTrajectories, AnalysisKind::kDispersal,
-                         AnalysisKind::kPartition}) {
+  for (AnalysisKind k : kAllAnalysisKinds) {
     if (name == AnalysisKindToString(k)) {
       *kind = k;
       return true;
@@ -689,19 +553,19 @@ Expected<AnalysisRequest, std::vector<Violation>> ValidateAnalysisRequest(const 
   bool kind_known = false;
   const json* kv = top.Get("kind");
   if (!kv) {
-    c.Add("/kind", "is required (one of: endpoints, trajectories, dispersal, partition)");
+    c.Add("/kind", "is required (one of: endpoints, trajectories, dispersal, partition, capture_region, simulate)");
   } else if (kv->is_string() && StringToAnalysisKind(kv->get<std::string>(), &r.kind)) {
     kind_known = true;
   } else {
-    c.Add("/kind", "must be one of: endpoints, trajectories, dispersal, partition", *kv);
+    c.Add("/kind", "must be one of: endpoints, trajectories, dispersal, partition, capture_region, simulate", *kv);
   }
   bool game_ok = false;
-  ReadGame(top, &r.game, &game_ok);
+  ReadGame(top, kind_known && IsLevelSetKind(r.kind), &r.game, &game_ok);
   ReadIntegration(top, r.kind, kind_known, &r.integration);
   const IntegrationRequest& in = r.integration;
   if (!kind_known) {
     // The kind-specific fields cannot be checked without a kind; do not call them unknown.
-    for (const char* key : {"nu", "loci", "forward_check_s", "end_points", "stop", "search", "band"}) top.Skip(key);
+    for (const std::string& key : KindKeys()) top.Skip(key);
   } else {
     switch (r.kind) {
       case AnalysisKind::kEndpoints:
@@ -720,9 +584,16 @@ Expected<AnalysisRequest, std::vector<Violation>> ValidateAnalysisRequest(const 
                            "2 * search.horizon_s + search.max_dwell_s");
         break;
       }
+      case AnalysisKind::kCaptureRegion:
+        ReadCaptureRegion(top, r.game, game_ok, &r.capture_region);
+        break;
+      case AnalysisKind::kSimulate:
+        ReadSimulate(top, r.game, game_ok, &r.simulate);
+        break;
     }
-    top.RejectUnknown(std::string("not used by kind ") + AnalysisKindToString(r.kind),
-                      {"integration", "nu", "loci", "forward_check_s", "end_points", "stop", "search", "band"});
+    std::set<std::string> noted = KindKeys();
+    noted.insert("integration");
+    top.RejectUnknown(std::string("not used by kind ") + AnalysisKindToString(r.kind), noted);
   }
   if (c.total() == 0) {
     // Belt and braces: the resolved game must satisfy core's own checks.
@@ -762,6 +633,42 @@ CvGame ResolveGame(const GameRequest& g) {
   } catch (const std::invalid_argument& e) {
     throw InternalError(std::string("resolving the game: ") + e.what());
   }
+}
+
+levelset::CvGameParameters ResolveLevelSetGame(const GameRequest& g) {
+  const CvGame game = ResolveGame(g);
+  levelset::CvGameParameters p;
+  p.pursuer_speed = game.pursuer_speed_ft_s;
+  p.evader_speed = game.evader_speed_ft_s;
+  p.pursuer_max_turn = game.gravity_ft_s2 * game.pursuer_u_max / game.pursuer_speed_ft_s;
+  p.evader_max_turn = game.gravity_ft_s2 * game.evader_u_max / game.evader_speed_ft_s;
+  return p;
+}
+
+capture::CaptureTarget ResolveCaptureTarget(const GameRequest& g, const CaptureSchemeRequest& scheme) {
+  constexpr double kDegree = 3.14159265358979323846 / 180.0;
+  capture::CaptureTarget t;
+  t.shape = g.target.shape;
+  t.radius_ft = g.target.radius_ft;
+  t.contour.model = g.target.contour_model;
+  t.contour.semi_minor_ft = g.target.SemiMinorFt();
+  t.boresight_tolerance_rad = g.target.boresight_tolerance_deg * kDegree;
+  t.angle_scale_ft = scheme.angle_scale_ft_per_rad;
+  std::string error;
+  if (!t.IsValid(&error)) throw InternalError("resolved capture target is invalid: " + error);
+  return t;
+}
+
+levelset::LevelSetOptions ResolveLevelSetOptions(const CaptureComputationRequest& c) {
+  levelset::LevelSetOptions o;
+  o.spatial = c.scheme.spatial;
+  o.time = c.scheme.time;
+  o.cfl = c.scheme.cfl;
+  o.dissipation = c.scheme.dissipation;
+  o.horizon = c.horizon_s;
+  o.convergence = c.convergence;
+  o.convergence_window = c.convergence_window_s;
+  return o;
 }
 
 }  // namespace pkbarrier::api

@@ -232,6 +232,49 @@ void AnalysisService::Finished(const std::shared_ptr<Operation>& op) {
   running_.erase(op);
 }
 
+namespace {
+
+// One intermediate result a request depends on: its own request (whose result hash is the
+// cache key) and which member of AnalysisIntermediates it is.
+struct Dependency {
+  api::AnalysisRequest request;
+  std::string hash;
+  enum class Member { kDispersal, kEndPoints, kCaptureRegion } member;
+
+  api::AnalysisIntermediates Pick(const api::AnalysisIntermediates& all) const {
+    api::AnalysisIntermediates one;
+    switch (member) {
+      case Member::kDispersal: one.dispersal = all.dispersal; break;
+      case Member::kEndPoints: one.end_points = all.end_points; break;
+      case Member::kCaptureRegion: one.capture_region = all.capture_region; break;
+    }
+    return one;
+  }
+};
+
+std::vector<Dependency> DependenciesOf(const api::AnalysisRequest& r) {
+  std::vector<Dependency> out;
+  auto add = [&out](api::AnalysisRequest request, Dependency::Member member) {
+    std::string hash = ResultHash(request);
+    out.push_back({std::move(request), std::move(hash), member});
+  };
+  if (r.kind == api::AnalysisKind::kPartition) {
+    add(api::DispersalRequestFor(r), Dependency::Member::kDispersal);
+    add(api::BandEndPointsRequestFor(r), Dependency::Member::kEndPoints);
+  } else if (r.kind == api::AnalysisKind::kSimulate && r.simulate.UsesValueFunction()) {
+    add(api::CaptureRegionRequestFor(r), Dependency::Member::kCaptureRegion);
+  }
+  return out;
+}
+
+void MergeInto(api::AnalysisIntermediates* into, const api::AnalysisIntermediates& from) {
+  if (from.dispersal) into->dispersal = from.dispersal;
+  if (from.end_points) into->end_points = from.end_points;
+  if (from.capture_region) into->capture_region = from.capture_region;
+}
+
+}  // namespace
+
 void AnalysisService::CacheIntermediate(const std::string& hash, const api::AnalysisRequest& request,
                                         const api::AnalysisIntermediates& intermediates) {
   // Renders the dependency's own result document from the core object (no computation):
@@ -275,16 +318,13 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
   // operation done also sees it counted.
   std::function<void()> publish;
   try {
-    // A partition depends on a dispersal result and an end-point set: take them from the
-    // cache when it has them (counted as hits or misses), and cache what it computed.
+    // A partition depends on a dispersal result and an end-point set, a simulate with an
+    // optimal strategy on a value function: take them from the cache when it has them
+    // (counted as hits or misses), and cache what was computed here under their own keys.
     api::AnalysisIntermediates given, produced;
-    std::string dispersal_hash, end_points_hash;
-    const bool partition = op->request().kind == api::AnalysisKind::kPartition;
-    if (partition) {
-      dispersal_hash = ResultHash(api::DispersalRequestFor(op->request()));
-      end_points_hash = ResultHash(api::BandEndPointsRequestFor(op->request()));
-      if (auto c = cache_->Get(dispersal_hash)) given.dispersal = c->intermediates.dispersal;
-      if (auto c = cache_->Get(end_points_hash)) given.end_points = c->intermediates.end_points;
+    const std::vector<Dependency> dependencies = DependenciesOf(op->request());
+    for (const Dependency& d : dependencies) {
+      if (auto c = cache_->Get(d.hash)) MergeInto(&given, d.Pick(c->intermediates));
     }
     const nlohmann::json result = analyze_with_(op->request(), run, given, &produced);
     const std::string status = result.value("status", "");
@@ -306,13 +346,12 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
       cached->body = api::DumpJson(result, -1);
       cached->status = status;
       cached->message = result.value("message", "");
-      if (!partition) cached->intermediates = produced;
+      if (dependencies.empty()) cached->intermediates = produced;  // its own (endpoints, dispersal, capture_region)
       cache_->Put(op->result_hash(), cached);
-      if (partition && !given.dispersal && produced.dispersal) {
-        CacheIntermediate(dispersal_hash, api::DispersalRequestFor(op->request()), {produced.dispersal, nullptr});
-      }
-      if (partition && !given.end_points && produced.end_points) {
-        CacheIntermediate(end_points_hash, api::BandEndPointsRequestFor(op->request()), {nullptr, produced.end_points});
+      for (const Dependency& d : dependencies) {
+        const api::AnalysisIntermediates mine = d.Pick(produced);
+        if (!d.Pick(given).Empty() || mine.Empty()) continue;
+        CacheIntermediate(d.hash, d.request, mine);
       }
       publish = [op, cached] { op->Succeed(std::shared_ptr<const std::string>(cached, &cached->body)); };
       outcome = status == "ok" ? "ok" : "not_ok";

@@ -22,6 +22,9 @@ std::size_t CachedResult::Bytes() const {
       bytes += t->samples.size() * sizeof(TrajectoryPoint) + t->events.size() * sizeof(TrajectoryEvent);
     }
   }
+  if (const auto& c = intermediates.capture_region) {
+    bytes += sizeof(capture::CaptureRegion) + c->values.size() * sizeof(double);
+  }
   if (const auto& e = intermediates.end_points) {
     bytes += sizeof(EndPointSet) + e->points.size() * sizeof(EndPoint) + e->nus_without_root.size() * sizeof(double);
   }

@@ -35,8 +35,7 @@ const json& Schema(const std::string& name) { return Document().at("components")
 // Every analysis kind of the C++ enum, by walking it through AnalysisKindToString.
 std::set<std::string> CodeKinds() {
   std::set<std::string> kinds;
-  for (AnalysisKind kind : {AnalysisKind::kEndpoints, AnalysisKind::kTrajectories, AnalysisKind::kDispersal,
-                            AnalysisKind::kPartition}) {
+  for (AnalysisKind kind : kAllAnalysisKinds) {
     kinds.insert(AnalysisKindToString(kind));
   }
   return kinds;
@@ -138,7 +137,7 @@ TEST(OpenApiTest, KindEnumIsExactlyTheKindsTheParserAccepts) {
     EXPECT_EQ(AnalysisKindToString(kind), name);
   }
   AnalysisKind unchanged = AnalysisKind::kPartition;
-  EXPECT_FALSE(StringToAnalysisKind("capture_region", &unchanged));
+  EXPECT_FALSE(StringToAnalysisKind("capture", &unchanged));
 
   // The request is one schema per kind, selected by the "kind" discriminator.
   const json& request = Schema("AnalysisRequest");

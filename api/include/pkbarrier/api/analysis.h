@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pkbarrier/capture/capture_region.h"
 #include "pkbarrier/dispersal.h"
 #include "pkbarrier/endpoints.h"
 
@@ -36,6 +37,10 @@ nlohmann::json RunAnalysis(const AnalysisRequest& request, const RunContext& run
 struct AnalysisIntermediates {
   std::shared_ptr<const DispersalResult> dispersal;  // of kind dispersal, or a partition's
   std::shared_ptr<const EndPointSet> end_points;     // of kind endpoints, or a partition's band
+  // The value function of kind capture_region, or the one a simulate's optimal strategy uses.
+  std::shared_ptr<const capture::CaptureRegion> capture_region;
+
+  bool Empty() const { return !dispersal && !end_points && !capture_region; }
 };
 
 // The requests whose results a partition depends on: its dispersal (same game, search
@@ -43,10 +48,14 @@ struct AnalysisIntermediates {
 // forward check). Their result hashes are the cache keys of the intermediates.
 AnalysisRequest DispersalRequestFor(const AnalysisRequest& partition);
 AnalysisRequest BandEndPointsRequestFor(const AnalysisRequest& partition);
+// The capture_region request (same game and computation, default outputs) whose value
+// function a simulate with an optimal strategy uses.
+AnalysisRequest CaptureRegionRequestFor(const AnalysisRequest& simulate);
 
 // RunAnalysis that takes the intermediates in `given` instead of computing them (they
 // must be the results of the requests above, or of `request` itself for kinds endpoints
-// and dispersal) and reports in `*produced` (may be null) the ones it used or computed.
+// and dispersal; or of CaptureRegionRequestFor for simulate, or of `request` itself for
+// capture_region) and reports in `*produced` (may be null) the ones it used or computed.
 // Same document as RunAnalysis, bit for bit.
 nlohmann::json RunAnalysisWith(const AnalysisRequest& request, const RunContext& run,
                                const AnalysisIntermediates& given, AnalysisIntermediates* produced);

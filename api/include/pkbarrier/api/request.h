@@ -8,6 +8,7 @@
 #ifndef PKBARRIER_API_REQUEST_H_
 #define PKBARRIER_API_REQUEST_H_
 
+#include <array>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -16,6 +17,8 @@
 #include <nlohmann/json.hpp>
 
 #include "pkbarrier/aircraft.h"
+#include "pkbarrier/capture/capture_region.h"
+#include "pkbarrier/capture/engagement.h"
 #include "pkbarrier/backward.h"
 #include "pkbarrier/dispersal.h"
 #include "pkbarrier/endpoints.h"
@@ -28,7 +31,10 @@
 
 namespace pkbarrier::api {
 
-enum class AnalysisKind { kEndpoints, kTrajectories, kDispersal, kPartition };
+enum class AnalysisKind { kEndpoints, kTrajectories, kDispersal, kPartition, kCaptureRegion, kSimulate };
+inline constexpr AnalysisKind kAllAnalysisKinds[] = {AnalysisKind::kEndpoints,     AnalysisKind::kTrajectories,
+                                                     AnalysisKind::kDispersal,     AnalysisKind::kPartition,
+                                                     AnalysisKind::kCaptureRegion, AnalysisKind::kSimulate};
 const char* AnalysisKindToString(AnalysisKind kind);
 // Returns false (and leaves *kind unchanged) for an unknown name.
 bool StringToAnalysisKind(std::string_view name, AnalysisKind* kind);
@@ -54,6 +60,13 @@ struct PlayerRequest {
 };
 
 struct TargetRequest {
+  // "pk_contour" (default: the thesis's P_K contour) or "circle" (a kill radius; kinds
+  // capture_region and simulate only).
+  capture::TargetShape shape = capture::TargetShape::kPkBoresight;
+  double radius_ft = 0.0;  // when shape is kCircle
+  // δ of the level-set terminal set |ε| ≤ δ (capture_region and simulate only; the other
+  // kinds use the exact boresight, δ → 0).
+  double boresight_tolerance_deg = 2.0;
   // Exactly one of pk / contour_semi_minor_ft was given (the canonical form keeps the
   // one given: converting is not exact in floating point).
   bool given_as_pk = false;
@@ -124,6 +137,46 @@ struct BandRequest {
   double horizon_s = PartitionOptions{}.band_horizon_s;
 };
 
+// The level-set computation of kind capture_region (and the value function of simulate).
+struct CaptureSchemeRequest {
+  levelset::SpatialScheme spatial = levelset::SpatialScheme::kEno2;
+  levelset::TimeScheme time = levelset::TimeScheme::kRk2;
+  double cfl = 0.75;
+  levelset::Dissipation dissipation = levelset::Dissipation::kGlobal;
+  // s of the target function l = max(contour part, s·(|ε| − δ)) (capture_target.h), ft/rad.
+  double angle_scale_ft_per_rad = capture::CaptureTarget{}.angle_scale_ft;
+};
+
+struct CaptureComputationRequest {
+  capture::CaptureGridSpec grid;  // psi_periodic unless grid.psi_deg was given
+  CaptureSchemeRequest scheme;
+  double horizon_s = 30.0;
+  levelset::ConvergenceCriterion convergence = levelset::ConvergenceCriterion::kZeroLevelSet;
+  double convergence_window_s = 1.0;
+};
+
+struct CaptureRegionRequest {
+  CaptureComputationRequest computation;
+  std::vector<std::array<double, 3>> probe;  // [X ft, Y ft, ψ rad]
+  std::vector<double> slice_psi_deg = {0.0};
+  bool isosurface = true;
+  int isosurface_stride = 1;
+  bool values_base64 = false;  // output.values "base64_float32"
+};
+
+struct SimulateRequest {
+  capture::EBodyState start;
+  capture::Strategy pursuer = capture::Strategy::kOptimal;
+  capture::Strategy evader = capture::Strategy::kOptimal;
+  CaptureComputationRequest value_function;  // used when a strategy is optimal
+  double horizon_s = 60.0;
+  double step_s = 0.01;
+  double sample_spacing_s = 0.1;
+  bool UsesValueFunction() const {
+    return pursuer == capture::Strategy::kOptimal || evader == capture::Strategy::kOptimal;
+  }
+};
+
 struct AnalysisRequest {
   AnalysisKind kind = AnalysisKind::kEndpoints;
   GameRequest game;
@@ -133,6 +186,8 @@ struct AnalysisRequest {
   TrajectoriesRequest trajectories;
   SearchRequest search;
   BandRequest band;
+  CaptureRegionRequest capture_region;
+  SimulateRequest simulate;
 };
 
 // Upper bounds of the contract (also stated in the rules of the violations).
@@ -143,6 +198,13 @@ inline constexpr int kMaxTrajectories = 2000;
 inline constexpr int kMaxTrajectoryNuValues = 500;
 inline constexpr int kMaxLociContours = 1000;
 inline constexpr long kMaxLociWork = 20000;  // ν values × contours
+// Level-set grids: nodes per dimension and in all (~15 doubles per node: ≤ 500 MB).
+inline constexpr int kMaxGridNodesPerDim = 1001;
+inline constexpr long kMaxGridNodes = 4000000;
+inline constexpr int kMaxProbePoints = 10000;
+inline constexpr int kMaxSlices = 36;
+inline constexpr long kMaxSimulationSteps = 10000000;
+inline constexpr long kMaxSimulationSamples = 100000;
 
 // Parses and validates a request body: every violation is collected (not just the
 // first). On success the request has every default filled in.
@@ -161,6 +223,13 @@ nlohmann::json Canonicalize(const AnalysisRequest& request);
 // The resolved core game. Throws InternalError if the request was not validated (the
 // core's preconditions fail).
 CvGame ResolveGame(const GameRequest& game);
+
+// The level-set game and terminal set of kinds capture_region and simulate: speeds, turn
+// rates ω_max = g·u_max/V from ResolveGame, and the target (pk contour with δ and the
+// scheme's angle scale, or the circle).
+levelset::CvGameParameters ResolveLevelSetGame(const GameRequest& game);
+capture::CaptureTarget ResolveCaptureTarget(const GameRequest& game, const CaptureSchemeRequest& scheme);
+levelset::LevelSetOptions ResolveLevelSetOptions(const CaptureComputationRequest& computation);
 
 }  // namespace pkbarrier::api
 

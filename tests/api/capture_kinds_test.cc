@@ -1,0 +1,219 @@
+// The level-set kinds capture_region and simulate: validation naming the field and rule,
+// canonical form, and the result documents on small in-process requests.
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "pkbarrier/api/analysis.h"
+#include "pkbarrier/api/request.h"
+#include "test_util.h"
+
+namespace pkbarrier::api {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kPi = 3.14159265358979323846;
+
+// The game of two identical cars on a coarse grid: fast enough for a unit test.
+json Air3d(const std::string& kind) {
+  json doc = {{"kind", kind},
+              {"game",
+               {{"pursuer", {{"speed_ft_s", 5}, {"turn_rate_rad_s", 1}}},
+                {"evader", {{"speed_ft_s", 5}, {"turn_rate_rad_s", 1}}},
+                {"target", {{"type", "circle"}, {"radius_ft", 5}}}}}};
+  const json computation = {{"grid", {{"x_ft", {{"min", -6}, {"max", 20}, {"nodes", 27}}},
+                                      {"y_ft", {{"min", -10}, {"max", 10}, {"nodes", 21}}},
+                                      {"psi_nodes", 24}}},
+                            {"scheme", {{"spatial", "eno2"}, {"time", "rk2"}}},
+                            {"horizon_s", 2.8}};
+  if (kind == "capture_region") {
+    doc.update(computation);
+  } else {
+    doc["capture_region"] = computation;
+  }
+  return doc;
+}
+
+std::vector<Violation> Violations(const json& doc) {
+  auto r = ParseAnalysisRequest(doc.dump(), Limits{});
+  EXPECT_FALSE(r.has_value()) << doc.dump();
+  return r.has_value() ? std::vector<Violation>{} : r.error();
+}
+
+::testing::AssertionResult HasViolation(const std::vector<Violation>& vs, const std::string& field,
+                                        const std::string& rule_part) {
+  for (const Violation& v : vs) {
+    if (v.field == field && v.rule.find(rule_part) != std::string::npos) return ::testing::AssertionSuccess();
+  }
+  auto failure = ::testing::AssertionFailure() << "no violation at '" << field << "' containing '" << rule_part << "':";
+  for (const Violation& v : vs) failure << "\n  " << FormatViolation(v);
+  return failure;
+}
+
+AnalysisRequest ParseOk(const json& doc) {
+  auto r = ParseAnalysisRequest(doc.dump(), Limits{});
+  if (!r.has_value()) {
+    for (const Violation& v : r.error()) ADD_FAILURE() << FormatViolation(v);
+    return {};
+  }
+  return r.value();
+}
+
+TEST(CaptureKinds, BadInputNamesTheFieldAndTheRule) {
+  json d = Air3d("capture_region");
+  d["grid"]["x_ft"]["nodes"] = 3;
+  d["scheme"]["spatial"] = "weno7";
+  d["scheme"]["cfl"] = 1.5;
+  d["horizon_s"] = -1;
+  d["probe"] = json::array({json::array({1, 2})});
+  d["output"] = {{"values", "float64"}};
+  const auto vs = Violations(d);
+  EXPECT_TRUE(HasViolation(vs, "/grid/x_ft/nodes", "integer within [5, 1001]"));
+  EXPECT_TRUE(HasViolation(vs, "/scheme/spatial", "one of: upwind1, eno2, eno3, weno5"));
+  EXPECT_TRUE(HasViolation(vs, "/scheme/cfl", "(0, 1]"));
+  EXPECT_TRUE(HasViolation(vs, "/horizon_s", "(0, 600]"));
+  EXPECT_TRUE(HasViolation(vs, "/probe/0", "[x_ft, y_ft, psi_rad]"));
+  EXPECT_TRUE(HasViolation(vs, "/output/values", "none, base64_float32"));
+  // Too many nodes in all.
+  json big = Air3d("capture_region");
+  big["grid"] = {{"x_ft", {{"min", 0}, {"max", 1}, {"nodes", 1000}}},
+                 {"y_ft", {{"min", 0}, {"max", 1}, {"nodes", 1000}}},
+                 {"psi_nodes", 100}};
+  EXPECT_TRUE(HasViolation(Violations(big), "/grid", "at most 4000000 nodes"));
+  // A circle target needs a grid; δ and the circle belong to the level-set kinds only.
+  json no_grid = Air3d("capture_region");
+  no_grid.erase("grid");
+  EXPECT_TRUE(HasViolation(Violations(no_grid), "/grid", "is required"));
+  json partition = {{"kind", "partition"},
+                    {"game", {{"pursuer", {{"speed_ft_s", 850}}}, {"evader", {{"speed_ft_s", 780}}},
+                              {"target", {{"pk", 0.5}, {"boresight_tolerance_deg", 2}}}}}};
+  EXPECT_TRUE(HasViolation(Violations(partition), "/game/target/boresight_tolerance_deg",
+                           "only kinds capture_region and simulate"));
+  partition["game"]["target"] = {{"type", "circle"}, {"radius_ft", 100}};
+  EXPECT_TRUE(HasViolation(Violations(partition), "/game/target/type", "pk_contour"));
+  json circle_pk = Air3d("capture_region");
+  circle_pk["game"]["target"]["pk"] = 0.5;
+  EXPECT_TRUE(HasViolation(Violations(circle_pk), "/game/target/pk", "a circle target has only type and radius_ft"));
+  // A capture_region field is unknown to another kind, with the reason.
+  json endpoints = {{"kind", "endpoints"},
+                    {"game", {{"pursuer", {{"speed_ft_s", 850}}}, {"evader", {{"speed_ft_s", 780}}}}},
+                    {"grid", json::object()}};
+  EXPECT_TRUE(HasViolation(Violations(endpoints), "/grid", "not used by kind endpoints"));
+}
+
+TEST(CaptureKinds, SimulateValidation) {
+  json d = Air3d("simulate");
+  d["start"] = {{"x_ft", 40.0}, {"y_ft", 0.0}, {"psi_rad", 0.0}};  // outside the grid
+  d["strategies"] = {{"pursuer", "optimal"}, {"evader", "loop"}};
+  d["step_s"] = 0.0;
+  const auto vs = Violations(d);
+  EXPECT_TRUE(HasViolation(vs, "/strategies/evader", "one of: optimal, hard_left"));
+  EXPECT_TRUE(HasViolation(vs, "/step_s", "[0.0001, 1]"));
+  json outside = Air3d("simulate");
+  outside["start"] = {{"x_ft", 40.0}, {"y_ft", 0.0}, {"psi_rad", 0.0}};
+  EXPECT_TRUE(HasViolation(Violations(outside), "/start", "inside the value function's grid"));
+  json missing = Air3d("simulate");
+  EXPECT_TRUE(HasViolation(Violations(missing), "/start", "is required"));
+  json no_region = Air3d("simulate");
+  no_region.erase("capture_region");
+  no_region["start"] = {{"x_ft", 10.0}, {"y_ft", 0.0}, {"psi_rad", 3.0}};
+  EXPECT_TRUE(HasViolation(Violations(no_region), "/capture_region", "is required with an optimal strategy"));
+  // Without an optimal strategy no value function is needed, and none enters the cache key.
+  no_region["strategies"] = {{"pursuer", "pure_pursuit"}, {"evader", "straight"}};
+  const AnalysisRequest r = ParseOk(no_region);
+  EXPECT_FALSE(Canonicalize(r).contains("capture_region"));
+}
+
+TEST(CaptureKinds, CanonicalFormReparsesToItself) {
+  for (const char* kind : {"capture_region", "simulate"}) {
+    json d = Air3d(kind);
+    if (std::string(kind) == "simulate") d["start"] = {{"x_ft", 10.0}, {"y_ft", 0.0}, {"psi_rad", 3.0}};
+    const json canonical = Canonicalize(ParseOk(d));
+    EXPECT_EQ(Canonicalize(ParseOk(canonical)), canonical) << kind;
+    EXPECT_EQ(canonical["game"]["target"], json({{"type", "circle"}, {"radius_ft", 5.0}}));
+  }
+  // The pk target of the level-set kinds names its type and δ (default 2°).
+  json pk = {{"kind", "capture_region"},
+             {"game", {{"pursuer", {{"speed_ft_s", 850}}}, {"evader", {{"speed_ft_s", 780}}}, {"target", {{"pk", 0.5}}}}}};
+  const json canonical = Canonicalize(ParseOk(pk));
+  EXPECT_EQ(canonical["game"]["target"]["type"], "pk_contour");
+  EXPECT_EQ(canonical["game"]["target"]["boresight_tolerance_deg"], 2.0);
+  EXPECT_EQ(canonical["grid"]["psi_nodes"], 360);
+  EXPECT_EQ(Canonicalize(ParseOk(canonical)), canonical);
+}
+
+TEST(CaptureKinds, CaptureRegionResultDocument) {
+  json d = Air3d("capture_region");
+  d["probe"] = json::array({json::array({0.0, 0.0, 1.0}), json::array({19.0, 9.0, 0.0})});
+  d["slices"] = {{"psi_deg", {0, 180}}};
+  d["output"] = {{"values", "base64_float32"}};
+  const AnalysisRequest r = ParseOk(d);
+  AnalysisIntermediates produced;
+  const json out = RunAnalysisWith(r, RunContext{}, AnalysisIntermediates{}, &produced);
+  ASSERT_EQ(out["status"], "ok") << out["message"];
+  ASSERT_TRUE(produced.capture_region);
+  EXPECT_EQ(out["game"]["pursuer"]["turn_rate_max_rad_s"], 1.0);
+  EXPECT_EQ(out["grid"]["psi_rad"]["nodes"], 24);
+  EXPECT_TRUE(out["grid"]["psi_rad"]["periodic"].get<bool>());
+  // The capture circle's own stretch of the p axis (X ∈ [−5, 5], p = X) is captured.
+  ASSERT_TRUE(out.contains("p_axis"));
+  EXPECT_LE(out["p_axis"]["rear_p_ft"].get<double>(), -5.0 + 1.0);
+  EXPECT_GE(out["p_axis"]["front_p_ft"].get<double>(), 5.0 - 1.0);
+  EXPECT_FALSE(out["p_axis"]["heading_band"].empty());
+  // Slices: rows × columns as documented.
+  EXPECT_EQ(out["slices"]["q0"]["value"].size(), 24u);
+  EXPECT_EQ(out["slices"]["q0"]["value"][0].size(), 27u);
+  ASSERT_EQ(out["slices"]["psi"].size(), 2u);
+  EXPECT_EQ(out["slices"]["psi"][1]["value"].size(), 21u);
+  EXPECT_EQ(out["slices"]["projection"]["value"][0].size(), 27u);
+  // Mesh and values.
+  const json& mesh = out["isosurface"];
+  EXPECT_GT(mesh["triangle_count"].get<int>(), 100);
+  EXPECT_EQ(mesh["triangles"].size(), mesh["triangle_count"].get<std::size_t>());
+  for (const json& t : mesh["triangles"]) {
+    for (const json& i : t) EXPECT_LT(i.get<std::size_t>(), mesh["vertices"].size());
+  }
+  EXPECT_EQ(out["values"]["count"], 27 * 21 * 24);
+  EXPECT_EQ(out["values"]["data"].get<std::string>().size(), (27u * 21u * 24u * 4u + 2u) / 3u * 4u);
+  // Probes: the centre of the circle is captured, a far corner heading away is not.
+  EXPECT_LT(out["probe_values"][0].get<double>(), 0.0);
+  EXPECT_GT(out["probe_values"][1].get<double>(), 0.0);
+  // Given the intermediate, the same document without recomputing.
+  AnalysisIntermediates given;
+  given.capture_region = produced.capture_region;
+  EXPECT_EQ(RunAnalysisWith(r, RunContext{}, given, nullptr), out);
+}
+
+TEST(CaptureKinds, SimulateResultDocumentAndSharedValueFunction) {
+  json d = Air3d("simulate");
+  d["start"] = {{"x_ft", 9.0}, {"y_ft", 0.5}, {"psi_rad", kPi}};
+  d["strategies"] = {{"pursuer", "optimal"}, {"evader", "hard_left"}};
+  d["horizon_s"] = 10;
+  const AnalysisRequest r = ParseOk(d);
+  AnalysisIntermediates produced;
+  const json out = RunAnalysisWith(r, RunContext{}, AnalysisIntermediates{}, &produced);
+  ASSERT_EQ(out["status"], "ok") << out["message"];
+  EXPECT_EQ(out["outcome"], "captured");
+  EXPECT_GT(out["capture_time_s"].get<double>(), 0.0);
+  EXPECT_LT(out["value_function"]["start_value"].get<double>(), 0.0);
+  const json& traj = out["trajectory"];
+  const std::size_t n = traj["t_s"].size();
+  EXPECT_GT(n, 2u);
+  EXPECT_EQ(traj["ebody"]["x_ft"].size(), n);
+  EXPECT_EQ(traj["earth"]["evader"]["heading_rad"].size(), n);
+  EXPECT_EQ(traj["controls"]["evader_turn_rate_rad_s"][0], 1.0);  // hard left
+  // The value function is that of the capture_region request it depends on.
+  const AnalysisRequest region_request = CaptureRegionRequestFor(r);
+  EXPECT_EQ(region_request.kind, AnalysisKind::kCaptureRegion);
+  AnalysisIntermediates region_produced;
+  (void)RunAnalysisWith(region_request, RunContext{}, AnalysisIntermediates{}, &region_produced);
+  EXPECT_EQ(region_produced.capture_region->values, produced.capture_region->values);
+  AnalysisIntermediates given;
+  given.capture_region = region_produced.capture_region;
+  EXPECT_EQ(RunAnalysisWith(r, RunContext{}, given, nullptr), out);
+}
+
+}  // namespace
+}  // namespace pkbarrier::api
