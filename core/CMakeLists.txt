@@ -10,6 +10,7 @@ add_library(pkbarrier_core
   src/backward.cc
   src/dispersal.cc
   src/partition.cc
+  src/vv_game.cc
   src/levelset/grid.cc
   src/levelset/derivatives.cc
   src/levelset/hamiltonian.cc

@@ -7,3 +7,4 @@ pkb_add_test(core_backward_test SOURCES backward_test.cc LIBS pkbarrier::core LA
 pkb_add_test(core_dispersal_test SOURCES dispersal_test.cc LIBS pkbarrier::core LABELS core)
 pkb_add_test(core_partition_test SOURCES partition_test.cc LIBS pkbarrier::core LABELS core)
 add_subdirectory(levelset)
+pkb_add_test(core_vv_game_test SOURCES vv_game_test.cc LIBS pkbarrier::core LABELS core)
