@@ -11,6 +11,8 @@ add_library(pkbarrier_core
   src/dispersal.cc
   src/partition.cc
   src/vv_game.cc
+  src/vv_backward.cc
+  src/vv_dispersal.cc
   src/levelset/grid.cc
   src/levelset/derivatives.cc
   src/levelset/hamiltonian.cc

@@ -1,0 +1,137 @@
+// Backward integration of the VV game's states and costates with SUNDIALS CVODE
+// (thesis ch. VI; SPEC §5; the control law of vv_game.h).
+//
+// Time runs from t_f = 0 down to negative t. CVODE integrates x1..x6 and λ3..λ6
+// (λ1, λ2 are constant, as in the CV game, and are parameters of the right-hand side).
+// Each player flies one control arc at a time — a bound u = ±u_max(V), the interior
+// root of H_u = 0, or (P, only when its H is linear in u_p) the singular dash u_p = 0 —
+// and the right-hand side reads the current arc, never a sign or a clip. CVODE's root
+// finding locates where an arc stops being optimal (the switching margins of
+// vv_game.h cross zero: a bound reached or left, or a bang-bang switch), where a speed
+// crosses its aircraft's corner speed (u_max(V) has a kink there), where q = 0, where
+// λ3 has an extremum, and where a speed leaves the model's validity (Mach > max_mach
+// at the altitude, or below the minimum speed): the integrator changes the arc or stops
+// there and restarts CVODE with CVodeReInit. Adams–Moulton with the fixed-point
+// nonlinear solver, as backward.h.
+#ifndef PKBARRIER_VV_BACKWARD_H_
+#define PKBARRIER_VV_BACKWARD_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pkbarrier/backward.h"
+#include "pkbarrier/vv_game.h"
+
+namespace pkbarrier {
+
+struct VvBackwardOptions {
+  // Tolerances for x1..x4 and λ, horizon, stops, domain box, dense output spacing,
+  // step limit, exactly as for the CV integrator. `pursuer_switching`,
+  // `stop_at_lambda3_maximum` and `singular_arc` serve the singular-arc method and
+  // need a pursuer whose H is linear in u_p (no u-dependent drag): IsValid says so
+  // otherwise (checked against the game in Integrate).
+  BackwardOptions common;
+  // Absolute tolerance of the speeds x5, x6 (ft/s): ~1e-12 of their scale.
+  double atol_speed_ft_s = 1e-9;
+  // The slowest valid speed, ft/s; 0 = each aircraft's MinSpeed() (n_lift = 1, the
+  // slowest level turn). The fastest is each aircraft's max_mach at the altitude.
+  double min_speed_ft_s = 0.0;
+
+  bool IsValid(std::string* error) const;
+};
+
+enum class VvEventKind {
+  kPursuerSwitch,        // P's bang-bang switch between bounds (its H not concave in u_p there)
+  kEvaderSwitch,
+  kPursuerLeavesBound,   // a bound to the interior root of H_u = 0
+  kPursuerReachesBound,  // the interior root reaches ±u_max(V)
+  kEvaderLeavesBound,
+  kEvaderReachesBound,
+  kPursuerCornerSpeed,   // x5 crosses the corner speed (u_max(V) has a kink)
+  kEvaderCornerSpeed,
+  kQCrossing,
+  kLambda3Maximum,       // as in backward.h (the singular-arc search)
+  kLambda3Minimum,
+  kSingularArcEnter,
+  kSingularArcExit,
+};
+const char* VvEventKindToString(VvEventKind kind);
+
+enum class VvTermination {
+  kHorizon,
+  kQCrossing,
+  kLambda3Maximum,
+  kLeftBox,          // status kOutOfDomain
+  kSpeedOutOfRange,  // status kOutOfDomain: a speed left (min speed, max_mach · a]
+  kSolverFailure,
+  kCancelled,
+};
+const char* VvTerminationToString(VvTermination termination);
+
+struct VvTrajectoryPoint {
+  double t_s = 0.0;  // ≤ 0
+  VvState x;
+  VvCostate lambda;
+  double p_ft = 0.0, q_ft = 0.0;
+  double relative_heading_rad = 0.0;  // wrapped x3 − x4
+  VvControls controls;                // on the arc that reaches this point
+  double hamiltonian = 0.0;
+  double pursuer_mach = 0.0, evader_mach = 0.0;
+};
+
+struct VvTrajectoryEvent {
+  VvEventKind kind = VvEventKind::kPursuerSwitch;
+  VvTrajectoryPoint point;
+  int crossing_index = 0;  // kQCrossing / kLambda3Maximum: 1 for the first one
+};
+
+struct VvTrajectory {
+  Status status = Status::kOk;
+  VvTermination termination = VvTermination::kHorizon;
+  std::string message;
+  std::vector<VvTrajectoryPoint> samples;  // t_f first, decreasing t, final point last
+  std::vector<VvTrajectoryEvent> events;   // in the order met
+  double max_abs_hamiltonian = 0.0;        // over samples and events
+  double max_abs_rotation_invariant = 0.0;
+  // max |H_u| / (|λ_ψ| g / V) over samples on interior arcs: ≈ 0 (H_u = 0 there).
+  double max_interior_control_residual = 0.0;
+  double min_pursuer_speed_ft_s = 0.0, max_pursuer_speed_ft_s = 0.0;
+  double min_evader_speed_ft_s = 0.0, max_evader_speed_ft_s = 0.0;
+  long steps = 0;
+
+  const VvTrajectoryPoint& final_point() const { return samples.back(); }
+  const VvTrajectoryEvent* QCrossing(int k) const;
+};
+
+// The controls at t_f⁻ for a VV end point: λ5 = λ6 = 0 there, so they are the CV ones
+// (TerminalControls of endpoints.h) at the end speeds x5(t_f), x6(t_f).
+Controls VvTerminalControls(const VvGame& game, const VvState& x, const VvCostate& lambda);
+
+// Owns one SUNContext and CVODE instance, reused across calls. Not thread-safe: one
+// per thread. Bad arguments (invalid options or game, non-finite input, a singular-arc
+// option with a pursuer whose H is not linear in u_p) throw std::invalid_argument.
+class VvBackwardIntegrator {
+ public:
+  VvBackwardIntegrator();
+  ~VvBackwardIntegrator();
+  VvBackwardIntegrator(const VvBackwardIntegrator&) = delete;
+  VvBackwardIntegrator& operator=(const VvBackwardIntegrator&) = delete;
+
+  // `controls_tf`: the arcs of t_f⁻ (their signs pick the bounds), see VvTerminalControls.
+  VvTrajectory Integrate(const VvGame& game, const VvState& x_tf, const VvCostate& lambda_tf,
+                         const Controls& controls_tf, const VvBackwardOptions& options,
+                         const RunContext& run = {});
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Convenience: one integration with a temporary integrator and VvTerminalControls.
+VvTrajectory IntegrateVvBackward(const VvGame& game, const VvState& x_tf, const VvCostate& lambda_tf,
+                                 const VvBackwardOptions& options, const RunContext& run = {});
+
+}  // namespace pkbarrier
+
+#endif  // PKBARRIER_VV_BACKWARD_H_

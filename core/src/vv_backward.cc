@@ -1,0 +1,565 @@
+#include "pkbarrier/vv_backward.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "pkbarrier/endpoints.h"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+namespace pkbarrier {
+namespace {
+
+// CVODE's state: x1..x6, λ3..λ6 (λ1, λ2 constant: parameters of the right-hand side).
+constexpr int kDim = 10;
+// Root functions.
+enum Root {
+  kPursuerUpper,   // P's upper-bound margin
+  kPursuerLower,   // P's lower-bound margin
+  kEvaderUpper,
+  kEvaderLower,
+  kQ,              // q = 0
+  kLambda3Rate,    // λ̇3 / x5 (λ3 extremum)
+  kBoxPMin, kBoxPMax, kBoxQMin, kBoxQMax,
+  kPursuerSlow, kPursuerFast, kEvaderSlow, kEvaderFast,
+  kPursuerCorner, kEvaderCorner,
+  kNumRoots
+};
+// A guard against chattering arcs: no optimal trajectory here has this many events.
+constexpr std::size_t kMaxEvents = 20000;
+
+}  // namespace
+
+const char* VvEventKindToString(VvEventKind kind) {
+  switch (kind) {
+    case VvEventKind::kPursuerSwitch: return "pursuer_switch";
+    case VvEventKind::kEvaderSwitch: return "evader_switch";
+    case VvEventKind::kPursuerLeavesBound: return "pursuer_leaves_bound";
+    case VvEventKind::kPursuerReachesBound: return "pursuer_reaches_bound";
+    case VvEventKind::kEvaderLeavesBound: return "evader_leaves_bound";
+    case VvEventKind::kEvaderReachesBound: return "evader_reaches_bound";
+    case VvEventKind::kPursuerCornerSpeed: return "pursuer_corner_speed";
+    case VvEventKind::kEvaderCornerSpeed: return "evader_corner_speed";
+    case VvEventKind::kQCrossing: return "q_crossing";
+    case VvEventKind::kLambda3Maximum: return "lambda3_maximum";
+    case VvEventKind::kLambda3Minimum: return "lambda3_minimum";
+    case VvEventKind::kSingularArcEnter: return "singular_arc_enter";
+    case VvEventKind::kSingularArcExit: return "singular_arc_exit";
+  }
+  return "unknown";
+}
+
+const char* VvTerminationToString(VvTermination t) {
+  switch (t) {
+    case VvTermination::kHorizon: return "horizon";
+    case VvTermination::kQCrossing: return "q_crossing";
+    case VvTermination::kLambda3Maximum: return "lambda3_maximum";
+    case VvTermination::kLeftBox: return "left_box";
+    case VvTermination::kSpeedOutOfRange: return "speed_out_of_range";
+    case VvTermination::kSolverFailure: return "solver_failure";
+    case VvTermination::kCancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+bool VvBackwardOptions::IsValid(std::string* error) const {
+  if (!common.IsValid(error)) return false;
+  if (!std::isfinite(atol_speed_ft_s) || atol_speed_ft_s <= 0.0) {
+    if (error) *error = "atol_speed_ft_s must be finite and > 0";
+    return false;
+  }
+  if (!std::isfinite(min_speed_ft_s) || min_speed_ft_s < 0.0) {
+    if (error) *error = "min_speed_ft_s must be finite and >= 0";
+    return false;
+  }
+  return true;
+}
+
+const VvTrajectoryEvent* VvTrajectory::QCrossing(int k) const {
+  for (const VvTrajectoryEvent& e : events) {
+    if (e.kind == VvEventKind::kQCrossing && e.crossing_index == k) return &e;
+  }
+  return nullptr;
+}
+
+Controls VvTerminalControls(const VvGame& game, const VvState& x, const VvCostate& lambda) {
+  CvGame cv = TerminalCvGame(game);
+  cv.pursuer_speed_ft_s = x[4];
+  cv.evader_speed_ft_s = x[5];
+  cv.pursuer_u_max = game.pursuer.MaxTurnControl(x[4]);
+  cv.evader_u_max = game.evader.MaxTurnControl(x[5]);
+  return TerminalControls(cv, x.head<4>(), lambda.head<4>());
+}
+
+struct VvBackwardIntegrator::Impl {
+  SUNContext context = nullptr;
+  void* cvode = nullptr;
+  N_Vector y = nullptr;
+  N_Vector y_dense = nullptr;
+  N_Vector abstol = nullptr;
+  SUNNonlinearSolver solver = nullptr;
+
+  // What the right-hand side and the root functions read (set between segments only).
+  const VvGame* game = nullptr;
+  double lambda1 = 0.0, lambda2 = 0.0;
+  VvControlArc pursuer_arc = VvControlArc::kUpper;
+  VvControlArc evader_arc = VvControlArc::kUpper;
+  bool pursuer_switching = true;
+  // As in backward.cc: disarmed before a planned singular arc and after leaving one
+  // until λ3's next extremum (λ3 leaves zero monotonically until then).
+  bool pursuer_root_armed = true;
+  PqBox box;
+  bool has_box = false;
+  double pursuer_min_speed = 0.0, pursuer_max_speed = 0.0;
+  double evader_min_speed = 0.0, evader_max_speed = 0.0;
+  double pursuer_corner = 0.0, evader_corner = 0.0;
+  bool has_pursuer_corner = false, has_evader_corner = false;
+  const RunContext* run = nullptr;
+  std::string last_error;
+
+  VvState X(const realtype* s) const {
+    VvState x;
+    for (int i = 0; i < 6; ++i) x[i] = s[i];
+    return x;
+  }
+  VvCostate L(const realtype* s) const {
+    VvCostate l;
+    l << lambda1, lambda2, s[6], s[7], s[8], s[9];
+    return l;
+  }
+  VvControls ControlsAt(const VvState& x, const VvCostate& l) const {
+    VvControls u;
+    u.pursuer_arc = pursuer_arc;
+    u.evader_arc = evader_arc;
+    u.pursuer = VvArcControl(*game, x, l, true, pursuer_arc);
+    u.evader = VvArcControl(*game, x, l, false, evader_arc);
+    return u;
+  }
+
+  static int Rhs(realtype /*t*/, N_Vector yv, N_Vector ydot, void* user) {
+    const Impl* self = static_cast<const Impl*>(user);
+    const realtype* s = N_VGetArrayPointer(yv);
+    realtype* d = N_VGetArrayPointer(ydot);
+    const VvState x = self->X(s);
+    const VvCostate l = self->L(s);
+    const VvControls u = self->ControlsAt(x, l);
+    const VvState f = VvDynamics(*self->game, x, u.pursuer, u.evader);  // (6-1)
+    const VvCostate r = VvCostateRate(*self->game, x, l, u);             // −∂H*/∂x
+    for (int i = 0; i < 6; ++i) d[i] = f[i];
+    for (int i = 0; i < 4; ++i) d[6 + i] = r[2 + i];
+    return 0;
+  }
+
+  static int Roots(realtype /*t*/, N_Vector yv, realtype* gout, void* user) {
+    const Impl* self = static_cast<const Impl*>(user);
+    const realtype* s = N_VGetArrayPointer(yv);
+    const VvState x = self->X(s);
+    const VvCostate l = self->L(s);
+    const VvSwitchingMargins m = VvMargins(*self->game, x, l);
+    const bool singular = self->pursuer_arc == VvControlArc::kSingular;
+    const bool p_active = !singular && self->pursuer_switching && self->pursuer_root_armed;
+    gout[kPursuerUpper] = p_active ? m.pursuer_upper : 1.0;
+    gout[kPursuerLower] = p_active ? m.pursuer_lower : 1.0;
+    gout[kEvaderUpper] = m.evader_upper;
+    gout[kEvaderLower] = m.evader_lower;
+    const EBodyPosition pq = ToEBody(self->game->target.model, s[0], s[1], s[3]);
+    gout[kQ] = pq.q_ft;
+    gout[kLambda3Rate] = singular ? 1.0 : self->lambda1 * std::sin(s[2]) - self->lambda2 * std::cos(s[2]);
+    gout[kBoxPMin] = self->has_box ? pq.p_ft - self->box.p_min_ft : 1.0;
+    gout[kBoxPMax] = self->has_box ? self->box.p_max_ft - pq.p_ft : 1.0;
+    gout[kBoxQMin] = self->has_box ? pq.q_ft - self->box.q_min_ft : 1.0;
+    gout[kBoxQMax] = self->has_box ? self->box.q_max_ft - pq.q_ft : 1.0;
+    gout[kPursuerSlow] = s[4] - self->pursuer_min_speed;
+    gout[kPursuerFast] = self->pursuer_max_speed - s[4];
+    gout[kEvaderSlow] = s[5] - self->evader_min_speed;
+    gout[kEvaderFast] = self->evader_max_speed - s[5];
+    gout[kPursuerCorner] = self->has_pursuer_corner ? s[4] - self->pursuer_corner : 1.0;
+    gout[kEvaderCorner] = self->has_evader_corner ? s[5] - self->evader_corner : 1.0;
+    return 0;
+  }
+
+  static void ErrorHandler(int code, const char* module, const char* function, char* msg, void* user) {
+    Impl* self = static_cast<Impl*>(user);
+    std::ostringstream os;
+    os << module << "." << function << " (" << code << "): " << msg;
+    self->last_error = os.str();
+    if (self->run) self->run->Diagnostic(self->last_error);
+  }
+
+  Impl() {
+    if (SUNContext_Create(nullptr, &context) != 0) throw std::runtime_error("SUNContext_Create failed");
+    y = N_VNew_Serial(kDim, context);
+    y_dense = y ? N_VClone(y) : nullptr;
+    abstol = y ? N_VClone(y) : nullptr;
+    if (y) N_VConst(0.0, y);
+    cvode = CVodeCreate(CV_ADAMS, context);
+    if (!y || !y_dense || !abstol || !cvode) throw std::runtime_error("CVODE allocation failed");
+    if (CVodeInit(cvode, &Impl::Rhs, 0.0, y) != CV_SUCCESS) throw std::runtime_error("CVodeInit failed");
+    solver = SUNNonlinSol_FixedPoint(y, 0, context);
+    CVodeSetNonlinearSolver(cvode, solver);
+    CVodeRootInit(cvode, kNumRoots, &Impl::Roots);
+    CVodeSetUserData(cvode, this);
+    CVodeSetErrHandlerFn(cvode, &Impl::ErrorHandler, this);
+  }
+
+  ~Impl() {
+    if (cvode) CVodeFree(&cvode);
+    if (solver) SUNNonlinSolFree(solver);
+    if (abstol) N_VDestroy(abstol);
+    if (y_dense) N_VDestroy(y_dense);
+    if (y) N_VDestroy(y);
+    if (context) SUNContext_Free(&context);
+  }
+
+  VvTrajectoryPoint MakePoint(double t, const realtype* s) const {
+    VvTrajectoryPoint pt;
+    pt.t_s = t;
+    pt.x = X(s);
+    pt.lambda = L(s);
+    const EBodyPosition pq = ToEBody(game->target.model, s[0], s[1], s[3]);
+    pt.p_ft = pq.p_ft;
+    pt.q_ft = pq.q_ft;
+    pt.relative_heading_rad = RelativeHeading(pt.x.head<4>());
+    pt.controls = ControlsAt(pt.x, pt.lambda);
+    pt.hamiltonian = VvHamiltonian(*game, pt.x, pt.lambda, pt.controls.pursuer, pt.controls.evader);
+    pt.pursuer_mach = MachNumber(game->pursuer.aircraft(), s[4]);
+    pt.evader_mach = MachNumber(game->evader.aircraft(), s[5]);
+    return pt;
+  }
+
+  // The arc after one of a player's margins crossed zero (`upper_fired`, `lower_fired`):
+  // leaving a bound goes to the interior where the player's H is strictly concave
+  // (convex for P) in u, else to the other bound; the interior goes to the bound reached.
+  static VvControlArc NextArc(VvControlArc arc, bool upper_fired, bool lower_fired, bool interior_capable) {
+    switch (arc) {
+      case VvControlArc::kUpper:
+        if (!upper_fired) return arc;
+        return lower_fired || !interior_capable ? VvControlArc::kLower : VvControlArc::kInterior;
+      case VvControlArc::kLower:
+        if (!lower_fired) return arc;
+        return upper_fired || !interior_capable ? VvControlArc::kUpper : VvControlArc::kInterior;
+      case VvControlArc::kInterior:
+        if (upper_fired) return VvControlArc::kUpper;
+        if (lower_fired) return VvControlArc::kLower;
+        return arc;
+      case VvControlArc::kSingular: return arc;
+    }
+    return arc;
+  }
+};
+
+VvBackwardIntegrator::VvBackwardIntegrator() : impl_(std::make_unique<Impl>()) {}
+VvBackwardIntegrator::~VvBackwardIntegrator() = default;
+
+VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& x_tf,
+                                             const VvCostate& lambda_tf, const Controls& controls_tf,
+                                             const VvBackwardOptions& options, const RunContext& run) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  if (!game.IsValid(&error)) throw std::invalid_argument(error);
+  if (!x_tf.allFinite() || !lambda_tf.allFinite()) {
+    throw std::invalid_argument("x(t_f) and lambda(t_f) must be finite");
+  }
+  const BackwardOptions& common = options.common;
+  const bool pursuer_linear = !game.pursuer.DragConvexInControl();
+  if (!pursuer_linear && (common.singular_arc || !common.pursuer_switching)) {
+    throw std::invalid_argument(
+        "singular_arc and pursuer_switching = false need a pursuer whose H is linear in u_p "
+        "(no lift-dependent drag, k1 = k2 = 0): with drag, H is strictly convex in u_p where the "
+        "control is interior, so the control is unique and there is no singular arc");
+  }
+  Impl& m = *impl_;
+  m.game = &game;
+  m.run = &run;
+  m.last_error.clear();
+  m.pursuer_switching = common.pursuer_switching;
+  m.has_box = common.box.has_value();
+  if (m.has_box) m.box = *common.box;
+  m.pursuer_arc = controls_tf.pursuer < 0.0 ? VvControlArc::kLower : VvControlArc::kUpper;
+  m.evader_arc = controls_tf.evader < 0.0 ? VvControlArc::kLower : VvControlArc::kUpper;
+  auto min_speed = [&](const VvPlayer& p) {
+    return options.min_speed_ft_s > 0.0 ? options.min_speed_ft_s : p.aircraft().MinSpeed();
+  };
+  m.pursuer_min_speed = min_speed(game.pursuer);
+  m.evader_min_speed = min_speed(game.evader);
+  m.pursuer_max_speed = game.pursuer.aircraft().MaxSpeed();
+  m.evader_max_speed = game.evader.aircraft().MaxSpeed();
+  m.has_pursuer_corner = game.pursuer.CornerSpeed().has_value();
+  m.has_evader_corner = game.evader.CornerSpeed().has_value();
+  m.pursuer_corner = game.pursuer.CornerSpeed().value_or(0.0);
+  m.evader_corner = game.evader.CornerSpeed().value_or(0.0);
+
+  realtype* s = N_VGetArrayPointer(m.y);
+  realtype* tol = N_VGetArrayPointer(m.abstol);
+  for (int i = 0; i < 6; ++i) s[i] = x_tf[i];
+  m.lambda1 = lambda_tf[0];
+  m.lambda2 = lambda_tf[1];
+  for (int i = 0; i < 4; ++i) s[6 + i] = lambda_tf[2 + i];
+  tol[0] = tol[1] = common.atol_position_ft;
+  tol[2] = tol[3] = common.atol_heading_rad;
+  tol[4] = tol[5] = options.atol_speed_ft_s;
+  for (int i = 6; i < kDim; ++i) tol[i] = common.atol_costate;
+
+  VvTrajectory traj;
+  traj.min_pursuer_speed_ft_s = traj.max_pursuer_speed_ft_s = x_tf[4];
+  traj.min_evader_speed_ft_s = traj.max_evader_speed_ft_s = x_tf[5];
+  auto record = [&](const VvTrajectoryPoint& pt) {
+    traj.max_abs_hamiltonian = std::max(traj.max_abs_hamiltonian, std::abs(pt.hamiltonian));
+    traj.max_abs_rotation_invariant =
+        std::max(traj.max_abs_rotation_invariant, std::abs(VvRotationInvariant(pt.x, pt.lambda)));
+    traj.min_pursuer_speed_ft_s = std::min(traj.min_pursuer_speed_ft_s, pt.x[4]);
+    traj.max_pursuer_speed_ft_s = std::max(traj.max_pursuer_speed_ft_s, pt.x[4]);
+    traj.min_evader_speed_ft_s = std::min(traj.min_evader_speed_ft_s, pt.x[5]);
+    traj.max_evader_speed_ft_s = std::max(traj.max_evader_speed_ft_s, pt.x[5]);
+    const Controls hu = VvHamiltonianControlGradient(game, pt.x, pt.lambda, pt.controls.pursuer, pt.controls.evader);
+    const double g = game.gravity_ft_s2;
+    if (pt.controls.pursuer_arc == VvControlArc::kInterior && pt.lambda[2] != 0.0) {
+      traj.max_interior_control_residual = std::max(
+          traj.max_interior_control_residual, std::abs(hu.pursuer) / (std::abs(pt.lambda[2]) * g / pt.x[4]));
+    }
+    if (pt.controls.evader_arc == VvControlArc::kInterior && pt.lambda[3] != 0.0) {
+      traj.max_interior_control_residual = std::max(
+          traj.max_interior_control_residual, std::abs(hu.evader) / (std::abs(pt.lambda[3]) * g / pt.x[5]));
+    }
+  };
+  auto add_sample = [&](const VvTrajectoryPoint& pt) {
+    record(pt);
+    traj.samples.push_back(pt);
+  };
+  auto add_event = [&](VvEventKind kind, const VvTrajectoryPoint& pt, int index = 0) {
+    record(pt);
+    traj.events.push_back({kind, pt, index});
+  };
+
+  const double t_end = -common.horizon_s;
+  double t_enter = t_end, t_exit = t_end;
+  int plan_stage = 0;  // 0: before a planned singular arc, 1: on it, 2: after it (or no plan)
+  m.pursuer_root_armed = !common.singular_arc.has_value();
+  if (common.singular_arc) {
+    t_enter = std::max(common.singular_arc->enter_time_s, t_end);
+    t_exit = std::max(common.singular_arc->enter_time_s - common.singular_arc->dwell_s, t_end);
+  } else {
+    plan_stage = 2;
+  }
+  auto next_stop = [&]() {
+    if (plan_stage == 0) return t_enter;
+    if (plan_stage == 1) return t_exit;
+    return t_end;
+  };
+  auto restart = [&](double t0) {
+    CVodeReInit(m.cvode, t0, m.y);
+    CVodeSetStopTime(m.cvode, next_stop());
+  };
+
+  CVodeSVtolerances(m.cvode, common.rtol, m.abstol);
+  CVodeSetMaxStep(m.cvode, 0.0);
+  restart(0.0);
+
+  double t = 0.0;
+  const double spacing = common.sample_spacing_s;
+  if (spacing > 0.0) traj.samples.reserve(static_cast<std::size_t>(common.horizon_s / spacing) + 2);
+  add_sample(m.MakePoint(t, s));
+  // A speed outside the model's validity already at t_f.
+  if (!(s[4] > m.pursuer_min_speed && s[4] <= m.pursuer_max_speed && s[5] > m.evader_min_speed &&
+        s[5] <= m.evader_max_speed)) {
+    std::ostringstream os;
+    os << "x5(t_f) = " << s[4] << " ft/s or x6(t_f) = " << s[5]
+       << " ft/s is outside the model's speed range (min speed, Mach max_mach]";
+    traj.status = Status::kOutOfDomain;
+    traj.termination = VvTermination::kSpeedOutOfRange;
+    traj.message = os.str();
+    return traj;
+  }
+
+  double next_sample = spacing > 0.0 ? -spacing : t_end - 1.0;
+  int q_crossings = 0;
+  int lambda3_maxima = 0;
+  std::array<int, kNumRoots> roots_found{};
+  bool done = false;
+
+  auto enter_singular = [&](double t_now) {
+    s[6] = 0.0;  // project onto λ3 = 0 (5-8)
+    m.pursuer_arc = VvControlArc::kSingular;
+    add_event(VvEventKind::kSingularArcEnter, m.MakePoint(t_now, s));
+  };
+  auto exit_singular = [&](double t_now) {
+    s[6] = 0.0;
+    m.pursuer_arc = common.singular_arc->exit_sign > 0 ? VvControlArc::kUpper : VvControlArc::kLower;
+    m.pursuer_root_armed = false;
+    add_event(VvEventKind::kSingularArcExit, m.MakePoint(t_now, s));
+  };
+  if (plan_stage == 0 && t_enter >= 0.0) {
+    plan_stage = 1;
+    enter_singular(0.0);
+    if (t_exit >= 0.0) {
+      plan_stage = 2;
+      exit_singular(0.0);
+    }
+    restart(0.0);
+  }
+  auto fail = [&](VvTermination termination, Status status, const std::string& message) {
+    traj.status = status;
+    traj.termination = termination;
+    traj.message = message;
+    done = true;
+  };
+
+  while (!done) {
+    if (run.Cancelled()) {
+      fail(VvTermination::kCancelled, Status::kCancelled, "cancelled");
+      break;
+    }
+    if (traj.steps >= common.max_steps) {
+      fail(VvTermination::kSolverFailure, Status::kSolverFailure,
+           "step limit max_steps = " + std::to_string(common.max_steps) + " reached at t = " +
+               std::to_string(t) + " s");
+      break;
+    }
+    realtype t_ret = t;
+    const int flag = CVode(m.cvode, t_end, m.y, &t_ret, CV_ONE_STEP);
+    ++traj.steps;
+    if (flag < 0) {
+      fail(VvTermination::kSolverFailure, Status::kSolverFailure,
+           std::string("CVODE failed at t = ") + std::to_string(t) + " s: " + CVodeGetReturnFlagName(flag) +
+               (m.last_error.empty() ? "" : " — " + m.last_error));
+      break;
+    }
+    while (next_sample >= t_ret) {
+      CVodeGetDky(m.cvode, next_sample, 0, m.y_dense);
+      add_sample(m.MakePoint(next_sample, N_VGetArrayPointer(m.y_dense)));
+      next_sample -= spacing;
+    }
+    t = t_ret;
+    if (flag == CV_ROOT_RETURN) {
+      CVodeGetRootInfo(m.cvode, roots_found.data());
+      bool reinit = false;
+      if (traj.events.size() > kMaxEvents) {
+        fail(VvTermination::kSolverFailure, Status::kSolverFailure,
+             "more than " + std::to_string(kMaxEvents) + " events: the arcs chatter");
+        break;
+      }
+      const VvCostate l_now = m.L(s);
+      if (roots_found[kLambda3Rate] != 0) {
+        const VvTrajectoryPoint pt = m.MakePoint(t, s);
+        // d²λ3/dτ² = g u_p (λ1 cos x3 + λ2 sin x3) at λ̇3 = 0, as in backward.cc.
+        const double curvature = game.gravity_ft_s2 * pt.controls.pursuer *
+                                 (m.lambda1 * std::cos(s[2]) + m.lambda2 * std::sin(s[2]));
+        if (curvature < 0.0) {
+          ++lambda3_maxima;
+          add_event(VvEventKind::kLambda3Maximum, pt, lambda3_maxima);
+          if (common.stop_at_lambda3_maximum > 0 && lambda3_maxima >= common.stop_at_lambda3_maximum) {
+            traj.termination = VvTermination::kLambda3Maximum;
+            done = true;
+          }
+        } else {
+          add_event(VvEventKind::kLambda3Minimum, pt);
+        }
+        if (!m.pursuer_root_armed && plan_stage == 2) {
+          m.pursuer_root_armed = true;
+          reinit = true;
+        }
+      }
+      // Arc changes. The interior is reachable only where the player's H is strictly
+      // concave (P: convex) in its control: κ = s λ_V > 0 with convex drag.
+      struct PlayerArc {
+        VvControlArc* arc;
+        int upper, lower;
+        bool capable;
+        VvEventKind switch_kind, leave_kind, reach_kind;
+      } players[] = {
+          {&m.pursuer_arc, kPursuerUpper, kPursuerLower,
+           -l_now[4] > 0.0 && game.pursuer.DragConvexInControl(), VvEventKind::kPursuerSwitch,
+           VvEventKind::kPursuerLeavesBound, VvEventKind::kPursuerReachesBound},
+          {&m.evader_arc, kEvaderUpper, kEvaderLower, l_now[5] > 0.0 && game.evader.DragConvexInControl(),
+           VvEventKind::kEvaderSwitch, VvEventKind::kEvaderLeavesBound, VvEventKind::kEvaderReachesBound},
+      };
+      for (PlayerArc& p : players) {
+        const VvControlArc before = *p.arc;
+        const VvControlArc after =
+            Impl::NextArc(before, roots_found[p.upper] != 0, roots_found[p.lower] != 0, p.capable);
+        if (after == before) continue;
+        *p.arc = after;
+        const VvEventKind kind = before == VvControlArc::kInterior ? p.reach_kind
+                                 : after == VvControlArc::kInterior ? p.leave_kind
+                                                                    : p.switch_kind;
+        add_event(kind, m.MakePoint(t, s));
+        reinit = true;
+      }
+      if (roots_found[kQ] != 0) {
+        ++q_crossings;
+        add_event(VvEventKind::kQCrossing, m.MakePoint(t, s), q_crossings);
+        if (common.stop_at_q_crossing > 0 && q_crossings >= common.stop_at_q_crossing) {
+          traj.termination = VvTermination::kQCrossing;
+          done = true;
+        }
+      }
+      if (roots_found[kPursuerCorner] != 0) {
+        add_event(VvEventKind::kPursuerCornerSpeed, m.MakePoint(t, s));
+        reinit = true;  // u_max(V) and its slope jump: restart the multistep history
+      }
+      if (roots_found[kEvaderCorner] != 0) {
+        add_event(VvEventKind::kEvaderCornerSpeed, m.MakePoint(t, s));
+        reinit = true;
+      }
+      for (int i = kBoxPMin; i <= kBoxQMax && !done; ++i) {
+        if (roots_found[i] == 0) continue;
+        static const char* const kSides[] = {"p_min_ft", "p_max_ft", "q_min_ft", "q_max_ft"};
+        const VvTrajectoryPoint pt = m.MakePoint(t, s);
+        fail(VvTermination::kLeftBox, Status::kOutOfDomain,
+             std::string("the trajectory left the (p, q) domain box through ") + kSides[i - kBoxPMin] +
+                 " at t = " + std::to_string(t) + " s (p = " + std::to_string(pt.p_ft) +
+                 " ft, q = " + std::to_string(pt.q_ft) + " ft)");
+      }
+      for (int i = kPursuerSlow; i <= kEvaderFast && !done; ++i) {
+        if (roots_found[i] == 0) continue;
+        // On the root the speed equals the limit to CVODE's root tolerance: report it.
+        const double limit[] = {m.pursuer_min_speed, m.pursuer_max_speed, m.evader_min_speed, m.evader_max_speed};
+        static const char* const kWhat[] = {
+            "the pursuer's speed x5 fell to the minimum speed", "the pursuer's speed x5 reached Mach max_mach",
+            "the evader's speed x6 fell to the minimum speed", "the evader's speed x6 reached Mach max_mach"};
+        std::ostringstream os;
+        os << kWhat[i - kPursuerSlow] << " (" << limit[i - kPursuerSlow] << " ft/s) at t = " << t
+           << " s: the model is valid only within (min speed, Mach max_mach]";
+        fail(VvTermination::kSpeedOutOfRange, Status::kOutOfDomain, os.str());
+      }
+      if (reinit && !done) restart(t);
+    } else if (flag == CV_TSTOP_RETURN) {
+      if (plan_stage == 0 && t <= t_enter && t_enter > t_end) {
+        plan_stage = 1;
+        enter_singular(t);
+        if (t_exit >= t) {
+          plan_stage = 2;
+          exit_singular(t);
+        }
+        restart(t);
+      } else if (plan_stage == 1 && t <= t_exit && t_exit > t_end) {
+        plan_stage = 2;
+        exit_singular(t);
+        restart(t);
+      } else {
+        traj.termination = VvTermination::kHorizon;
+        done = true;
+      }
+    }
+    if (t <= t_end) {
+      done = true;
+    }
+    if (!done && common.horizon_s > 0.0) run.Progress(std::min(1.0, -t / common.horizon_s));
+  }
+  if (traj.samples.back().t_s != t) add_sample(m.MakePoint(t, s));
+  return traj;
+}
+
+VvTrajectory IntegrateVvBackward(const VvGame& game, const VvState& x_tf, const VvCostate& lambda_tf,
+                                 const VvBackwardOptions& options, const RunContext& run) {
+  VvBackwardIntegrator integrator;
+  return integrator.Integrate(game, x_tf, lambda_tf, VvTerminalControls(game, x_tf, lambda_tf), options, run);
+}
+
+}  // namespace pkbarrier
