@@ -8,3 +8,5 @@ pkb_add_test(core_dispersal_test SOURCES dispersal_test.cc LIBS pkbarrier::core 
 pkb_add_test(core_partition_test SOURCES partition_test.cc LIBS pkbarrier::core LABELS core)
 add_subdirectory(levelset)
 pkb_add_test(core_vv_game_test SOURCES vv_game_test.cc LIBS pkbarrier::core LABELS core)
+pkb_add_test(core_vv_backward_test SOURCES vv_backward_test.cc LIBS pkbarrier::core LABELS core)
+pkb_add_test(core_vv_dispersal_test SOURCES vv_dispersal_test.cc LIBS pkbarrier::core LABELS core)
