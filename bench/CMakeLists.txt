@@ -7,6 +7,12 @@ if(PKB_BUILD_TESTS)
   add_test(NAME bench_core_smoke COMMAND bench_core --benchmark_min_time=0.01)
   set_tests_properties(bench_core_smoke PROPERTIES LABELS Benchmark)
 endif()
+add_executable(bench_vv bench_vv.cc)
+target_link_libraries(bench_vv PRIVATE pkbarrier::core benchmark::benchmark pkb_warnings)
+if(PKB_BUILD_TESTS)
+  add_test(NAME bench_vv_smoke COMMAND bench_vv --benchmark_min_time=0.01)
+  set_tests_properties(bench_vv_smoke PROPERTIES LABELS Benchmark)
+endif()
 
 # HTTP load test of `pkbarrier serve` (bench/load_test.sh runs it against a server). Needs
 # cpp-httplib, as the server does; built only with the server, and skipped (with a
@@ -25,3 +31,7 @@ if(PKB_BUILD_API AND PKB_BUILD_SERVER)
     message(STATUS "bench: cpp-httplib not found, load_test not built")
   endif()
 endif()
+
+# CSV of the chapter VI and V x_DS trajectories for docs/VARIABLE_VELOCITY.md (tools/vv_figure.py).
+add_executable(vv_xds_dump vv_xds_dump.cc)
+target_link_libraries(vv_xds_dump PRIVATE pkbarrier::core pkb_warnings)

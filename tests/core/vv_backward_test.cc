@@ -7,6 +7,7 @@
 
 #include "pkbarrier/endpoints.h"
 #include "test_util.h"
+#include "vv_test_util.h"
 
 namespace pkbarrier {
 namespace {
@@ -29,15 +30,7 @@ constexpr double kRotationInvariantTolerance = 1e-10;
 // the margin's scale |λ_ψ| g/V, a turn-rate costate term).
 constexpr double kEventMarginTolerance = 1e-8;
 
-VvGame ZeroSpeedDynamicsGame() {
-  AircraftParameters none;
-  none.cd0 = none.k1 = none.k2 = 0.0;
-  none.thrust_a_lb = none.thrust_b_lb_per_ft = none.thrust_c_lb_per_ft_s = 0.0;
-  const AircraftModel model(none, 20000.0);
-  VvGame game{VvPlayer(model), VvPlayer(model)};
-  game.target.semi_minor_ft = 2000.0;
-  return game;
-}
+using testing::ZeroSpeedDynamicsGame;
 
 VvTrajectory Integrate(const VvGame& g, const EndPoint& ep, const VvBackwardOptions& o) {
   VvBackwardIntegrator integrator;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "test_util.h"
+#include "vv_test_util.h"
 
 namespace pkbarrier {
 namespace {
@@ -19,15 +20,7 @@ constexpr double kCoHeadingToleranceRad = 1e-9;
 // |H| along the x_DS trajectories, as in vv_backward_test.cc.
 constexpr double kHamiltonianTolerance = 1e-8;
 
-VvGame ZeroSpeedDynamicsGame() {
-  AircraftParameters none;
-  none.cd0 = none.k1 = none.k2 = 0.0;
-  none.thrust_a_lb = none.thrust_b_lb_per_ft = none.thrust_c_lb_per_ft_s = 0.0;
-  const AircraftModel model(none, 20000.0);
-  VvGame game{VvPlayer(model), VvPlayer(model)};
-  game.target.semi_minor_ft = 2000.0;
-  return game;
-}
+using testing::ZeroSpeedDynamicsGame;
 
 TEST(VvDispersalTest, WithoutThrustAndDragReproducesTheChapterFiveDispersalPoint) {
   const VvDispersalResult r = FindVvDispersalPoint(ZeroSpeedDynamicsGame());

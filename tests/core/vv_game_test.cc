@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "test_util.h"
+#include "vv_test_util.h"
 
 namespace pkbarrier {
 namespace {
@@ -23,15 +24,7 @@ constexpr double kBruteForceHamiltonianTolerance = 1e-9;
 // Exact identities evaluated in different order: a few ulps of the terms.
 constexpr double kRoundOff = 1e-13;
 
-VvGame ZeroSpeedDynamicsGame() {
-  AircraftParameters none;
-  none.cd0 = none.k1 = none.k2 = 0.0;
-  none.thrust_a_lb = none.thrust_b_lb_per_ft = none.thrust_c_lb_per_ft_s = 0.0;
-  const AircraftModel model(none, 20000.0);
-  VvGame game{VvPlayer(model), VvPlayer(model)};
-  game.target.semi_minor_ft = 2000.0;
-  return game;
-}
+using testing::ZeroSpeedDynamicsGame;
 
 // Scale of H's terms at (x, λ): Σ |λ_i f_i| with each player on its upper bound.
 double HamiltonianScale(const VvGame& g, const VvState& x, const VvCostate& l) {
