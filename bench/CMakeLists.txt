@@ -35,3 +35,8 @@ endif()
 # CSV of the chapter VI and V x_DS trajectories for docs/VARIABLE_VELOCITY.md (tools/vv_figure.py).
 add_executable(vv_xds_dump vv_xds_dump.cc)
 target_link_libraries(vv_xds_dump PRIVATE pkbarrier::core pkb_warnings)
+
+# The chapter V level-set study for docs/LEVELSET.md (convergence, band cross-check,
+# validation by engagements; tools/levelset_figure.py draws the figure).
+add_executable(capture_study capture_study.cc)
+target_link_libraries(capture_study PRIVATE pkbarrier::core pkb_warnings)

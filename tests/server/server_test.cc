@@ -43,6 +43,16 @@ const char kDispersal[] =
 const char kPartition[] =
     R"({"kind":"partition","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},)"
     R"("target":{"contour_semi_minor_ft":2000}}})";
+// The level-set kinds on a coarse air3D grid (about 0.1 s of solver time).
+#define PKB_AIR3D_GAME \
+  R"("game":{"pursuer":{"speed_ft_s":5,"turn_rate_rad_s":1},"evader":{"speed_ft_s":5,"turn_rate_rad_s":1},)" \
+  R"("target":{"type":"circle","radius_ft":5}})"
+#define PKB_AIR3D_COMPUTATION \
+  R"("grid":{"x_ft":{"min":-6,"max":20,"nodes":27},"y_ft":{"min":-10,"max":10,"nodes":21},"psi_nodes":24},)" \
+  R"("horizon_s":2.8)"
+const char kCaptureRegion[] = R"({"kind":"capture_region",)" PKB_AIR3D_GAME "," PKB_AIR3D_COMPUTATION "}";
+const char kSimulate[] = R"({"kind":"simulate",)" PKB_AIR3D_GAME R"(,"capture_region":{)" PKB_AIR3D_COMPUTATION
+                         R"(},"start":{"x_ft":9,"y_ft":0.5,"psi_rad":3.14159},"horizon_s":10})";
 const char kTrajectories[] =
     R"({"kind":"trajectories","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},)"
     R"("target":{"pk":0.5555555555555556}},"end_points":[{"nu":-0.05,"half_plane":"upper","branch":0}],)"
@@ -172,7 +182,7 @@ double Metric(httplib::Client& c, const std::string& series) {
 TEST(Server, EachKindVia202AndPoll) {
   TestServer s;
   auto c = s.Client();
-  for (const char* body : {kEndpoints, kTrajectories, kDispersal, kPartition}) {
+  for (const char* body : {kEndpoints, kTrajectories, kDispersal, kPartition, kCaptureRegion, kSimulate}) {
     auto r = PostJson(c, "/v1/analyses", body);
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 202) << r->body;
@@ -194,7 +204,7 @@ TEST(Server, EachKindVia202AndPoll) {
 TEST(Server, EachKindViaPreferWait) {
   TestServer s;
   auto c = s.Client();
-  for (const char* body : {kEndpoints, kTrajectories, kDispersal, kPartition}) {
+  for (const char* body : {kEndpoints, kTrajectories, kDispersal, kPartition, kCaptureRegion, kSimulate}) {
     auto r = PostJson(c, "/v1/analyses", body, {{"Prefer", "wait=20"}});
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 200) << r->body;
@@ -208,7 +218,7 @@ TEST(Server, EachKindViaPreferWait) {
 TEST(Server, EachKindViaLongPoll) {
   TestServer s;
   auto c = s.Client();
-  for (const char* body : {kEndpoints, kTrajectories, kDispersal, kPartition}) {
+  for (const char* body : {kEndpoints, kTrajectories, kDispersal, kPartition, kCaptureRegion, kSimulate}) {
     auto r = PostJson(c, "/v1/analyses", body);
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 202);
@@ -225,7 +235,7 @@ TEST(Server, EachKindViaLongPoll) {
 TEST(Server, EachKindViaServerSentEvents) {
   TestServer s;
   auto c = s.Client();
-  for (const char* body : {kEndpoints, kTrajectories, kDispersal, kPartition}) {
+  for (const char* body : {kEndpoints, kTrajectories, kDispersal, kPartition, kCaptureRegion, kSimulate}) {
     auto r = PostJson(c, "/v1/analyses", body);
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 202);
@@ -635,6 +645,30 @@ TEST(Server, PartitionReusesCachedIntermediates) {
   const auto parsed2 = api::ParseAnalysisRequest(dispersal2, api::Limits{});
   ASSERT_TRUE(parsed2.has_value());
   EXPECT_EQ(json::parse(d2->body), api::RunAnalysis(parsed2.value(), RunContext{}));
+}
+
+TEST(Server, SimulateReusesTheCachedValueFunction) {
+  TestServer s;
+  auto c = s.Client();
+  // A capture_region with the default outputs caches the value function a simulate of the
+  // same game and computation depends on: the simulate then hits the cache (no solve).
+  auto region = PostJson(c, "/v1/analyses", kCaptureRegion, {{"Prefer", "wait=30"}});
+  ASSERT_TRUE(region);
+  ASSERT_EQ(region->status, 200) << region->body;
+  const double hits = Metric(c, "pkbarrier_cache_hits");
+  auto sim = PostJson(c, "/v1/analyses", kSimulate, {{"Prefer", "wait=30"}});
+  ASSERT_TRUE(sim);
+  ASSERT_EQ(sim->status, 200) << sim->body;
+  EXPECT_EQ(json::parse(sim->body)["outcome"], "captured");
+  EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits + 1.0);  // the value-function dependency
+  const auto parsed = api::ParseAnalysisRequest(kSimulate, api::Limits{});
+  ASSERT_TRUE(parsed.has_value());
+  EXPECT_EQ(json::parse(sim->body), api::RunAnalysis(parsed.value(), RunContext{}));
+  // A bad level-set request names the field.
+  auto bad = PostJson(c, "/v1/analyses", R"({"kind":"capture_region",)" PKB_AIR3D_GAME R"(,"scheme":{"spatial":"weno9"}})");
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->status, 400);
+  EXPECT_NE(bad->body.find("/scheme/spatial"), std::string::npos);
 }
 
 }  // namespace

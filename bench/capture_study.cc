@@ -1,0 +1,274 @@
+// The level-set capture region of the thesis's chapter V game against the backward-
+// integration partition (issue 4): the convergence study, the cross-check of the p-axis
+// interval and heading band, and the validation by closed-loop engagements. Writes CSV for
+// docs/LEVELSET.md (tools/levelset_figure.py draws the figure).
+//
+//   capture_study convergence OUT.csv [quick]   grids, δ, angle scale, ψ domain, scheme
+//   capture_study band OUT.csv                  level-set band vs core ComputePartition
+//   capture_study validate OUT.csv [N]          N sampled states (default 100), simulate
+//
+// Everything is deterministic (fixed seeds; the solver is bit-identical for any thread count).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <string>
+#include <sys/resource.h>
+#include <vector>
+
+#include "pkbarrier/capture/capture_region.h"
+#include "pkbarrier/capture/engagement.h"
+#include "pkbarrier/game.h"
+#include "pkbarrier/partition.h"
+
+namespace {
+
+using namespace pkbarrier;
+using namespace pkbarrier::capture;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+// The chapter V game as the level-set kinds resolve it (api ResolveLevelSetGame).
+levelset::CvGameParameters ChapterFive() {
+  const CvGame g = ChapterFiveGame();
+  levelset::CvGameParameters p;
+  p.pursuer_speed = g.pursuer_speed_ft_s;
+  p.evader_speed = g.evader_speed_ft_s;
+  p.pursuer_max_turn = g.gravity_ft_s2 * g.pursuer_u_max / g.pursuer_speed_ft_s;
+  p.evader_max_turn = g.gravity_ft_s2 * g.evader_u_max / g.evader_speed_ft_s;
+  return p;
+}
+
+struct Config {
+  std::string label;
+  double x_min = -9000, x_max = -1000, dx = 200;
+  double y_half = 6000, dy = 200;
+  double psi_half_deg = 90, dpsi_deg = 1;  // psi_half_deg = 180: periodic
+  double delta_deg = 2, scale_ft = 5000;
+  levelset::SpatialScheme spatial = levelset::SpatialScheme::kEno2;
+  levelset::TimeScheme time = levelset::TimeScheme::kRk2;
+};
+
+struct Outcome {
+  CaptureRegion region;
+  PAxisCapture axis;
+  double seconds = 0.0;
+};
+
+Outcome Solve(const Config& c) {
+  CaptureTarget target;
+  target.contour = ChapterFiveGame().target;
+  target.boresight_tolerance_rad = c.delta_deg * kDeg;
+  target.angle_scale_ft = c.scale_ft;
+  CaptureGridSpec g;
+  g.x_min_ft = c.x_min;
+  g.x_max_ft = c.x_max;
+  g.x_nodes = static_cast<int>(std::lround((c.x_max - c.x_min) / c.dx)) + 1;
+  g.y_min_ft = -c.y_half;
+  g.y_max_ft = c.y_half;
+  g.y_nodes = static_cast<int>(std::lround(2 * c.y_half / c.dy)) + 1;
+  if (c.psi_half_deg >= 180) {
+    g.psi_periodic = true;
+    g.psi_nodes = static_cast<int>(std::lround(360 / c.dpsi_deg));
+  } else {
+    g.psi_periodic = false;
+    g.psi_min_rad = -c.psi_half_deg * kDeg;
+    g.psi_max_rad = c.psi_half_deg * kDeg;
+    g.psi_nodes = static_cast<int>(std::lround(2 * c.psi_half_deg / c.dpsi_deg)) + 1;
+  }
+  levelset::LevelSetOptions o;
+  o.spatial = c.spatial;
+  o.time = c.time;
+  o.horizon = 40.0;
+  o.convergence = levelset::ConvergenceCriterion::kZeroLevelSet;
+  o.convergence_window = 1.0;
+  const auto start = std::chrono::steady_clock::now();
+  Outcome out{ComputeCaptureRegion(ChapterFive(), target, g, o, RunContext{}), {}, 0.0};
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.axis = PAxisInterval(out.region);
+  return out;
+}
+
+double BandHalfWidthAt(const PAxisCapture& axis, double p) {
+  double best = 0.0, distance = 1e300;
+  for (const HeadingBandSample& s : axis.heading_band) {
+    if (std::abs(s.p_ft - p) < distance) {
+      distance = std::abs(s.p_ft - p);
+      best = 0.5 * (s.heading_max_rad - s.heading_min_rad);
+    }
+  }
+  return best;
+}
+
+long PeakRssKb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+int Convergence(const std::string& path, bool quick) {
+  std::vector<Config> configs;
+  Config base;
+  base.label = "base";
+  configs.push_back(base);
+  if (!quick) {
+    for (double d : {3.0, 4.0}) {
+      Config c = base;
+      c.label = "delta" + std::to_string(static_cast<int>(d));
+      c.delta_deg = d;
+      configs.push_back(c);
+    }
+    for (double s : {1000.0, 20000.0}) {
+      Config c = base;
+      c.label = "scale" + std::to_string(static_cast<int>(s));
+      c.scale_ft = s;
+      configs.push_back(c);
+    }
+    {
+      Config c = base;
+      c.label = "psi_half_deg";
+      c.dpsi_deg = 0.5;
+      configs.push_back(c);
+      c.label = "psi_half_deg_delta1";
+      c.delta_deg = 1.0;
+      configs.push_back(c);
+    }
+    {
+      Config c = base;
+      c.label = "space_100ft";
+      c.dx = c.dy = 100;
+      configs.push_back(c);
+    }
+    {
+      Config c = base;
+      c.label = "periodic_psi";
+      c.psi_half_deg = 180;
+      configs.push_back(c);
+    }
+    {
+      Config c = base;
+      c.label = "wide_domain";
+      c.x_min = -11000;
+      c.x_max = 1000;
+      c.y_half = 8000;
+      configs.push_back(c);
+    }
+    {
+      Config c = base;
+      c.label = "weno5_rk3";
+      c.spatial = levelset::SpatialScheme::kWeno5;
+      c.time = levelset::TimeScheme::kRk3;
+      configs.push_back(c);
+    }
+  }
+  std::ofstream csv(path);
+  csv << "label,x_nodes,y_nodes,psi_nodes,dx_ft,dpsi_deg,psi_half_deg,delta_deg,scale_ft,scheme,converged,"
+         "converged_at_s,steps,rear_p_ft,front_p_ft,band_half_width_deg_at_p0,capture_volume_ft2_rad,seconds\n";
+  for (const Config& c : configs) {
+    const Outcome o = Solve(c);
+    const levelset::Grid& g = o.region.grid;
+    const std::string scheme = std::string(levelset::SpatialSchemeToString(c.spatial)) + "+" +
+                               levelset::TimeSchemeToString(c.time);
+    char line[512];
+    std::snprintf(line, sizeof line, "%s,%d,%d,%d,%g,%g,%g,%g,%g,%s,%d,%.3f,%ld,%.1f,%.1f,%.2f,%.4g,%.1f\n",
+                  c.label.c_str(), g.nodes(0), g.nodes(1), g.nodes(2), c.dx, c.dpsi_deg, c.psi_half_deg, c.delta_deg,
+                  c.scale_ft, scheme.c_str(), o.region.summary.converged ? 1 : 0, o.region.summary.converged_at,
+                  o.region.summary.steps, o.axis.found ? o.axis.rear_p_ft : std::nan(""),
+                  o.axis.found ? o.axis.front_p_ft : std::nan(""), BandHalfWidthAt(o.axis, 0.0) / kDeg,
+                  o.region.CaptureVolume(), o.seconds);
+    csv << line;
+    csv.flush();
+    std::printf("%s", line);
+    std::fflush(stdout);
+  }
+  std::printf("peak RSS %ld kB\n", PeakRssKb());
+  return 0;
+}
+
+int Band(const std::string& path) {
+  const PartitionResult partition = ComputePartition(ChapterFiveGame());
+  const Outcome o = Solve(Config{});
+  std::ofstream csv(path);
+  csv << "source,p_ft,heading_min_deg,heading_max_deg\n";
+  for (const HeadingBandBin& b : partition.band) {
+    if (b.count == 0) continue;
+    csv << "partition," << 0.5 * (b.p_min_ft + b.p_max_ft) << "," << b.heading_min_rad / kDeg << ","
+        << b.heading_max_rad / kDeg << "\n";
+  }
+  for (const HeadingBandSample& s : o.axis.heading_band) {
+    csv << "levelset," << s.p_ft << "," << s.heading_min_rad / kDeg << "," << s.heading_max_rad / kDeg << "\n";
+  }
+  csv << "interval_partition," << partition.rear_p_ft << ",," << "\n";
+  csv << "interval_partition," << partition.front_p_ft << ",," << "\n";
+  csv << "interval_levelset," << o.axis.rear_p_ft << ",," << "\n";
+  csv << "interval_levelset," << o.axis.front_p_ft << ",," << "\n";
+  std::printf("partition [%.1f, %.1f] (%s); level set [%.1f, %.1f] in %.1f s\n", partition.rear_p_ft,
+              partition.front_p_ft, StatusToString(partition.status), o.axis.rear_p_ft, o.axis.front_p_ft, o.seconds);
+  return 0;
+}
+
+int Validate(const std::string& path, int samples) {
+  const Outcome o = Solve(Config{});
+  const CaptureRegion& region = o.region;
+  const levelset::CvGameParameters game = ChapterFive();
+  std::mt19937_64 rng(20261214);
+  std::uniform_real_distribution<double> ux(-8800, -1200), uy(-5800, 5800), upsi(-85 * kDeg, 85 * kDeg);
+  std::ofstream csv(path);
+  csv << "x_ft,y_ft,psi_rad,value_ft,inside,near_boundary,role_strategy,opponent,outcome,capture_time_s\n";
+  int inside_n = 0, outside_n = 0;
+  int inside_all = 0, outside_all = 0, misses = 0, misses_near = 0;
+  EngagementOptions opt;
+  opt.horizon_s = 60.0;
+  opt.step_s = 0.01;
+  opt.sample_spacing_s = 60.0;
+  // Half inside, half outside the computed region (uniform sampling alone would put ~90% outside).
+  while (inside_n + outside_n < samples) {
+    const EBodyState s{ux(rng), uy(rng), upsi(rng)};
+    const double v = region.ValueAt(s.x_ft, s.y_ft, s.psi_rad);
+    const bool inside = v <= 0.0;
+    if (inside ? inside_n >= samples / 2 : outside_n >= samples - samples / 2) continue;
+    (inside ? inside_n : outside_n)++;
+    const bool near = region.NearBoundary(s.x_ft, s.y_ft, s.psi_rad, 2);
+    bool all = true;
+    for (Strategy other : kAllStrategies) {
+      opt.pursuer = inside ? Strategy::kOptimal : other;
+      opt.evader = inside ? other : Strategy::kOptimal;
+      const EngagementResult r = SimulateEngagement(game, region.target, &region, s, opt, RunContext{});
+      const bool expected = r.captured == inside;
+      all = all && expected;
+      char line[256];
+      std::snprintf(line, sizeof line, "%.1f,%.1f,%.5f,%.3f,%d,%d,%s,%s,%s,%.3f\n", s.x_ft, s.y_ft, s.psi_rad, v,
+                    inside ? 1 : 0, near ? 1 : 0, inside ? "pursuer_optimal" : "evader_optimal", StrategyToString(other),
+                    r.captured ? "captured" : "escaped", r.captured ? r.capture_time_s : 0.0);
+      csv << line;
+    }
+    if (all) {
+      (inside ? inside_all : outside_all)++;
+    } else {
+      ++misses;
+      if (near) ++misses_near;
+    }
+  }
+  std::printf("region %.1f s; inside %d: captured against every E strategy %d; outside %d: escaped against every P "
+              "strategy %d; states with a miss %d (within two cells of the boundary %d)\n",
+              o.seconds, inside_n, inside_all, outside_n, outside_all, misses, misses_near);
+  return misses == misses_near ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: %s convergence|band|validate OUT.csv [quick|N]\n", argv[0]);
+    return 2;
+  }
+  const std::string mode = argv[1], path = argv[2];
+  if (mode == "convergence") return Convergence(path, argc > 3 && std::string(argv[3]) == "quick");
+  if (mode == "band") return Band(path);
+  if (mode == "validate") return Validate(path, argc > 3 ? std::atoi(argv[3]) : 100);
+  std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
+  return 2;
+}
