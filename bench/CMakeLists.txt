@@ -8,6 +8,11 @@ if(PKB_BUILD_TESTS)
   set_tests_properties(bench_core_smoke PROPERTIES LABELS Benchmark)
 endif()
 
+# Level-set solver (issue 4): whole air3D solves, seconds each; not a ctest test (even a
+# smoke run takes seconds and the fine grid a minute).
+add_executable(bench_levelset bench_levelset.cc)
+target_link_libraries(bench_levelset PRIVATE pkbarrier::core benchmark::benchmark pkb_warnings)
+
 # HTTP load test of `pkbarrier serve` (bench/load_test.sh runs it against a server). Needs
 # cpp-httplib, as the server does; built only with the server, and skipped (with a
 # message) if the package cannot be found, so that the build stays green without it.

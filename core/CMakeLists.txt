@@ -22,6 +22,12 @@ add_library(pkbarrier_core
 add_library(pkbarrier::core ALIAS pkbarrier_core)
 target_include_directories(pkbarrier_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(pkbarrier_core PUBLIC cxx_std_17)
+# The level-set kernels are compiled for AVX-512, AVX2 and baseline x86-64 alike
+# (levelset/simd_clones.h); AVX-512 brings FMA, which GCC would contract a·b + c into. Off, so
+# that every clone rounds as the baseline does: the same results on every machine.
+set_source_files_properties(
+  src/levelset/derivatives.cc src/levelset/cv_game_hamiltonian.cc src/levelset/level_set_solver.cc
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(pkbarrier_core
   PUBLIC Eigen3::Eigen
   PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial pkb_warnings)

@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "pkbarrier/levelset/simd_clones.h"
+
 namespace pkbarrier::levelset {
 
 CvGameHamiltonian::CvGameHamiltonian(const CvGameParameters& parameters) : parameters_(parameters) {
@@ -46,6 +48,31 @@ double CvGameHamiltonian::EvaluateCached(const double* x, const double* cache, c
   const CvGameParameters& q = parameters_;
   return p[0] * (q.pursuer_speed * cache[0] - q.evader_speed) + p[1] * q.pursuer_speed * cache[1] -
          q.pursuer_max_turn * std::abs(p[2]) + q.evader_max_turn * std::abs(p[0] * x[1] - p[1] * x[0] - p[2]);
+}
+
+namespace {
+
+// EvaluateCached's formula for the n nodes (x0, x1, ψ_k) of a ψ line, cache = (cos ψ_k,
+// sin ψ_k) pairs; the same operations in the same order (bit-identical to it).
+PKB_LEVELSET_SIMD_CLONES
+void EvaluateCvGameLine(const CvGameParameters& q, double x0, double x1, int n, const double* p0, const double* p1,
+                        const double* p2, const double* cache, double* h) {
+  const double vp = q.pursuer_speed, ve = q.evader_speed, wp = q.pursuer_max_turn, we = q.evader_max_turn;
+  for (int k = 0; k < n; ++k) {
+    const double c = cache[2 * k], s = cache[2 * k + 1];
+    h[k] = p0[k] * (vp * c - ve) + p1[k] * vp * s - wp * std::abs(p2[k]) + we * std::abs(p0[k] * x1 - p1[k] * x0 - p2[k]);
+  }
+}
+
+}  // namespace
+
+void CvGameHamiltonian::EvaluateLine(const double* x, const double* last, int n, const double* const* p,
+                                     const double* cache, double* h) const {
+  if (cache == nullptr) {
+    Hamiltonian::EvaluateLine(x, last, n, p, cache, h);
+    return;
+  }
+  EvaluateCvGameLine(parameters_, x[0], x[1], n, p[0], p[1], p[2], cache, h);
 }
 
 void CvGameHamiltonian::PartialMaxMagnitudes(const double* x, const double* /*p_lo*/, const double* /*p_hi*/,

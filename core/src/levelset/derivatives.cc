@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <stdexcept>
+
+#include "pkbarrier/levelset/simd_clones.h"
 
 namespace pkbarrier::levelset {
 
@@ -67,93 +70,210 @@ void PadLine(BoundaryKind boundary, const double* line, int n, int g, double* pa
 
 namespace {
 
-// ENO of order 2 or 3 at padded index j, starting from the first difference Δ_k (between
-// k and k+1); k = j−1 gives D⁻, k = j gives D⁺. dd[m] = Δ_m = (φ_{m+1} − φ_m)/h.
-inline double Eno(const double* dd, int j, int k, double h, bool third) {
-  auto d2 = [dd, h](int m) { return (dd[m] - dd[m - 1]) / (2.0 * h); };  // D²_m
-  double q = dd[k];
+// The per-node formulas, shared by the along- and across-line paths. u(m) is the first
+// difference Δ_{i+m} = (φ_{i+m+1} − φ_{i+m})/h around node i, m = −g..g−1.
+
+// ENO2 (kThird = false) or ENO3 at node i from Newton divided differences, starting from
+// Δ_{i−1} for D⁻ (kMinus) or Δ_i for D⁺: D²_m = (Δ_m − Δ_{m−1})/(2h); the smaller |D²| picks
+// the stencil's second point (left: start k−1, right: k), then the smaller third difference
+// (D²_{s+1} − D²_s)/(3h) the third; the terms are q += c·(2(i−k) − 1)·h and
+// q += c₃·(3r² − 6r + 2)·h² with r = i − (stencil start) (Osher & Fedkiw §3.3). Written
+// with selects rather than indices so that the node loops vectorise.
+template <bool kThird, bool kMinus, typename Differences>
+inline double Eno(const Differences& u, double h) {
+  constexpr int k = kMinus ? -1 : 0;
+  auto d2 = [&u, h](int m) { return (u(m) - u(m - 1)) / (2.0 * h); };
   const double a = d2(k), b = d2(k + 1);
   const bool left = std::abs(a) <= std::abs(b);
-  const double c = left ? a : b;
-  const int ks = left ? k - 1 : k;
-  q += c * (2.0 * (j - k) - 1.0) * h;
-  if (third) {
-    const double a3 = (d2(ks + 1) - d2(ks)) / (3.0 * h);
-    const double b3 = (d2(ks + 2) - d2(ks + 1)) / (3.0 * h);
+  double q = u(k);
+  q += (left ? a : b) * (kMinus ? 1.0 : -1.0) * h;  // 2(i − k) − 1 = ±1
+  if (kThird) {
+    const double third_left = (a - d2(k - 1)) / (3.0 * h);
+    const double third_mid = (b - a) / (3.0 * h);
+    const double third_right = (d2(k + 2) - b) / (3.0 * h);
+    const double a3 = left ? third_left : third_mid, b3 = left ? third_mid : third_right;
     const double c3 = std::abs(a3) <= std::abs(b3) ? a3 : b3;
-    const double r = static_cast<double>(j - ks);
-    q += c3 * (3.0 * r * r - 6.0 * r + 2.0) * h * h;
+    // 3r² − 6r + 2 for r = i − start ∈ {0, 1, 2}: 2, −1, 2; r = 1 for D⁻ right, D⁺ left.
+    const bool r_is_one = kMinus ? !left : left;
+    q += c3 * (r_is_one ? -1.0 : 2.0) * h * h;
   }
   return q;
 }
 
+// Jiang–Peng WENO5 (Osher & Fedkiw eq. 3.28–3.39) on the five differences u0..u4 around a
+// centre. D⁻ at node i reads Δ_{i−3..i+1}; D⁺ at node i reads Δ_{i−2..i+2} reversed, so the
+// smoothness indicators S_k of a centre serve the D⁻ of one node and the D⁺ of the node
+// before it (reversal maps S1 ↔ S3). The weights c_k/(ε + S_k)² are normalised after
+// multiplying through by Π_k (ε + S_k)²: one division instead of four (equal up to
+// rounding; no under/overflow for S_k ≲ 1e70); Weno5Smoothness holds those products.
+struct Weno5Smoothness {
+  double q12, q13, q23;  // (ε + S_a)²(ε + S_b)² for the pairs of indicators
+};
+
+inline Weno5Smoothness Weno5Indicators(double u0, double u1, double u2, double u3, double u4) {
+  constexpr double k13_12 = 13.0 / 12.0;
+  const double a1 = u0 - 2.0 * u1 + u2, b1 = u0 - 4.0 * u1 + 3.0 * u2;
+  const double a2 = u1 - 2.0 * u2 + u3, b2 = u1 - u3;
+  const double a3 = u2 - 2.0 * u3 + u4, b3 = 3.0 * u2 - 4.0 * u3 + u4;
+  const double e1 = kWeno5Epsilon + k13_12 * a1 * a1 + 0.25 * b1 * b1;
+  const double e2 = kWeno5Epsilon + k13_12 * a2 * a2 + 0.25 * b2 * b2;
+  const double e3 = kWeno5Epsilon + k13_12 * a3 * a3 + 0.25 * b3 * b3;
+  const double q1 = e1 * e1, q2 = e2 * e2, q3 = e3 * e3;
+  return {q1 * q2, q1 * q3, q2 * q3};
+}
+
+// Left-biased: v1..v5 = u0..u4, ideal weights 0.1, 0.6, 0.3 on S1, S2, S3.
+inline double Weno5Minus(double u0, double u1, double u2, double u3, double u4, const Weno5Smoothness& s) {
+  constexpr double kSixth = 1.0 / 6.0;
+  const double p1 = (2.0 * u0 - 7.0 * u1 + 11.0 * u2) * kSixth;
+  const double p2 = (-u1 + 5.0 * u2 + 2.0 * u3) * kSixth;
+  const double p3 = (2.0 * u2 + 5.0 * u3 - u4) * kSixth;
+  const double w1 = 0.1 * s.q23, w2 = 0.6 * s.q13, w3 = 0.3 * s.q12;
+  return (w1 * p1 + w2 * p2 + w3 * p3) / (w1 + w2 + w3);
+}
+
+// Right-biased: v1..v5 = u4..u0, whose indicators are S3, S2, S1.
+inline double Weno5Plus(double u0, double u1, double u2, double u3, double u4, const Weno5Smoothness& s) {
+  constexpr double kSixth = 1.0 / 6.0;
+  const double p1 = (2.0 * u4 - 7.0 * u3 + 11.0 * u2) * kSixth;
+  const double p2 = (-u3 + 5.0 * u2 + 2.0 * u1) * kSixth;
+  const double p3 = (2.0 * u2 + 5.0 * u1 - u0) * kSixth;
+  const double w1 = 0.1 * s.q12, w2 = 0.6 * s.q13, w3 = 0.3 * s.q23;
+  return (w1 * p1 + w2 * p2 + w3 * p3) / (w1 + w2 + w3);
+}
+
+// D⁻, D⁺ at nodes i = 0..n−1 from the first differences dm3[i] = Δ_{i−3}, dm2[i] = Δ_{i−2},
+// …, dp2[i] = Δ_{i+2} (those beyond the scheme's width are not read). WENO5 computes both
+// centres' indicators at every node (the along-line path shares them: Weno5ByCentre).
+// Separate restrict pointers, so that GCC vectorises the loop without alias checks.
+template <SpatialScheme kScheme>
+[[gnu::always_inline]] inline void NodeDerivatives(int n, double h, const double* __restrict dm3, const double* __restrict dm2,
+                     const double* __restrict dm1, const double* __restrict d0, const double* __restrict dp1,
+                     const double* __restrict dp2, double* __restrict dminus, double* __restrict dplus) {
+  constexpr bool kWide = kScheme == SpatialScheme::kEno3 || kScheme == SpatialScheme::kWeno5;  // g = 3
+  constexpr bool kUpwind = kScheme == SpatialScheme::kUpwind1;                                   // g = 1
+  for (int i = 0; i < n; ++i) {
+    // u[m + 3] = Δ_{i+m}
+    const double u[6] = {kWide ? dm3[i] : 0.0, kUpwind ? 0.0 : dm2[i], dm1[i], d0[i],
+                         kUpwind ? 0.0 : dp1[i], kWide ? dp2[i] : 0.0};
+    const auto at = [&u](int m) { return u[m + 3]; };
+    if constexpr (kUpwind) {
+      dminus[i] = u[2];
+      dplus[i] = u[3];
+    } else if constexpr (kScheme == SpatialScheme::kEno2 || kScheme == SpatialScheme::kEno3) {
+      constexpr bool kThird = kScheme == SpatialScheme::kEno3;
+      dminus[i] = Eno<kThird, true>(at, h);
+      dplus[i] = Eno<kThird, false>(at, h);
+    } else {
+      dminus[i] = Weno5Minus(u[0], u[1], u[2], u[3], u[4], Weno5Indicators(u[0], u[1], u[2], u[3], u[4]));
+      dplus[i] = Weno5Plus(u[1], u[2], u[3], u[4], u[5], Weno5Indicators(u[1], u[2], u[3], u[4], u[5]));
+    }
+  }
+}
+
+// NodeDerivatives for `scheme`; differences[m + 3] points to Δ_{i+m} at node 0 (only
+// m = −g..g−1 are read).
+PKB_LEVELSET_SIMD_CLONES
+void DerivativesFromDifferences(SpatialScheme scheme, int n, double h, const double* const* differences,
+                                double* dminus, double* dplus) {
+  const double* const* u = differences;
+  switch (scheme) {
+    case SpatialScheme::kUpwind1:
+      NodeDerivatives<SpatialScheme::kUpwind1>(n, h, u[0], u[1], u[2], u[3], u[4], u[5], dminus, dplus);
+      break;
+    case SpatialScheme::kEno2:
+      NodeDerivatives<SpatialScheme::kEno2>(n, h, u[0], u[1], u[2], u[3], u[4], u[5], dminus, dplus);
+      break;
+    case SpatialScheme::kEno3:
+      NodeDerivatives<SpatialScheme::kEno3>(n, h, u[0], u[1], u[2], u[3], u[4], u[5], dminus, dplus);
+      break;
+    case SpatialScheme::kWeno5:
+      NodeDerivatives<SpatialScheme::kWeno5>(n, h, u[0], u[1], u[2], u[3], u[4], u[5], dminus, dplus);
+      break;
+  }
+}
+
+// WENO5 by centre c = 0..centres−1 on the differences dd (u = dd[c..c+4]): the D⁻ of one node
+// (fm[c]) and the D⁺ of the node before it (fp[c]) from the centre's indicators.
+PKB_LEVELSET_SIMD_CLONES
+void Weno5ByCentre(int centres, const double* __restrict dd, double* __restrict fm, double* __restrict fp) {
+  for (int c = 0; c < centres; ++c) {
+    const double u0 = dd[c], u1 = dd[c + 1], u2 = dd[c + 2], u3 = dd[c + 3], u4 = dd[c + 4];
+    const Weno5Smoothness smoothness = Weno5Indicators(u0, u1, u2, u3, u4);
+    fm[c] = Weno5Minus(u0, u1, u2, u3, u4, smoothness);
+    fp[c] = Weno5Plus(u0, u1, u2, u3, u4, smoothness);
+  }
+}
+
 }  // namespace
 
+PKB_LEVELSET_SIMD_CLONES
 void LineDerivatives(SpatialScheme scheme, const double* padded, int n, double h, double* dd,
                      double* dminus, double* dplus) {
   const int g = GhostCells(scheme);
   const int m = n + 2 * g;
   const double inv_h = 1.0 / h;
   for (int k = 0; k + 1 < m; ++k) dd[k] = (padded[k + 1] - padded[k]) * inv_h;
-  switch (scheme) {
-    case SpatialScheme::kUpwind1:
-      for (int i = 0; i < n; ++i) {
-        const int j = i + g;
-        dminus[i] = dd[j - 1];
-        dplus[i] = dd[j];
-      }
-      break;
-    case SpatialScheme::kEno2:
-    case SpatialScheme::kEno3: {
-      const bool third = scheme == SpatialScheme::kEno3;
-      for (int i = 0; i < n; ++i) {
-        const int j = i + g;
-        dminus[i] = Eno(dd, j, j - 1, h, third);
-        dplus[i] = Eno(dd, j, j, h, third);
-      }
-      break;
-    }
-    case SpatialScheme::kWeno5: {
-      // Jiang–Peng WENO5 (Osher & Fedkiw eq. 3.28–3.39). D⁻ at node i reads the differences
-      // u = Δ_{c−2..c+2} around c = i+g−1, D⁺ at node i−1 reads the same five reversed, so the
-      // three smoothness indicators S_k of a center serve both (reversal maps S1↔S3).
-      // The weights c_k/(ε + S_k)² are normalised after multiplying through by
-      // Π_k (ε + S_k)²: one division instead of four (equal up to rounding; no under/overflow
-      // for S_k ≲ 1e70).
-      constexpr double kSixth = 1.0 / 6.0, k13_12 = 13.0 / 12.0;
-      double* fm = dd + m;  // D⁻ by center k = c − (g−1), k = 0..n
-      double* fp = fm + m;  // D⁺ by center
-      for (int c = g - 1; c <= g + n - 1; ++c) {
-        const double u0 = dd[c - 2], u1 = dd[c - 1], u2 = dd[c], u3 = dd[c + 1], u4 = dd[c + 2];
-        const double a1 = u0 - 2.0 * u1 + u2, b1 = u0 - 4.0 * u1 + 3.0 * u2;
-        const double a2 = u1 - 2.0 * u2 + u3, b2 = u1 - u3;
-        const double a3 = u2 - 2.0 * u3 + u4, b3 = 3.0 * u2 - 4.0 * u3 + u4;
-        const double e1 = kWeno5Epsilon + k13_12 * a1 * a1 + 0.25 * b1 * b1;
-        const double e2 = kWeno5Epsilon + k13_12 * a2 * a2 + 0.25 * b2 * b2;
-        const double e3 = kWeno5Epsilon + k13_12 * a3 * a3 + 0.25 * b3 * b3;
-        const double q1 = e1 * e1, q2 = e2 * e2, q3 = e3 * e3;
-        const double q12 = q1 * q2, q13 = q1 * q3, q23 = q2 * q3;
-        // Left-biased: v1..v5 = u0..u4, ideal weights 0.1, 0.6, 0.3 on S1, S2, S3.
-        const double pm1 = (2.0 * u0 - 7.0 * u1 + 11.0 * u2) * kSixth;
-        const double pm2 = (-u1 + 5.0 * u2 + 2.0 * u3) * kSixth;
-        const double pm3 = (2.0 * u2 + 5.0 * u3 - u4) * kSixth;
-        const double wm1 = 0.1 * q23, wm2 = 0.6 * q13, wm3 = 0.3 * q12;
-        // Right-biased: v1..v5 = u4..u0, whose indicators are S3, S2, S1.
-        const double pp1 = (2.0 * u4 - 7.0 * u3 + 11.0 * u2) * kSixth;
-        const double pp2 = (-u3 + 5.0 * u2 + 2.0 * u1) * kSixth;
-        const double pp3 = (2.0 * u2 + 5.0 * u1 - u0) * kSixth;
-        const double wp1 = 0.1 * q12, wp2 = 0.6 * q13, wp3 = 0.3 * q23;
-        const int k = c - (g - 1);
-        fm[k] = (wm1 * pm1 + wm2 * pm2 + wm3 * pm3) / (wm1 + wm2 + wm3);
-        fp[k] = (wp1 * pp1 + wp2 * pp2 + wp3 * pp3) / (wp1 + wp2 + wp3);
-      }
-      for (int i = 0; i < n; ++i) {
-        dminus[i] = fm[i];
-        dplus[i] = fp[i + 1];
-      }
-      break;
+  if (scheme != SpatialScheme::kWeno5) {
+    // Node i sits at padded index i + g: Δ_{i+m} = dd[i + g + m].
+    const double* differences[6];
+    for (int k = -3; k < 3; ++k) differences[k + 3] = k >= -g && k < g ? dd + g + k : dd;
+    DerivativesFromDifferences(scheme, n, h, differences, dminus, dplus);
+    return;
+  }
+  // Centre c (padded indexing, u = Δ_{c−2..c+2}) = g − 1 + k, k = 0..n: D⁻ of node k and D⁺ of
+  // node k − 1.
+  double* fm = dd + m;  // D⁻ by centre k
+  double* fp = fm + m;  // D⁺ by centre k
+  Weno5ByCentre(n + 1, dd + (g - 3), fm, fp);
+  for (int i = 0; i < n; ++i) {
+    dminus[i] = fm[i];
+    dplus[i] = fp[i + 1];
+  }
+}
+
+void StencilLines(BoundaryKind boundary, const double* line, std::size_t stride, int index, int nodes, int g,
+                  int n, double* ghosts, const double** lines) {
+  if (nodes < 2) throw std::invalid_argument("StencilLines: nodes must be >= 2 (nodes = " + std::to_string(nodes) + ")");
+  const auto at = [line, stride, index](int j) {
+    return line + (static_cast<std::ptrdiff_t>(j) - index) * static_cast<std::ptrdiff_t>(stride);
+  };
+  for (int k = 0; k <= 2 * g; ++k) {
+    const int j = index - g + k;
+    if (j >= 0 && j < nodes) {
+      lines[k] = at(j);
+    } else if (boundary == BoundaryKind::kPeriodic) {
+      lines[k] = at((j % nodes + nodes) % nodes);
+    } else {
+      // PadLine's φ_{−s} = φ_0 + s (φ_0 − φ_1) and φ_{n−1+s} = φ_{n−1} + s (φ_{n−1} − φ_{n−2}).
+      const bool below = j < 0;
+      const double* edge = at(below ? 0 : nodes - 1);
+      const double* inner = at(below ? 1 : nodes - 2);
+      const int s = below ? -j : j - (nodes - 1);
+      double* ghost = ghosts + static_cast<std::ptrdiff_t>(k < g ? k : k - 1) * n;
+      for (int i = 0; i < n; ++i) ghost[i] = edge[i] + s * (edge[i] - inner[i]);
+      lines[k] = ghost;
     }
   }
+}
+
+PKB_LEVELSET_SIMD_CLONES
+void DerivativesAcrossLines(SpatialScheme scheme, const double* const* lines, int n, double h,
+                            double* differences, double* dminus, double* dplus) {
+  const int g = GhostCells(scheme);
+  const double inv_h = 1.0 / h;
+  // Row r = m + g of `differences` holds Δ_{i+m} = (φ_{i+m+1} − φ_{i+m})/h for the n nodes.
+  const double* rows[6];
+  for (int r = 0; r < 2 * g; ++r) {
+    double* row = differences + static_cast<std::ptrdiff_t>(r) * n;
+    const double* lo = lines[r];
+    const double* hi = lines[r + 1];
+    for (int i = 0; i < n; ++i) row[i] = (hi[i] - lo[i]) * inv_h;
+    rows[r] = row;
+  }
+  const double* differences_by_offset[6];
+  for (int k = -3; k < 3; ++k) differences_by_offset[k + 3] = k >= -g && k < g ? rows[k + g] : rows[0];
+  DerivativesFromDifferences(scheme, n, h, differences_by_offset, dminus, dplus);
 }
 
 LineScratch::LineScratch(const Grid& grid) {

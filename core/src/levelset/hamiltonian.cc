@@ -1,10 +1,27 @@
 #include "pkbarrier/levelset/hamiltonian.h"
 
 #include <cmath>
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
+#include "pkbarrier/levelset/grid.h"
+
 namespace pkbarrier::levelset {
+
+void Hamiltonian::EvaluateLine(const double* x, const double* last, int n, const double* const* p,
+                               const double* cache, double* h) const {
+  const int d_count = dims();
+  const int cache_size = NodeCacheSize();
+  double node[Grid::kMaxDims], gradient[Grid::kMaxDims];
+  for (int d = 0; d + 1 < d_count; ++d) node[d] = x[d];
+  for (int k = 0; k < n; ++k) {
+    node[d_count - 1] = last[k];
+    for (int d = 0; d < d_count; ++d) gradient[d] = p[d][k];
+    h[k] = cache != nullptr ? EvaluateCached(node, cache + static_cast<std::ptrdiff_t>(k) * cache_size, gradient)
+                            : Evaluate(node, gradient);
+  }
+}
 
 IsotropicHamiltonian::IsotropicHamiltonian(int dims, double speed) : dims_(dims), speed_(speed) {
   if (dims < 1 || dims > 5) {

@@ -16,6 +16,7 @@
 // Vp ↔ v_b, Ve ↔ v_a, ω_e ↔ a, ω_p ↔ b (FromAir3d).
 //
 // Units: positions ft (or air3D's unit), angles rad, speeds per s, turn rates rad/s.
+// Node cache: (cos ψ, sin ψ), which depend on ψ only (the solver keeps them per ψ node).
 // Thread-safety: immutable; concurrent const calls are safe.
 #ifndef PKBARRIER_LEVELSET_CV_GAME_HAMILTONIAN_H_
 #define PKBARRIER_LEVELSET_CV_GAME_HAMILTONIAN_H_
@@ -58,6 +59,12 @@ class CvGameHamiltonian final : public Hamiltonian {
   int NodeCacheSize() const override { return 2; }
   void FillNodeCache(const double* x, double* cache) const override;
   double EvaluateCached(const double* x, const double* cache, const double* p) const override;
+  // cos ψ and sin ψ depend on ψ = x[2], the last coordinate, only.
+  bool NodeCacheDependsOnLastCoordinateOnly() const override { return true; }
+  // EvaluateCached along a ψ line in one vectorised loop (simd_clones.h); a null cache falls
+  // back to Evaluate.
+  void EvaluateLine(const double* x, const double* last, int n, const double* const* p, const double* cache,
+                    double* h) const override;
 
   // f(x, ω_p, ω_e) = (Ẋ, Ẏ, ψ̇) for given turn rates (for brute-force checks and simulation).
   std::array<double, 3> Dynamics(const double* x, double omega_p, double omega_e) const;

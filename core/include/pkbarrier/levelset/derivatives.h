@@ -17,6 +17,17 @@
 //                φ_{−k} = φ_0 + k (φ_0 − φ_1), φ_{n−1+k} = φ_{n−1} + k (φ_{n−1} − φ_{n−2})
 //                (plain linear, not ToolboxLS's "away from zero" variant).
 //
+// Two ways to run a scheme, with the same operations in the same order (bit-identical):
+//   - along a line (LineDerivatives): the line's values copied into a padded buffer; for
+//     the contiguous (last) dimension, and for DerivativesAlongLines on any dimension;
+//   - across lines (DerivativesAcrossLines): n neighbouring nodes at once, side by side,
+//     from the 2g+1 lines at index offsets −g..g along the dimension (StencilLines), so the
+//     inner loops run over the contiguous dimension whatever the dimension differentiated:
+//     the solver's path for every dimension but the last (no gather, no full-grid arrays).
+// WENO5 along a line computes each centre's three smoothness indicators once for the D⁻ of
+// one node and the D⁺ of the node before it; across lines each node computes both.
+// The hot kernels are compiled for several instruction sets (simd_clones.h).
+//
 // Units: derivatives are value units per unit of the dimension's coordinate.
 // Thread-safety: free functions without shared state; each caller passes its own scratch.
 #ifndef PKBARRIER_LEVELSET_DERIVATIVES_H_
@@ -51,6 +62,22 @@ void PadLine(BoundaryKind boundary, const double* line, int n, int g, double* pa
 // interior at [g, g+n)), node spacing h. `differences` is scratch of ≥ 3(n + 2g) entries.
 void LineDerivatives(SpatialScheme scheme, const double* padded, int n, double h,
                      double* differences, double* dminus, double* dplus);
+
+// The 2g+1 lines of a stencil across lines: `line` points to n contiguous values at index
+// `index` (0 ≤ index < nodes) of a dimension whose flat step is `stride` (its lines at other
+// indices lie at line + (j − index)·stride). Sets lines[k], k = 0..2g, to the values at index
+// index − g + k: inside the grid a pointer into it, beyond the edge the ghost line per
+// `boundary` (the wrapped line if periodic; if extrapolated, φ_0 + k (φ_0 − φ_1) etc. as
+// PadLine, written into `ghosts`, scratch of ≥ 2g·n entries). Requires nodes ≥ 2.
+void StencilLines(BoundaryKind boundary, const double* line, std::size_t stride, int index, int nodes, int g,
+                  int n, double* ghosts, const double** lines);
+
+// D⁻ and D⁺ along one dimension at n nodes side by side: lines[k] (k = 0..2g, g =
+// GhostCells(scheme)) holds each node's neighbour at index offset k − g along it (from
+// StencilLines), node spacing h. `differences` is scratch of ≥ 2g·n entries. Equals
+// LineDerivatives node by node, bit for bit.
+void DerivativesAcrossLines(SpatialScheme scheme, const double* const* lines, int n, double h,
+                            double* differences, double* dminus, double* dplus);
 
 // Per-thread scratch for DerivativesAlongLines; sized once for a grid (no allocation after).
 struct LineScratch {

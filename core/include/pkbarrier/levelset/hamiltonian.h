@@ -42,6 +42,19 @@ class Hamiltonian {
   virtual double EvaluateCached(const double* x, const double* /*cache*/, const double* p) const {
     return Evaluate(x, p);
   }
+  // True if FillNodeCache reads x[dims() − 1] only (the last, contiguous coordinate): the
+  // solver then keeps one cache entry per node of that dimension (the entries repeat along
+  // the others) instead of one per grid node, and passes the same entries for every line.
+  virtual bool NodeCacheDependsOnLastCoordinateOnly() const { return false; }
+
+  // H at the n nodes of one grid line along the last (contiguous) dimension, the solver's
+  // hot path: node k has the coordinates (x[0], …, x[dims()−2], last[k]) (x[dims()−1] is
+  // ignored) and the gradient (p[0][k], …, p[dims()−1][k]); `cache` holds the nodes'
+  // NodeCacheSize() doubles (node k's at cache + k·NodeCacheSize()), null when that is 0.
+  // Writes h[k] = EvaluateCached (or Evaluate) for node k. The default loops over the nodes
+  // with those; override it with a loop the compiler can vectorise (no virtual call a node).
+  virtual void EvaluateLine(const double* x, const double* last, int n, const double* const* p,
+                            const double* cache, double* h) const;
 };
 
 // ẋ = u with ‖u‖₂ ≤ speed, u minimising (it steers into the target): H = −speed·‖p‖₂ and

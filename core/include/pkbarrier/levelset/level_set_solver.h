@@ -19,11 +19,22 @@
 // from the start of the window: kValueChange converges when max_x |ΔV| ≤ tolerance·(elapsed);
 // kZeroLevelSet when no node changed the sign of V ≤ 0 (the capture set did not change).
 //
-// Memory: values plus 2·dims derivative arrays, 2 RK stages, (with a convergence test) one
-// snapshot, (local dissipation with gradient-independent α) dims α arrays and the
-// Hamiltonian's node cache, all allocated before the first step; nothing is allocated per step.
-// Parallelism: options.threads std::threads over fixed slabs of lines/nodes (slab_pool.h);
-// results are bit-identical for any thread count.
+// Evaluation of the right-hand side: one pass over the grid per RK stage, a row (the nodes of
+// a line along the last, contiguous dimension) at a time: D⁻, D⁺ of every dimension for the
+// row's nodes into per-thread row buffers (the last dimension along the row, the others
+// across rows from the 2g+1 neighbouring rows: derivatives.h), then at once the flux of the
+// row (Hamiltonian::EvaluateLine, vectorised for CvGameHamiltonian). Only global dissipation
+// with a gradient-dependent α (the box of all derivatives is needed before any flux) stores
+// the derivatives in full-grid arrays and takes a second pass.
+//
+// Memory: values, 2 RK stages, (with a convergence test) one snapshot, (local dissipation
+// with gradient-independent α) dims α arrays, the Hamiltonian's node cache (one entry per
+// node, or per last-dimension node when it depends on that coordinate only), (global
+// dissipation with gradient-dependent α) 2·dims derivative arrays, and per thread a few
+// rows of scratch; all allocated before the first step; nothing is allocated per step.
+// Parallelism: options.threads std::threads over fixed slabs of rows/nodes (slab_pool.h;
+// the slabs do not depend on the thread count); results are bit-identical for any thread
+// count.
 // Thread-safety: SolveReachableTube is reentrant; the caller must not touch *values during
 // the call. The RunContext callbacks run on the calling thread.
 #ifndef PKBARRIER_LEVELSET_LEVEL_SET_SOLVER_H_
