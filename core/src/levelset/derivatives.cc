@@ -142,20 +142,27 @@ inline double Weno5Plus(double u0, double u1, double u2, double u3, double u4, c
   return (w1 * p1 + w2 * p2 + w3 * p3) / (w1 + w2 + w3);
 }
 
-// D⁻, D⁺ at nodes i = 0..n−1 from the first differences dm3[i] = Δ_{i−3}, dm2[i] = Δ_{i−2},
-// …, dp2[i] = Δ_{i+2} (those beyond the scheme's width are not read). WENO5 computes both
+// D⁻, D⁺ at nodes i = 0..n−1 from the values vm3[i] = φ_{i−3}, vm2[i] = φ_{i−2}, …,
+// vp3[i] = φ_{i+3} (those beyond the scheme's width g are not read), via the first
+// differences Δ_{i+m} = (φ_{i+m+1} − φ_{i+m})·(1/h) formed in registers. WENO5 computes both
 // centres' indicators at every node (the along-line path shares them: Weno5ByCentre).
 // Separate restrict pointers, so that GCC vectorises the loop without alias checks.
 template <SpatialScheme kScheme>
-[[gnu::always_inline]] inline void NodeDerivatives(int n, double h, const double* __restrict dm3, const double* __restrict dm2,
-                     const double* __restrict dm1, const double* __restrict d0, const double* __restrict dp1,
-                     const double* __restrict dp2, double* __restrict dminus, double* __restrict dplus) {
+[[gnu::always_inline]] inline void NodeDerivatives(int n, double h, const double* __restrict vm3,
+                                                   const double* __restrict vm2, const double* __restrict vm1,
+                                                   const double* __restrict v0, const double* __restrict vp1,
+                                                   const double* __restrict vp2, const double* __restrict vp3,
+                                                   double* __restrict dminus, double* __restrict dplus) {
   constexpr bool kWide = kScheme == SpatialScheme::kEno3 || kScheme == SpatialScheme::kWeno5;  // g = 3
   constexpr bool kUpwind = kScheme == SpatialScheme::kUpwind1;                                   // g = 1
+  const double inv_h = 1.0 / h;
   for (int i = 0; i < n; ++i) {
+    const double f0 = v0[i], fm1 = vm1[i], fp1 = vp1[i];
+    const double fm2 = kUpwind ? 0.0 : vm2[i], fp2 = kUpwind ? 0.0 : vp2[i];
+    const double fm3 = kWide ? vm3[i] : 0.0, fp3 = kWide ? vp3[i] : 0.0;
     // u[m + 3] = Δ_{i+m}
-    const double u[6] = {kWide ? dm3[i] : 0.0, kUpwind ? 0.0 : dm2[i], dm1[i], d0[i],
-                         kUpwind ? 0.0 : dp1[i], kWide ? dp2[i] : 0.0};
+    const double u[6] = {(fm2 - fm3) * inv_h, (fm1 - fm2) * inv_h, (f0 - fm1) * inv_h,
+                         (fp1 - f0) * inv_h,  (fp2 - fp1) * inv_h, (fp3 - fp2) * inv_h};
     const auto at = [&u](int m) { return u[m + 3]; };
     if constexpr (kUpwind) {
       dminus[i] = u[2];
@@ -171,24 +178,24 @@ template <SpatialScheme kScheme>
   }
 }
 
-// NodeDerivatives for `scheme`; differences[m + 3] points to Δ_{i+m} at node 0 (only
-// m = −g..g−1 are read).
+// NodeDerivatives for `scheme`; values[j + 3] points to φ_{i+j} at node 0 (only j = −g..g are
+// read).
 PKB_LEVELSET_SIMD_CLONES
-void DerivativesFromDifferences(SpatialScheme scheme, int n, double h, const double* const* differences,
-                                double* dminus, double* dplus) {
-  const double* const* u = differences;
+void DerivativesFromValues(SpatialScheme scheme, int n, double h, const double* const* values, double* dminus,
+                           double* dplus) {
+  const double* const* v = values;
   switch (scheme) {
     case SpatialScheme::kUpwind1:
-      NodeDerivatives<SpatialScheme::kUpwind1>(n, h, u[0], u[1], u[2], u[3], u[4], u[5], dminus, dplus);
+      NodeDerivatives<SpatialScheme::kUpwind1>(n, h, v[0], v[1], v[2], v[3], v[4], v[5], v[6], dminus, dplus);
       break;
     case SpatialScheme::kEno2:
-      NodeDerivatives<SpatialScheme::kEno2>(n, h, u[0], u[1], u[2], u[3], u[4], u[5], dminus, dplus);
+      NodeDerivatives<SpatialScheme::kEno2>(n, h, v[0], v[1], v[2], v[3], v[4], v[5], v[6], dminus, dplus);
       break;
     case SpatialScheme::kEno3:
-      NodeDerivatives<SpatialScheme::kEno3>(n, h, u[0], u[1], u[2], u[3], u[4], u[5], dminus, dplus);
+      NodeDerivatives<SpatialScheme::kEno3>(n, h, v[0], v[1], v[2], v[3], v[4], v[5], v[6], dminus, dplus);
       break;
     case SpatialScheme::kWeno5:
-      NodeDerivatives<SpatialScheme::kWeno5>(n, h, u[0], u[1], u[2], u[3], u[4], u[5], dminus, dplus);
+      NodeDerivatives<SpatialScheme::kWeno5>(n, h, v[0], v[1], v[2], v[3], v[4], v[5], v[6], dminus, dplus);
       break;
   }
 }
@@ -212,15 +219,15 @@ void LineDerivatives(SpatialScheme scheme, const double* padded, int n, double h
                      double* dminus, double* dplus) {
   const int g = GhostCells(scheme);
   const int m = n + 2 * g;
-  const double inv_h = 1.0 / h;
-  for (int k = 0; k + 1 < m; ++k) dd[k] = (padded[k + 1] - padded[k]) * inv_h;
   if (scheme != SpatialScheme::kWeno5) {
-    // Node i sits at padded index i + g: Δ_{i+m} = dd[i + g + m].
-    const double* differences[6];
-    for (int k = -3; k < 3; ++k) differences[k + 3] = k >= -g && k < g ? dd + g + k : dd;
-    DerivativesFromDifferences(scheme, n, h, differences, dminus, dplus);
+    // Node i sits at padded index i + g: φ_{i+j} = padded[i + g + j].
+    const double* values[7];
+    for (int j = -3; j <= 3; ++j) values[j + 3] = j >= -g && j <= g ? padded + g + j : padded;
+    DerivativesFromValues(scheme, n, h, values, dminus, dplus);
     return;
   }
+  const double inv_h = 1.0 / h;
+  for (int k = 0; k + 1 < m; ++k) dd[k] = (padded[k + 1] - padded[k]) * inv_h;
   // Centre c (padded indexing, u = Δ_{c−2..c+2}) = g − 1 + k, k = 0..n: D⁻ of node k and D⁺ of
   // node k − 1.
   double* fm = dd + m;  // D⁻ by centre k
@@ -257,23 +264,12 @@ void StencilLines(BoundaryKind boundary, const double* line, std::size_t stride,
   }
 }
 
-PKB_LEVELSET_SIMD_CLONES
-void DerivativesAcrossLines(SpatialScheme scheme, const double* const* lines, int n, double h,
-                            double* differences, double* dminus, double* dplus) {
+void DerivativesAcrossLines(SpatialScheme scheme, const double* const* lines, int n, double h, double* dminus,
+                            double* dplus) {
   const int g = GhostCells(scheme);
-  const double inv_h = 1.0 / h;
-  // Row r = m + g of `differences` holds Δ_{i+m} = (φ_{i+m+1} − φ_{i+m})/h for the n nodes.
-  const double* rows[6];
-  for (int r = 0; r < 2 * g; ++r) {
-    double* row = differences + static_cast<std::ptrdiff_t>(r) * n;
-    const double* lo = lines[r];
-    const double* hi = lines[r + 1];
-    for (int i = 0; i < n; ++i) row[i] = (hi[i] - lo[i]) * inv_h;
-    rows[r] = row;
-  }
-  const double* differences_by_offset[6];
-  for (int k = -3; k < 3; ++k) differences_by_offset[k + 3] = k >= -g && k < g ? rows[k + g] : rows[0];
-  DerivativesFromDifferences(scheme, n, h, differences_by_offset, dminus, dplus);
+  const double* values[7];  // values[j + 3]: φ at offset j
+  for (int j = -3; j <= 3; ++j) values[j + 3] = j >= -g && j <= g ? lines[j + g] : lines[g];
+  DerivativesFromValues(scheme, n, h, values, dminus, dplus);
 }
 
 LineScratch::LineScratch(const Grid& grid) {

@@ -99,7 +99,6 @@ struct RowScratch {
     padded.resize(n + 2 * g);
     line_differences.resize(3 * (n + 2 * g));
     ghost_lines.resize(2 * g * n);
-    differences.resize(2 * g * n);
     if (derivative_rows) derivatives.resize(2 * static_cast<std::size_t>(dims) * n);
     average.resize(static_cast<std::size_t>(dims) * n);
     alpha.resize(static_cast<std::size_t>(dims) * n);
@@ -108,23 +107,29 @@ struct RowScratch {
   }
   std::size_t n;
   std::vector<double> padded, line_differences;  // the last dimension (LineDerivatives)
-  std::vector<double> ghost_lines, differences;   // the others (DerivativesAcrossLines)
+  std::vector<double> ghost_lines;                // the others (StencilLines' ghost rows)
   std::vector<double> derivatives;                // D⁻_d at 2d·n, D⁺_d at (2d+1)·n (fused pass)
   std::vector<double> average, alpha;             // (D⁻ + D⁺)/2 and local α, d at d·n
   std::vector<double> hamiltonian, dissipation;   // H(x, p̄) and Σ_d α_d (D⁺_d − D⁻_d)/2
 };
 
-// Σ_d α_d (D⁺_d − D⁻_d)/2 for the n nodes of a row, summed in d order from 0 (as
-// LaxFriedrichs does); alpha_stride 0 repeats one α_d for every node (global dissipation).
+// For the n nodes of a row: average[d][k] = (D⁻_d + D⁺_d)/2 (the gradient H is evaluated at)
+// and dissipation[k] = Σ_d α_d (D⁺_d − D⁻_d)/2, summed in d order from 0 (as LaxFriedrichs
+// does); alpha_stride 0 repeats one α_d for every node (global dissipation).
 PKB_LEVELSET_SIMD_CLONES
-void RowDissipation(int dims, std::size_t n, const double* const* dminus, const double* const* dplus,
-                    const double* const* alpha, std::size_t alpha_stride, double* dissipation) {
+void RowGradientAndDissipation(int dims, std::size_t n, const double* const* dminus, const double* const* dplus,
+                               const double* const* alpha, std::size_t alpha_stride, double* const* average,
+                               double* dissipation) {
   for (std::size_t k = 0; k < n; ++k) dissipation[k] = 0.0;
   for (int d = 0; d < dims; ++d) {
     const double* m = dminus[d];
     const double* p = dplus[d];
     const double* a = alpha[d];
-    for (std::size_t k = 0; k < n; ++k) dissipation[k] += a[k * alpha_stride] * 0.5 * (p[k] - m[k]);
+    double* avg = average[d];
+    for (std::size_t k = 0; k < n; ++k) {
+      avg[k] = 0.5 * (m[k] + p[k]);
+      dissipation[k] += a[k * alpha_stride] * 0.5 * (p[k] - m[k]);
+    }
   }
 }
 
@@ -338,7 +343,7 @@ class Solver {
     for (int d = 0; d < last_; ++d) {
       StencilLines(grid_.axis(d).boundary, row, grid_.stride(d), idx[static_cast<std::size_t>(d)], grid_.nodes(d), g,
                    n, s->ghost_lines.data(), lines);
-      DerivativesAcrossLines(scheme, lines, n, grid_.spacing(d), s->differences.data(), dminus[d], dplus[d]);
+      DerivativesAcrossLines(scheme, lines, n, grid_.spacing(d), dminus[d], dplus[d]);
     }
     PadLine(grid_.axis(last_).boundary, row, n, g, s->padded.data());
     LineDerivatives(scheme, s->padded.data(), n, grid_.spacing(last_), s->line_differences.data(), dminus[last_],
@@ -351,16 +356,6 @@ class Solver {
   void RowFlux(std::size_t base, const double* x, RowScratch* s, const double* const* dminus,
                const double* const* dplus, SlabStats* stats) const {
     const std::size_t n = row_length_;
-    const double* average[Grid::kMaxDims];
-    for (int d = 0; d < dims_; ++d) {
-      double* avg = s->average.data() + static_cast<std::size_t>(d) * n;
-      for (std::size_t k = 0; k < n; ++k) avg[k] = 0.5 * (dminus[d][k] + dplus[d][k]);
-      average[d] = avg;
-    }
-    const double* cache = nullptr;
-    if (cache_size_ > 0) cache = cache_.data() + (cache_by_last_coordinate_ ? 0 : base * static_cast<std::size_t>(cache_size_));
-    h_.EvaluateLine(x, coordinates_[last_].data(), static_cast<int>(n), average, cache, s->hamiltonian.data());
-
     const double* alpha[Grid::kMaxDims];
     std::size_t alpha_stride = 1;
     if (options_.dissipation == Dissipation::kGlobal) {
@@ -388,7 +383,13 @@ class Solver {
       }
       for (int d = 0; d < dims_; ++d) alpha[d] = s->alpha.data() + static_cast<std::size_t>(d) * n;
     }
-    RowDissipation(dims_, n, dminus, dplus, alpha, alpha_stride, s->dissipation.data());
+    double* average[Grid::kMaxDims];
+    for (int d = 0; d < dims_; ++d) average[d] = s->average.data() + static_cast<std::size_t>(d) * n;
+    RowGradientAndDissipation(dims_, n, dminus, dplus, alpha, alpha_stride, average, s->dissipation.data());
+    const double* cache = nullptr;
+    if (cache_size_ > 0) cache = cache_.data() + (cache_by_last_coordinate_ ? 0 : base * static_cast<std::size_t>(cache_size_));
+    h_.EvaluateLine(x, coordinates_[last_].data(), static_cast<int>(n), average, cache, s->hamiltonian.data());
+
     stats->finite = RowRate(n, s->hamiltonian.data(), s->dissipation.data(), out_ + base) && stats->finite;
   }
 

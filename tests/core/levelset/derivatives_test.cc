@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -147,6 +149,42 @@ TEST(UpwindDerivativesTest, ObservedOrderOnSineMatchesFormalOrder) {
       EXPECT_GE(order2, kOrderMargin * SchemeOrder(s)) << SpatialSchemeToString(s);
     }
   }
+}
+
+// The solver's across-lines path (StencilLines + DerivativesAcrossLines, n lines side by
+// side) must give the along-line values (UpwindDerivatives) bit for bit, for every scheme and
+// boundary kind, with grids so short that ghosts are needed on both sides at once.
+TEST(DerivativesAcrossLinesTest, EqualsAlongLineDerivativesBitForBit) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> value(-2.0, 2.0);
+  for (BoundaryKind boundary : {BoundaryKind::kExtrapolate, BoundaryKind::kPeriodic}) {
+    for (int nodes : {4, 5, 11}) {
+      const Grid grid({{-1.0, 1.0, nodes, boundary}, {0.0, 3.0, 6, BoundaryKind::kExtrapolate}});
+      std::vector<double> v(grid.size());
+      for (double& x : v) x = value(rng);
+      for (SpatialScheme s : kSchemes) {
+        if (nodes < GhostCells(s) + 1) continue;
+        std::vector<double> dm, dp;
+        UpwindDerivatives(grid, s, 0, v, &dm, &dp);
+        const int g = GhostCells(s), n = grid.nodes(1);
+        std::vector<double> ghosts(static_cast<std::size_t>(2 * g * n)), am(n), ap(n);
+        const double* lines[7];
+        for (int i = 0; i < nodes; ++i) {
+          const double* row = v.data() + static_cast<std::size_t>(i) * grid.stride(0);
+          StencilLines(boundary, row, grid.stride(0), i, nodes, g, n, ghosts.data(), lines);
+          DerivativesAcrossLines(s, lines, n, grid.spacing(0), am.data(), ap.data());
+          const std::size_t at = static_cast<std::size_t>(i * n);
+          EXPECT_EQ(std::memcmp(am.data(), dm.data() + at, am.size() * sizeof(double)), 0)
+              << SpatialSchemeToString(s) << " " << BoundaryKindToString(boundary) << " nodes " << nodes << " row " << i;
+          EXPECT_EQ(std::memcmp(ap.data(), dp.data() + at, ap.size() * sizeof(double)), 0)
+              << SpatialSchemeToString(s) << " " << BoundaryKindToString(boundary) << " nodes " << nodes << " row " << i;
+        }
+      }
+    }
+  }
+  const double line[] = {1.0};
+  const double* lines[3];
+  EXPECT_THROW(StencilLines(BoundaryKind::kExtrapolate, line, 1, 0, 1, 1, 1, nullptr, lines), std::invalid_argument);
 }
 
 TEST(SpatialSchemeTest, StringRoundTrip) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -92,6 +93,44 @@ TEST(CvGameHamiltonianTest, Air3dMappingMatchesMerzCoordinates) {
     EXPECT_CLOSE(f[0], -m.v_a + m.v_b * std::cos(x[2]) + a * x[1], kRoundoffTolerance);
     EXPECT_CLOSE(f[1], m.v_b * std::sin(x[2]) - a * x[0], kRoundoffTolerance);
     EXPECT_CLOSE(f[2], b - a, kRoundoffTolerance);
+  }
+}
+
+// EvaluateLine (the solver's batched path) equals EvaluateCached node by node, bit for bit;
+// with a null cache it falls back to Evaluate. The default implementation (Isotropic)
+// equals Evaluate.
+TEST(CvGameHamiltonianTest, EvaluateLineEqualsEvaluateCachedBitForBit) {
+  const CvGameHamiltonian h = CvGameHamiltonian::FromAir3d(Air3dParameters{});
+  EXPECT_TRUE(h.NodeCacheDependsOnLastCoordinateOnly());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  constexpr int kNodes = 13;
+  std::vector<double> psi(kNodes), cache(2 * kNodes), p0(kNodes), p1(kNodes), p2(kNodes), line(kNodes);
+  const double x[3] = {u(rng), u(rng), 123.0};  // x[2] is ignored
+  for (int k = 0; k < kNodes; ++k) {
+    psi[k] = u(rng);
+    p0[k] = u(rng);
+    p1[k] = u(rng);
+    p2[k] = u(rng);
+    const double node[3] = {x[0], x[1], psi[k]};
+    h.FillNodeCache(node, cache.data() + 2 * k);
+  }
+  const double* p[3] = {p0.data(), p1.data(), p2.data()};
+  h.EvaluateLine(x, psi.data(), kNodes, p, cache.data(), line.data());
+  for (int k = 0; k < kNodes; ++k) {
+    const double node[3] = {x[0], x[1], psi[k]}, gradient[3] = {p0[k], p1[k], p2[k]};
+    EXPECT_EQ(line[k], h.EvaluateCached(node, cache.data() + 2 * k, gradient)) << k;
+  }
+  h.EvaluateLine(x, psi.data(), kNodes, p, nullptr, line.data());
+  for (int k = 0; k < kNodes; ++k) {
+    const double node[3] = {x[0], x[1], psi[k]}, gradient[3] = {p0[k], p1[k], p2[k]};
+    EXPECT_EQ(line[k], h.Evaluate(node, gradient)) << k;
+  }
+  const IsotropicHamiltonian iso(3, 2.0);
+  iso.EvaluateLine(x, psi.data(), kNodes, p, nullptr, line.data());
+  for (int k = 0; k < kNodes; ++k) {
+    const double node[3] = {x[0], x[1], psi[k]}, gradient[3] = {p0[k], p1[k], p2[k]};
+    EXPECT_EQ(line[k], iso.Evaluate(node, gradient)) << k;
   }
 }
 

@@ -123,6 +123,57 @@ TEST(LevelSetSolverTest, OneAndTwoThreadsAreBitIdentical) {
   }
 }
 
+// IsotropicHamiltonian that claims its α depends on the gradient and keeps a per-node cache
+// (the squared distance from the origin, unused by H): the solver then takes its general
+// paths (two passes for global dissipation, α per node for local, per-node cache, the
+// default EvaluateLine), which must give what the fast path gives for the same H, bit for bit.
+class GeneralPathIsotropic final : public Hamiltonian {
+ public:
+  explicit GeneralPathIsotropic(int dims, double speed) : iso_(dims, speed) {}
+  int dims() const override { return iso_.dims(); }
+  double Evaluate(const double* x, const double* p) const override { return iso_.Evaluate(x, p); }
+  void PartialMaxMagnitudes(const double* x, const double* lo, const double* hi, double* alpha) const override {
+    iso_.PartialMaxMagnitudes(x, lo, hi, alpha);
+  }
+  int NodeCacheSize() const override { return 1; }
+  void FillNodeCache(const double* x, double* cache) const override {
+    cache[0] = 0.0;
+    for (int d = 0; d < dims(); ++d) cache[0] += x[d] * x[d];
+  }
+  double EvaluateCached(const double* x, const double*, const double* p) const override { return Evaluate(x, p); }
+
+ private:
+  IsotropicHamiltonian iso_;
+};
+
+TEST(LevelSetSolverTest, GeneralPathsEqualTheFastPathBitForBit) {
+  const Grid grid({{-2.0, 2.0, 17, BoundaryKind::kExtrapolate},
+                   {-2.0, 2.0, 12, BoundaryKind::kPeriodic},
+                   {-1.0, 1.0, 9, BoundaryKind::kExtrapolate}});
+  const std::vector<double> l =
+      grid.Sample([](const Grid::Point& x) { return std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) - 0.7; });
+  const IsotropicHamiltonian fast(3, 1.0);
+  const GeneralPathIsotropic general(3, 1.0);
+  for (Dissipation diss : {Dissipation::kGlobal, Dissipation::kLocal}) {
+    LevelSetOptions o;
+    o.horizon = 0.4;
+    o.dissipation = diss;
+    std::vector<double> reference = l;
+    o.threads = 1;
+    const LevelSetSummary s0 = SolveReachableTube(grid, fast, o, RunContext{}, &reference);
+    ASSERT_EQ(s0.status, Status::kOk);
+    for (int threads : {1, 2}) {
+      std::vector<double> v = l;
+      o.threads = threads;
+      const LevelSetSummary s = SolveReachableTube(grid, general, o, RunContext{}, &v);
+      ASSERT_EQ(s.status, Status::kOk);
+      EXPECT_EQ(s.steps, s0.steps);
+      EXPECT_EQ(std::memcmp(v.data(), reference.data(), v.size() * sizeof(double)), 0)
+          << DissipationToString(diss) << " threads " << threads;
+    }
+  }
+}
+
 TEST(LevelSetSolverTest, CancellationReturnsCancelled) {
   const Grid grid({{-4.0, 4.0, 81, BoundaryKind::kExtrapolate}});
   const IsotropicHamiltonian h(1, 1.0);

@@ -74,10 +74,9 @@ void StencilLines(BoundaryKind boundary, const double* line, std::size_t stride,
 
 // D⁻ and D⁺ along one dimension at n nodes side by side: lines[k] (k = 0..2g, g =
 // GhostCells(scheme)) holds each node's neighbour at index offset k − g along it (from
-// StencilLines), node spacing h. `differences` is scratch of ≥ 2g·n entries. Equals
-// LineDerivatives node by node, bit for bit.
-void DerivativesAcrossLines(SpatialScheme scheme, const double* const* lines, int n, double h,
-                            double* differences, double* dminus, double* dplus);
+// StencilLines), node spacing h. Equals LineDerivatives node by node, bit for bit.
+void DerivativesAcrossLines(SpatialScheme scheme, const double* const* lines, int n, double h, double* dminus,
+                            double* dplus);
 
 // Per-thread scratch for DerivativesAlongLines; sized once for a grid (no allocation after).
 struct LineScratch {
