@@ -132,14 +132,10 @@ inline double Weno5Minus(double u0, double u1, double u2, double u3, double u4, 
   return (w1 * p1 + w2 * p2 + w3 * p3) / (w1 + w2 + w3);
 }
 
-// Right-biased: v1..v5 = u4..u0, whose indicators are S3, S2, S1.
+// Right-biased: v1..v5 = u4..u0, whose indicators are S3, S2, S1 (the left-biased formula
+// on the reversed differences, with S1 and S3 swapped).
 inline double Weno5Plus(double u0, double u1, double u2, double u3, double u4, const Weno5Smoothness& s) {
-  constexpr double kSixth = 1.0 / 6.0;
-  const double p1 = (2.0 * u4 - 7.0 * u3 + 11.0 * u2) * kSixth;
-  const double p2 = (-u3 + 5.0 * u2 + 2.0 * u1) * kSixth;
-  const double p3 = (2.0 * u2 + 5.0 * u1 - u0) * kSixth;
-  const double w1 = 0.1 * s.q12, w2 = 0.6 * s.q13, w3 = 0.3 * s.q23;
-  return (w1 * p1 + w2 * p2 + w3 * p3) / (w1 + w2 + w3);
+  return Weno5Minus(u4, u3, u2, u1, u0, Weno5Smoothness{s.q23, s.q13, s.q12});
 }
 
 // D⁻, D⁺ at nodes i = 0..n−1 from the values vm3[i] = φ_{i−3}, vm2[i] = φ_{i−2}, …,
