@@ -1,5 +1,6 @@
 // `pkbarrier` as a subprocess: exit codes 0/1/2/3, the result on stdout, violations on
 // stderr, stdin input, the subcommand dispatcher.
+#include <cmath>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -97,6 +98,24 @@ TEST(Cli, Trajectories) {
     EXPECT_CLOSE(up["samples"][i]["p_ft"].get<double>(), down["samples"][i]["p_ft"].get<double>(), 1e-5);
     EXPECT_CLOSE(up["samples"][i]["q_ft"].get<double>(), -down["samples"][i]["q_ft"].get<double>(), 1e-5);
   }
+}
+
+TEST(Cli, Air3dCaptureRegion) {
+  // The game of two identical cars at 51×40×50, WENO5 + RK3 to t = 2.8 (issue 4's oracle case).
+  const CliRun run = RunCli("analyze " + Quote(DataFile("air3d_capture_region.request.json")));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json r = run.Json();
+  EXPECT_EQ(r["kind"], "capture_region");
+  EXPECT_EQ(r["status"], "ok") << r["message"];
+  // Merz's barrier tip on ψ = π lies at x = 17.8204: V vanishes there within Merz's max
+  // tolerance of the acceptance (0.5), and the circle's centre is captured.
+  EXPECT_LE(std::abs(r["probe_values"][0].get<double>()), 0.5);
+  EXPECT_LT(r["probe_values"][1].get<double>(), 0.0);
+  // On ψ = 0 (same heading) only the capture circle itself is captured: p ∈ [−5, 5] within a cell.
+  const double cell = r["grid"]["x_ft"]["spacing"].get<double>();
+  EXPECT_CLOSE(r["p_axis"]["rear_p_ft"].get<double>(), -5.0, cell);
+  EXPECT_CLOSE(r["p_axis"]["front_p_ft"].get<double>(), 5.0, cell);
+  EXPECT_GT(r["isosurface"]["triangle_count"].get<int>(), 1000);
 }
 
 TEST(Cli, StdinIsReadForDashAndForNoArgument) {
