@@ -3,7 +3,7 @@
 // interval and heading band, and the validation by closed-loop engagements. Writes CSV for
 // docs/LEVELSET.md (tools/levelset_figure.py draws the figure).
 //
-//   capture_study convergence OUT.csv [quick]   grids, δ, angle scale, ψ domain, scheme
+//   capture_study convergence OUT.csv [quick|main|scale]   grids, δ, angle scale, ψ domain, scheme
 //   capture_study band OUT.csv                  level-set band vs core ComputePartition
 //   capture_study validate OUT.csv [N]          N sampled states (default 100), simulate
 //
@@ -48,8 +48,8 @@ struct Config {
   double y_half = 6000, dy = 200;
   double psi_half_deg = 90, dpsi_deg = 1;  // psi_half_deg = 180: periodic
   double delta_deg = 2, scale_ft = 5000;
-  levelset::SpatialScheme spatial = levelset::SpatialScheme::kEno2;
-  levelset::TimeScheme time = levelset::TimeScheme::kRk2;
+  levelset::SpatialScheme spatial = levelset::SpatialScheme::kWeno5;
+  levelset::TimeScheme time = levelset::TimeScheme::kRk3;
 };
 
 struct Outcome {
@@ -84,7 +84,9 @@ Outcome Solve(const Config& c) {
   o.time = c.time;
   o.horizon = 40.0;
   o.convergence = levelset::ConvergenceCriterion::kZeroLevelSet;
-  o.convergence_window = 1.0;
+  // Two seconds: the rear front creeps at well under a cell per second late in the solve,
+  // and a 1 s window stopped some runs early (visible as a smaller set at a later stop).
+  o.convergence_window = 2.0;
   const auto start = std::chrono::steady_clock::now();
   Outcome out{ComputeCaptureRegion(ChapterFive(), target, g, o, RunContext{}), {}, 0.0};
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -109,12 +111,37 @@ long PeakRssKb() {
   return u.ru_maxrss;
 }
 
-int Convergence(const std::string& path, bool quick) {
+// `set`: "quick" (the base grid only), "main" (δ, angle scale, ψ and space refinement, the
+// ψ domain, the box, the scheme, at s = 5000 ft/rad), "scale" (the refinements again at
+// larger angle scales, where the answer stops depending on s).
+int Convergence(const std::string& path, const std::string& set) {
   std::vector<Config> configs;
   Config base;
   base.label = "base";
-  configs.push_back(base);
-  if (!quick) {
+  if (set != "scale") configs.push_back(base);
+  if (set == "scale") {
+    for (double scale : {20000.0, 80000.0}) {
+      const std::string tag = "_s" + std::to_string(static_cast<int>(scale / 1000)) + "k";
+      Config c = base;
+      c.scale_ft = scale;
+      if (scale != 20000.0) {
+        c.label = "base" + tag;
+        configs.push_back(c);
+      }
+      c.label = "space_100ft" + tag;
+      c.dx = c.dy = 100;
+      configs.push_back(c);
+      c = base;
+      c.scale_ft = scale;
+      c.dpsi_deg = 0.5;
+      c.label = "psi_half_deg" + tag;
+      configs.push_back(c);
+      c.delta_deg = 1.0;
+      c.label = "psi_half_deg_delta1" + tag;
+      configs.push_back(c);
+    }
+  }
+  if (set == "main") {
     for (double d : {3.0, 4.0}) {
       Config c = base;
       c.label = "delta" + std::to_string(static_cast<int>(d));
@@ -158,9 +185,9 @@ int Convergence(const std::string& path, bool quick) {
     }
     {
       Config c = base;
-      c.label = "weno5_rk3";
-      c.spatial = levelset::SpatialScheme::kWeno5;
-      c.time = levelset::TimeScheme::kRk3;
+      c.label = "eno2_rk2";
+      c.spatial = levelset::SpatialScheme::kEno2;
+      c.time = levelset::TimeScheme::kRk2;
       configs.push_back(c);
     }
   }
@@ -205,6 +232,19 @@ int Band(const std::string& path) {
   csv << "interval_partition," << partition.front_p_ft << ",," << "\n";
   csv << "interval_levelset," << o.axis.rear_p_ft << ",," << "\n";
   csv << "interval_levelset," << o.axis.front_p_ft << ",," << "\n";
+  // The p–q projection (Fig 10): the partition's polygon and the level set's min over ψ.
+  std::string projection_path = path;
+  projection_path.replace(projection_path.rfind(".csv"), 4, "_projection.csv");
+  std::ofstream pq(projection_path);
+  pq << "source,p_ft,q_ft,value_ft\n";
+  for (const PqPoint& v : partition.projection) pq << "partition," << v.p_ft << "," << v.q_ft << ",\n";
+  const Slice2d projection = Projection(o.region);
+  for (std::size_t r = 0; r < projection.rows.size(); ++r) {
+    for (std::size_t c = 0; c < projection.columns.size(); ++c) {
+      pq << "levelset," << projection.columns[c] << "," << projection.rows[r] << ","
+         << projection.value[r * projection.columns.size() + c] << "\n";
+    }
+  }
   std::printf("partition [%.1f, %.1f] (%s); level set [%.1f, %.1f] in %.1f s\n", partition.rear_p_ft,
               partition.front_p_ft, StatusToString(partition.status), o.axis.rear_p_ft, o.axis.front_p_ft, o.seconds);
   return 0;
@@ -266,7 +306,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string mode = argv[1], path = argv[2];
-  if (mode == "convergence") return Convergence(path, argc > 3 && std::string(argv[3]) == "quick");
+  if (mode == "convergence") return Convergence(path, argc > 3 ? argv[3] : "main");
   if (mode == "band") return Band(path);
   if (mode == "validate") return Validate(path, argc > 3 ? std::atoi(argv[3]) : 100);
   std::fprintf(stderr, "unknown mode %s\n", mode.c_str());

@@ -201,48 +201,44 @@ PAxisCapture PAxisInterval(const CaptureRegion& region) {
   return out;
 }
 
-Slice2d QZeroSlice(const CaptureRegion& region) {
+namespace {
+
+// The table over the X nodes (columns, as p = X + offset) and the nodes of `row_dimension`
+// (rows), with value(i_x, i_row).
+template <typename ValueFn>
+Slice2d Table(const CaptureRegion& region, int row_dimension, ValueFn value) {
   const levelset::Grid& g = region.grid;
   Slice2d s;
   const double offset = region.target.POffsetFt();
   for (int i = 0; i < g.nodes(kX); ++i) s.columns.push_back(g.Coordinate(kX, i) + offset);
-  for (int k = 0; k < g.nodes(kPsi); ++k) s.rows.push_back(g.Coordinate(kPsi, k));
-  for (int k = 0; k < g.nodes(kPsi); ++k) {
-    for (int i = 0; i < g.nodes(kX); ++i) s.value.push_back(region.ValueAt(g.Coordinate(kX, i), 0.0, s.rows[static_cast<std::size_t>(k)]));
+  for (int r = 0; r < g.nodes(row_dimension); ++r) s.rows.push_back(g.Coordinate(row_dimension, r));
+  s.value.reserve(s.columns.size() * s.rows.size());
+  for (int r = 0; r < g.nodes(row_dimension); ++r) {
+    for (int i = 0; i < g.nodes(kX); ++i) s.value.push_back(value(i, r));
   }
   return s;
+}
+
+}  // namespace
+
+Slice2d QZeroSlice(const CaptureRegion& region) {
+  const levelset::Grid& g = region.grid;
+  return Table(region, kPsi, [&](int i, int k) { return region.ValueAt(g.Coordinate(kX, i), 0.0, g.Coordinate(kPsi, k)); });
 }
 
 Slice2d PsiSlice(const CaptureRegion& region, double psi_rad) {
   const levelset::Grid& g = region.grid;
-  Slice2d s;
-  const double offset = region.target.POffsetFt();
-  for (int i = 0; i < g.nodes(kX); ++i) s.columns.push_back(g.Coordinate(kX, i) + offset);
-  for (int j = 0; j < g.nodes(kY); ++j) s.rows.push_back(g.Coordinate(kY, j));
-  for (int j = 0; j < g.nodes(kY); ++j) {
-    for (int i = 0; i < g.nodes(kX); ++i) {
-      s.value.push_back(region.ValueAt(g.Coordinate(kX, i), g.Coordinate(kY, j), psi_rad));
-    }
-  }
-  return s;
+  return Table(region, kY, [&](int i, int j) { return region.ValueAt(g.Coordinate(kX, i), g.Coordinate(kY, j), psi_rad); });
 }
 
 Slice2d Projection(const CaptureRegion& region) {
   const levelset::Grid& g = region.grid;
-  Slice2d s;
-  const double offset = region.target.POffsetFt();
-  for (int i = 0; i < g.nodes(kX); ++i) s.columns.push_back(g.Coordinate(kX, i) + offset);
-  for (int j = 0; j < g.nodes(kY); ++j) s.rows.push_back(g.Coordinate(kY, j));
-  s.value.assign(static_cast<std::size_t>(g.nodes(kX)) * static_cast<std::size_t>(g.nodes(kY)), 0.0);
-  for (int j = 0; j < g.nodes(kY); ++j) {
-    for (int i = 0; i < g.nodes(kX); ++i) {
-      const std::size_t base = g.FlatIndex({i, j, 0});
-      double lowest = region.values[base];
-      for (int k = 1; k < g.nodes(kPsi); ++k) lowest = std::min(lowest, region.values[base + static_cast<std::size_t>(k)]);
-      s.value[static_cast<std::size_t>(j) * static_cast<std::size_t>(g.nodes(kX)) + static_cast<std::size_t>(i)] = lowest;
-    }
-  }
-  return s;
+  return Table(region, kY, [&](int i, int j) {
+    const std::size_t base = g.FlatIndex({i, j, 0});
+    double lowest = region.values[base];
+    for (int k = 1; k < g.nodes(kPsi); ++k) lowest = std::min(lowest, region.values[base + static_cast<std::size_t>(k)]);
+    return lowest;
+  });
 }
 
 }  // namespace pkbarrier::capture
