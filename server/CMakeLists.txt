@@ -7,6 +7,36 @@ find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 set_package_properties(spdlog PROPERTIES TYPE REQUIRED PURPOSE "JSON logs of the service")
 
+# The dashboard: web/*.{html,js,css} and Plotly.js (npm plotly.js-dist-min, pinned in
+# package-lock.json) embedded into the binary by web/embed_assets.cmake and served at / and
+# /web/{file}: the service needs no files at run time and no network (no CDN).
+set(PKB_WEB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../web)
+get_filename_component(PKB_WEB_DIR ${PKB_WEB_DIR} ABSOLUTE)
+get_filename_component(PKB_PLOTLY_JS ${CMAKE_CURRENT_SOURCE_DIR}/../node_modules/plotly.js-dist-min/plotly.min.js ABSOLUTE)
+if(NOT EXISTS ${PKB_PLOTLY_JS})
+  message(FATAL_ERROR "The dashboard embeds Plotly.js from ${PKB_PLOTLY_JS}, which is missing: "
+                      "run `npm ci` in the repository root (tools/build.sh does it when node_modules/ lacks it; "
+                      "tools/install_deps.sh installs node and npm).")
+endif()
+file(GLOB pkb_web_files CONFIGURE_DEPENDS ${PKB_WEB_DIR}/*.html ${PKB_WEB_DIR}/*.js ${PKB_WEB_DIR}/*.css)
+set(pkb_web_assets "")
+foreach(file IN LISTS pkb_web_files)
+  get_filename_component(name ${file} NAME)
+  list(APPEND pkb_web_assets "${name}=${file}")
+endforeach()
+list(APPEND pkb_web_assets "plotly.min.js=${PKB_PLOTLY_JS}")
+string(REPLACE ";" "|" pkb_web_assets_arg "${pkb_web_assets}")
+set(PKB_STATIC_ASSETS_CC ${CMAKE_CURRENT_BINARY_DIR}/static_assets_data.cc)
+add_custom_command(
+  OUTPUT ${PKB_STATIC_ASSETS_CC}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${PKB_STATIC_ASSETS_CC} "-DASSETS=${pkb_web_assets_arg}"
+          -P ${PKB_WEB_DIR}/embed_assets.cmake
+  DEPENDS ${PKB_WEB_DIR}/embed_assets.cmake ${pkb_web_files} ${PKB_PLOTLY_JS}
+  COMMENT "Embedding the dashboard (web/) and Plotly.js"
+  VERBATIM)
+# .incbin reads the files when the object is assembled: rebuild it when one changes.
+set_source_files_properties(${PKB_STATIC_ASSETS_CC} PROPERTIES OBJECT_DEPENDS "${pkb_web_files};${PKB_PLOTLY_JS}")
+
 add_library(pkbarrier_server
   src/analysis_service.cc
   src/config.cc
@@ -18,6 +48,8 @@ add_library(pkbarrier_server
   src/result_cache.cc
   src/serve_command.cc
   src/sha256.cc
+  src/static_assets.cc
+  ${PKB_STATIC_ASSETS_CC}
 )
 add_library(pkbarrier::server ALIAS pkbarrier_server)
 target_include_directories(pkbarrier_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

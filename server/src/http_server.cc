@@ -14,6 +14,7 @@
 #include "pkbarrier/api/problem.h"
 #include "pkbarrier/api/request.h"
 #include "pkbarrier/api/version.h"
+#include "static_assets.h"
 
 namespace pkbarrier::server {
 namespace {
@@ -48,6 +49,8 @@ const std::vector<RouteInfo>& RouteTable() {
       {"/readyz", "GET, HEAD, OPTIONS", ""},
       {"/metrics", "GET, HEAD, OPTIONS", ""},
       {"/openapi.json", "GET, HEAD, OPTIONS", ""},
+      {"/", "GET, HEAD, OPTIONS", ""},
+      {"/web/{file}", "GET, HEAD, OPTIONS", ""},
   };
   return table;
 }
@@ -393,7 +396,8 @@ void HttpServer::Routes() {
     // line per cached-result read cost about a fifth of the throughput of that path.
     const bool quiet = res.status < 400 && (req.method == "GET" || req.method == "HEAD") &&
                        (route == "/v1/results/{hash}" || route == "/livez" || route == "/readyz" ||
-                        route == "/metrics" || route == "/openapi.json");
+                        route == "/metrics" || route == "/openapi.json" || route == "/" ||
+                        route == "/web/{file}");
     const spdlog::level::level_enum level = quiet ? spdlog::level::debug : spdlog::level::info;
     if (!logger_->should_log(level)) return;
     logger_->log(level, Dump({{"event", "http_request"}, {"method", req.method}, {"route", route}, {"path", req.path},
@@ -434,6 +438,17 @@ void HttpServer::Routes() {
     }
     const std::string_view doc = openapi_();
     r.set_content(std::string(doc), kJson);
+  });
+  // The dashboard (web/, static_assets.h): a client of the API above, nothing more.
+  s.Get("/", [](const httplib::Request& q, httplib::Response& r) {
+    if (const StaticAsset* a = FindStaticAsset("index.html")) ServeStaticAsset(q, r, *a);
+  });
+  s.Get(R"(/web/([^/]+))", [](const httplib::Request& q, httplib::Response& r) {
+    if (const StaticAsset* a = FindStaticAsset(q.matches[1].str())) {
+      ServeStaticAsset(q, r, *a);
+    } else {
+      SendProblem(r, 404, "not-found", "Not Found", "no such dashboard file");
+    }
   });
 }
 

@@ -18,7 +18,8 @@
 //    of the HTTP threads may be held; beyond that a long-poll answers at once and a
 //    stream is refused with 503 + Retry-After.
 //  - Access log: one JSON line per request at info, except successful GET/HEAD of
-//    /v1/results/{hash}, /livez, /readyz, /metrics and /openapi.json, which are at debug
+//    /v1/results/{hash}, /livez, /readyz, /metrics, /openapi.json and the dashboard (/ and
+//    /web/{file}, static_assets.h), which are at debug
 //    (all are counted in http_requests_total).
 //  - Sockets: TCP_NODELAY on every connection; the listen backlog is widened to SOMAXCONN
 //    after bind (the packaged cpp-httplib listens with a backlog of 5). A keep-alive
