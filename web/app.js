@@ -1,0 +1,418 @@
+// The dashboard: a form for the game, the thesis's figures and the 3-D capture region,
+// fed by the public API only (api.js). State for tests and the console: window.pkb.
+/* global Plotly */
+import { ApiError, cancelOperation, runAnalysis } from './api.js';
+import {
+  drawEngagement, drawLoci, drawPartition, drawProjection, drawRegion, drawTrajectories,
+  moveEngagement, moveSlice, regionSlices, tracesCsv, tracesJson,
+} from './plots.js';
+
+const $ = (id) => document.getElementById(id);
+const STRATEGIES = ['optimal', 'hard_left', 'hard_right', 'pure_pursuit', 'lead_pursuit', 'straight'];
+
+const pkb = {
+  results: {},      // kind → the last result document drawn
+  jobs: [],         // {kind, name, state, progress}
+  ready: null,      // ms since navigation start when the page was first usable
+  drawTimes: {},    // panel → ms the last draw took
+};
+window.pkb = pkb;
+
+// ---- reading the form ------------------------------------------------------------------
+
+/** A number input's value; undefined when empty (the API then names the missing field). */
+function num(id) {
+  const v = $(id).value.trim();
+  if (v === '') return undefined;
+  const n = Number(v);
+  return Number.isFinite(n) ? n : v;  // a non-number is sent as given: the API says why it is wrong
+}
+
+/** A comma-separated list of numbers. */
+function list(id) {
+  return $(id).value.split(/[,\s]+/).filter((s) => s !== '').map((s) => (Number.isFinite(Number(s)) ? Number(s) : s));
+}
+
+function player(who) {
+  const p = { speed_ft_s: num(`${who}_speed`) };
+  const limit = $(`${who}_limit`).value;
+  if (limit !== 'aircraft') p[limit] = num(`${who}_limit_value`);
+  return p;
+}
+
+/** The game object; `forRegion`: the level-set kinds also take δ and a circle target. */
+function game(forRegion) {
+  const target = $('target_type').value === 'circle'
+    ? { type: 'circle', radius_ft: num('target_radius') }
+    : { pk: num('target_pk') };
+  if (forRegion && target.pk !== undefined && num('target_delta') !== undefined) target.boresight_tolerance_deg = num('target_delta');
+  return {
+    model: 'constant_velocity',
+    altitude_ft: num('altitude_ft'),
+    pursuer: player('pursuer'),
+    evader: player('evader'),
+    target,
+  };
+}
+
+function regionSpec() {
+  return {
+    grid: {
+      x_ft: { min: num('grid_x_min'), max: num('grid_x_max'), nodes: num('grid_x_nodes') },
+      y_ft: { min: num('grid_y_min'), max: num('grid_y_max'), nodes: num('grid_y_nodes') },
+      psi_nodes: num('grid_psi_nodes'),
+    },
+    scheme: {
+      spatial: $('scheme_spatial').value, time: $('scheme_time').value,
+      cfl: num('cfl'), dissipation: $('scheme_dissipation').value,
+    },
+    horizon_s: num('horizon'),
+  };
+}
+
+export const requests = {
+  endpoints: () => ({ kind: 'endpoints', game: game(false), loci: { pk: list('loci_pk') } }),
+  trajectories: () => ({
+    kind: 'trajectories', game: game(false), nu: list('traj_nu'),
+    integration: { horizon_s: num('traj_horizon'), sample_spacing_s: num('sample_spacing') },
+  }),
+  partition: () => ({ kind: 'partition', game: game(false), integration: { sample_spacing_s: num('sample_spacing') } }),
+  capture_region: () => ({
+    kind: 'capture_region', game: game(true), ...regionSpec(),
+    output: { isosurface: true, values: 'base64_float32' },
+  }),
+  simulate: () => ({
+    kind: 'simulate', game: game(true),
+    start: { x_ft: num('start_x'), y_ft: num('start_y'), psi_rad: num('start_psi') },
+    strategies: { pursuer: $('strategy_pursuer').value, evader: $('strategy_evader').value },
+    capture_region: regionSpec(),
+    horizon_s: num('sim_horizon'), step_s: num('sim_step'),
+  }),
+};
+
+// ---- the API's field messages beside the fields ----------------------------------------
+
+/** The form control for a violation's JSON Pointer in a request of `kind`, or null. */
+function fieldFor(pointer, kind) {
+  let best = null, bestScore = -1;
+  for (const el of document.querySelectorAll('[data-pointer]')) {
+    if (el.closest('[hidden]')) continue;
+    for (const token of el.dataset.pointer.split(/\s+/)) {
+      const colon = token.indexOf(':');
+      if (colon > 0 && token.slice(0, colon) !== kind) continue;
+      const p = colon > 0 ? token.slice(colon + 1) : token;
+      let score = -1;
+      if (p === pointer) score = 3000;
+      else if (pointer.startsWith(p + '/')) score = 1000 + p.length;   // a field inside this one
+      else if (p.startsWith(pointer + '/')) score = 500 - p.length;    // the missing parent of this one
+      if (score > bestScore) { best = el; bestScore = score; }
+    }
+  }
+  return best;
+}
+
+function clearViolations() {
+  for (const el of document.querySelectorAll('.field-error')) el.remove();
+  for (const el of document.querySelectorAll('[aria-invalid="true"]')) {
+    el.removeAttribute('aria-invalid');
+    el.setAttribute('aria-describedby', (el.getAttribute('aria-describedby') || '').split(' ').filter((s) => !s.startsWith('err-')).join(' '));
+  }
+  $('form-errors').textContent = '';
+}
+
+function showViolations(kind, problem) {
+  const errors = problem.errors || problem.violations || [];
+  const general = [];
+  for (const v of errors) {
+    const text = `${v.rule}${v.value !== null && v.value !== undefined ? ` (got ${JSON.stringify(v.value)})` : ''}`;
+    const el = fieldFor(v.field, kind);
+    if (!el) { general.push(`${kind}: ${v.field || '(document)'}: ${text}`); continue; }
+    const id = `err-${el.id}`;
+    let msg = $(id);
+    if (!msg) {
+      msg = document.createElement('p');
+      msg.id = id;
+      msg.className = 'field-error';
+      msg.setAttribute('role', 'alert');
+      el.closest('.field').appendChild(msg);
+      el.setAttribute('aria-describedby', `${el.getAttribute('aria-describedby') || ''} ${id}`.trim());
+    }
+    el.setAttribute('aria-invalid', 'true');
+    msg.dataset.field = v.field;
+    msg.textContent = msg.textContent ? `${msg.textContent}; ${text}` : text;
+  }
+  if (!errors.length) general.push(`${kind}: ${problem.title || 'error'}: ${problem.detail || ''}`);
+  if (general.length) $('form-errors').textContent = general.join('\n');
+  const first = document.querySelector('[aria-invalid="true"]');
+  if (first) first.focus();
+}
+
+// ---- operations: progress from the event stream, cancel --------------------------------
+
+function jobRow(kind) {
+  const li = document.createElement('li');
+  li.className = 'job';
+  li.dataset.kind = kind;
+  const label = document.createElement('span');
+  label.className = 'job-kind';
+  label.textContent = kind;
+  const bar = document.createElement('progress');
+  bar.max = 1; bar.value = 0;
+  bar.setAttribute('aria-label', `${kind} progress`);
+  const state = document.createElement('span');
+  state.className = 'job-state';
+  state.textContent = 'submitting';
+  const cancel = document.createElement('button');
+  cancel.type = 'button';
+  cancel.textContent = 'Cancel';
+  cancel.disabled = true;
+  cancel.setAttribute('aria-label', `Cancel ${kind}`);
+  li.append(label, bar, state, cancel);
+  $('job-list').prepend(li);
+  while ($('job-list').children.length > 12) $('job-list').lastChild.remove();
+  return { li, bar, state, cancel };
+}
+
+async function run(kind) {
+  const request = requests[kind]();
+  const job = { kind, name: null, state: 'submitting', progress: 0 };
+  pkb.jobs.push(job);
+  const row = jobRow(kind);
+  row.cancel.addEventListener('click', async () => {
+    if (!job.name) return;
+    row.cancel.disabled = true;
+    try { await cancelOperation(job.name); } catch (e) { row.state.textContent = `cancel failed: ${e.message}`; }
+  });
+  try {
+    const result = await runAnalysis(request, {
+      onOperation: (name) => { job.name = name; row.cancel.disabled = false; row.li.dataset.operation = name; },
+      onProgress: (fraction, meta) => {
+        job.progress = fraction;
+        job.state = meta.cached ? 'cached' : meta.state || 'running';
+        row.bar.value = fraction;
+        row.state.textContent = `${job.state} ${Math.round(fraction * 100)}%`;
+      },
+    });
+    job.state = result.status === 'ok' ? 'done' : result.status;
+    row.state.textContent = result.status === 'ok' ? `done${job.name ? '' : ' (cached)'}` : `${result.status}: ${result.message}`;
+    row.bar.value = 1;
+    row.li.dataset.state = job.state;
+    return result;
+  } catch (e) {
+    const problem = e instanceof ApiError ? e.problem : { title: 'Error', detail: String(e) };
+    job.state = (problem.type || '').endsWith('/cancelled') || /cancel/i.test(problem.detail || '') ? 'cancelled' : 'failed';
+    row.li.dataset.state = job.state;
+    row.state.textContent = `${job.state}: ${problem.detail || problem.title || e.message}`;
+    if (e instanceof ApiError && (problem.errors || problem.violations)) showViolations(kind, problem);
+    else if (job.state !== 'cancelled') $('form-errors').textContent = `${kind}: ${problem.detail || e.message}`;
+    return null;
+  } finally {
+    row.cancel.disabled = true;
+  }
+}
+
+function timed(panel, fn) {
+  const t0 = performance.now();
+  const p = fn();
+  return Promise.resolve(p).then(() => { pkb.drawTimes[panel] = performance.now() - t0; });
+}
+
+async function runThesis() {
+  clearViolations();
+  const [ep, tr, pa] = await Promise.all([
+    run('endpoints').then((r) => { if (r) { pkb.results.endpoints = r; return timed('loci', () => drawLoci($('plot-loci'), r)); } }),
+    run('trajectories').then((r) => { if (r) { pkb.results.trajectories = r; return timed('trajectories', () => drawTrajectories($('plot-trajectories'), r)); } }),
+    run('partition').then((r) => { if (r) { pkb.results.partition = r; return drawPartitionPanels(); } }),
+  ]);
+  return [ep, tr, pa];
+}
+
+function drawPartitionPanels() {
+  const pa = pkb.results.partition && pkb.results.partition.status === 'ok' ? pkb.results.partition : null;
+  const cr = pkb.results.capture_region || null;
+  if (!pa && !cr) return Promise.resolve();
+  return Promise.all([
+    timed('partition', () => drawPartition($('plot-partition'), pa, cr)),
+    timed('projection', () => drawProjection($('plot-projection'), pa, cr)),
+  ]);
+}
+
+async function runRegion() {
+  clearViolations();
+  const r = await run('capture_region');
+  if (!r) return;
+  pkb.results.capture_region = r;
+  await drawRegionPanel();
+  await drawPartitionPanels();
+}
+
+async function drawRegionPanel() {
+  const r = pkb.results.capture_region;
+  const slices = regionSlices(r);
+  const slider = $('slice-psi');
+  slider.max = String(Math.max(0, slices.length - 1));
+  if (Number(slider.value) > slices.length - 1) slider.value = '0';
+  if (slices.length && slider.value === '0') slider.value = String(Math.floor(slices.length / 2));
+  slider.disabled = slices.length < 2;
+  updateSliceLabel(slices);
+  const iso = r.isosurface;
+  const tris = iso ? (iso.triangle_count ?? iso.triangles.length) : 0;
+  $('region-note').textContent = `${r.status}${r.message ? `: ${r.message}` : ''}. Isosurface V = 0: ${tris} triangles` +
+    (r.capture_volume_ft2_rad !== undefined ? `; capture volume ${r.capture_volume_ft2_rad.toPrecision(4)} ft²·rad` : '') +
+    (r.time ? `; t reached ${r.time.t_reached_s} s${r.time.converged ? ` (converged at ${r.time.converged_at_s} s)` : ''}` : '') + '.';
+  pkb.triangleCount = tris;
+  await timed('region', () => drawRegion($('plot-region'), r, Number(slider.value), $('show-isosurface').checked));
+}
+
+function updateSliceLabel(slices) {
+  const s = slices[Number($('slice-psi').value)];
+  $('slice-psi-value').textContent = s ? `${(s.psi_rad * 180 / Math.PI).toFixed(1)}°` : '—';
+}
+
+let animation = null;
+async function runSimulate() {
+  clearViolations();
+  const r = await run('simulate');
+  if (!r) return;
+  pkb.results.simulate = r;
+  const slider = $('time-slider');
+  const n = r.trajectory.t_s.length;
+  slider.max = String(n - 1);
+  slider.value = '0';
+  slider.disabled = false;
+  $('engagement-note').textContent = r.outcome === 'captured'
+    ? `Captured at t = ${r.capture_time_s.toFixed(2)} s (pursuer ${r.request.strategies.pursuer}, evader ${r.request.strategies.evader}).`
+    : `Escaped within the ${r.request.horizon_s} s horizon (pursuer ${r.request.strategies.pursuer}, evader ${r.request.strategies.evader}).`;
+  await timed('engagement', () => drawEngagement($('plot-engagement'), r));
+  play();
+}
+
+function showTime(i) {
+  const r = pkb.results.simulate;
+  $('time-value').textContent = `${r.trajectory.t_s[i].toFixed(2)} s`;
+  return moveEngagement($('plot-engagement'), r, i);
+}
+
+function play() {
+  const r = pkb.results.simulate;
+  if (!r) return;
+  if (animation) { cancelAnimationFrame(animation); animation = null; $('play').textContent = 'Play'; return; }
+  const slider = $('time-slider');
+  const n = Number(slider.max) + 1;
+  if (Number(slider.value) >= n - 1) slider.value = '0';
+  const duration = 4000;  // ms for the whole engagement
+  const start = performance.now() - (Number(slider.value) / Math.max(1, n - 1)) * duration;
+  $('play').textContent = 'Pause';
+  let busy = false;
+  const frame = (now) => {
+    const i = Math.min(n - 1, Math.round(((now - start) / duration) * (n - 1)));
+    slider.value = String(i);
+    if (!busy) { busy = true; showTime(i).then(() => { busy = false; }); }
+    if (i < n - 1) animation = requestAnimationFrame(frame);
+    else { animation = null; $('play').textContent = 'Play'; pkb.animationDone = true; }
+  };
+  animation = requestAnimationFrame(frame);
+}
+
+// ---- downloads -------------------------------------------------------------------------
+
+function save(filename, text, type) {
+  const url = URL.createObjectURL(new Blob([text], { type }));
+  const a = document.createElement('a');
+  a.href = url; a.download = filename;
+  document.body.appendChild(a); a.click(); a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+
+function addDownloads() {
+  for (const panel of document.querySelectorAll('.panel')) {
+    const gd = panel.querySelector('.plot');
+    const base = gd.id.replace(/^plot-/, 'pkbarrier-');
+    const bar = document.createElement('div');
+    bar.className = 'downloads';
+    bar.setAttribute('role', 'group');
+    bar.setAttribute('aria-label', `Download ${panel.querySelector('h2').firstChild.textContent.trim()}`);
+    const button = (label, fn) => {
+      const b = document.createElement('button');
+      b.type = 'button'; b.textContent = label; b.dataset.download = label.toLowerCase();
+      b.addEventListener('click', () => { if (gd.data) fn(); });
+      bar.appendChild(b);
+    };
+    button('PNG', () => Plotly.downloadImage(gd, { format: 'png', filename: base, width: 1200, height: 800 }));
+    button('SVG', () => Plotly.downloadImage(gd, { format: 'svg', filename: base, width: 1200, height: 800 }));
+    button('CSV', () => save(`${base}.csv`, tracesCsv(gd), 'text/csv'));
+    button('JSON', () => save(`${base}.json`, JSON.stringify({ figure: gd.id, traces: tracesJson(gd) }), 'application/json'));
+    panel.querySelector('h2').after(bar);
+  }
+}
+
+// ---- presets and wiring ----------------------------------------------------------------
+
+function set(values) {
+  for (const [id, v] of Object.entries(values)) { $(id).value = String(v); $(id).dispatchEvent(new Event('change')); }
+}
+
+export const presets = {
+  // Chapter V: two F-4Es at 20,000 ft, 850 and 780 ft/s, the P_K = 5/9 contour (2000 ft).
+  chapter5: {
+    altitude_ft: 20000, pursuer_speed: 850, evader_speed: 780, pursuer_limit: 'aircraft', evader_limit: 'aircraft',
+    target_type: 'pk', target_pk: 0.5555555555555556, target_delta: 2, sample_spacing: 0.5,
+    grid_x_min: -12000, grid_x_max: 2000, grid_x_nodes: 71, grid_y_min: -7000, grid_y_max: 7000, grid_y_nodes: 71,
+    grid_psi_nodes: 48, horizon: 40, scheme_spatial: 'eno2', scheme_time: 'rk2', cfl: 0.75,
+    start_x: -9000, start_y: 1500, start_psi: 0.5, sim_horizon: 60, sim_step: 0.01,
+  },
+  // The air3D benchmark (Mitchell): unit speeds 5, turn rates 1, a capture circle of 5.
+  air3d: {
+    pursuer_speed: 5, evader_speed: 5, pursuer_limit: 'turn_rate_rad_s', evader_limit: 'turn_rate_rad_s',
+    pursuer_limit_value: 1, evader_limit_value: 1, target_type: 'circle', target_radius: 5,
+    grid_x_min: -6, grid_x_max: 20, grid_x_nodes: 31, grid_y_min: -10, grid_y_max: 10, grid_y_nodes: 26,
+    grid_psi_nodes: 30, horizon: 2.8, scheme_spatial: 'eno2', scheme_time: 'rk2', cfl: 0.75,
+    start_x: 8, start_y: 2, start_psi: 3.14, sim_horizon: 10, sim_step: 0.01,
+  },
+};
+
+function syncVisibility() {
+  for (const who of ['pursuer', 'evader']) {
+    const limit = $(`${who}_limit`).value;
+    document.querySelector(`[data-show-limit="${who}"]`).hidden = limit === 'aircraft';
+    $(`${who}_limit_unit`).textContent = limit === 'turn_rate_rad_s' ? 'rad/s' : 'g';
+  }
+  const t = $('target_type').value;
+  for (const el of document.querySelectorAll('[data-target]')) el.hidden = el.dataset.target !== t;
+}
+
+function init() {
+  for (const who of ['pursuer', 'evader']) {
+    const sel = $(`strategy_${who}`);
+    for (const s of STRATEGIES) sel.add(new Option(s.replace('_', ' '), s, s === 'optimal', s === 'optimal'));
+  }
+  for (const id of ['pursuer_limit', 'evader_limit', 'target_type']) $(id).addEventListener('change', syncVisibility);
+  syncVisibility();
+  $('game-form').addEventListener('submit', (ev) => { ev.preventDefault(); runThesis(); });
+  $('run-capture').addEventListener('click', runRegion);
+  $('run-simulate').addEventListener('click', runSimulate);
+  $('preset-chapter5').addEventListener('click', () => set(presets.chapter5));
+  $('preset-air3d').addEventListener('click', () => set(presets.air3d));
+  $('slice-psi').addEventListener('input', () => {
+    const r = pkb.results.capture_region;
+    if (!r) return;
+    const slices = regionSlices(r);
+    updateSliceLabel(slices);
+    const t0 = performance.now();
+    moveSlice($('plot-region'), r, Number($('slice-psi').value)).then(() => { pkb.drawTimes.slice = performance.now() - t0; });
+  });
+  $('show-isosurface').addEventListener('change', () => {
+    if (pkb.results.capture_region) Plotly.restyle($('plot-region'), { visible: $('show-isosurface').checked }, [0]);
+  });
+  $('play').addEventListener('click', play);
+  $('time-slider').addEventListener('input', () => { if (pkb.results.simulate) showTime(Number($('time-slider').value)); });
+  addDownloads();
+  pkb.run = { thesis: runThesis, region: runRegion, simulate: runSimulate };
+  pkb.ready = performance.now();
+  document.documentElement.dataset.ready = 'true';
+}
+
+if (typeof Plotly === 'undefined') {
+  document.body.prepend(Object.assign(document.createElement('p'), { className: 'field-error', textContent: 'Plotly.js did not load (/web/plotly.min.js).' }));
+}
+init();

@@ -1,0 +1,340 @@
+// The figures: each takes a result document of the public API (api/README.md) and draws
+// it with Plotly (the global `Plotly`, /web/plotly.min.js). Angles are shown in degrees,
+// lengths in ft; E-body X = p − p_offset_ft (5000 ft), Y = q.
+/* global Plotly */
+
+const DEG = 180 / Math.PI;
+const COLORS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22'];
+
+export const PLOT_CONFIG = {
+  responsive: true,
+  displaylogo: false,
+  toImageButtonOptions: { format: 'svg' },
+};
+
+function baseLayout(extra) {
+  return Object.assign({
+    margin: { l: 60, r: 20, t: 30, b: 50 },
+    legend: { orientation: 'h', y: -0.2 },
+    font: { size: 12 },
+    autosize: true,
+    uirevision: 'keep',
+  }, extra);
+}
+
+const equalAxes = (xTitle, yTitle) => ({
+  xaxis: { title: { text: xTitle }, zeroline: true },
+  yaxis: { title: { text: yTitle }, scaleanchor: 'x', scaleratio: 1, zeroline: true },
+});
+
+function draw(gd, traces, layout) {
+  gd.classList.add('drawn');
+  return Plotly.react(gd, traces, baseLayout(layout), PLOT_CONFIG);
+}
+
+// ---- Figs 4–5: admissible end-point loci (kind endpoints with loci) ---------------------
+export function drawLoci(gd, endpoints) {
+  const groups = new Map();
+  const spurious = { x: [], y: [] };
+  for (const locus of endpoints.loci || []) {
+    for (const pt of locus.points) {
+      if (pt.spurious) { spurious.x.push(pt.x1_ft); spurious.y.push(pt.x2_ft); continue; }
+      const key = `${locus.half_plane}|${pt.pk.toFixed(4)}|${pt.branch}`;
+      if (!groups.has(key)) groups.set(key, { half: locus.half_plane, pk: pt.pk, branch: pt.branch, pts: [] });
+      groups.get(key).pts.push({ nu: locus.nu, x: pt.x1_ft, y: pt.x2_ft });
+    }
+  }
+  const pks = [...new Set([...groups.values()].map((g) => g.pk.toFixed(4)))].sort();
+  const traces = [];
+  for (const g of groups.values()) {
+    g.pts.sort((a, b) => a.nu - b.nu);
+    const color = COLORS[pks.indexOf(g.pk.toFixed(4)) % COLORS.length];
+    traces.push({
+      type: 'scatter', mode: 'lines+markers',
+      name: `P_K ${g.pk.toFixed(3)}, ${g.half}, branch ${g.branch}`,
+      legendgroup: g.pk.toFixed(4),
+      x: g.pts.map((p) => p.x), y: g.pts.map((p) => p.y),
+      text: g.pts.map((p) => `ν = ${p.nu.toFixed(3)}`),
+      line: { color, dash: g.half === 'upper' ? 'solid' : 'dot' }, marker: { size: 4, color },
+      hovertemplate: 'x1 %{x:.0f} ft<br>x2 %{y:.0f} ft<br>%{text}<extra>%{fullData.name}</extra>',
+    });
+  }
+  const eps = (endpoints.end_points || []).filter((e) => !e.spurious);
+  traces.push({
+    type: 'scatter', mode: 'markers', name: 'end points of the game\'s target',
+    x: eps.map((e) => e.x1_ft), y: eps.map((e) => e.x2_ft),
+    text: eps.map((e) => `ν = ${e.nu.toFixed(3)} ${e.half_plane} b${e.branch}`),
+    marker: { symbol: 'circle-open', size: 7, color: '#000' },
+  });
+  if (spurious.x.length) {
+    traces.push({ type: 'scatter', mode: 'markers', name: 'spurious (not admissible)', visible: 'legendonly', ...spurious,
+      marker: { size: 3, color: '#aaa' } });
+  }
+  return draw(gd, traces, equalAxes('x1 (ft)', 'x2 (ft)'));
+}
+
+// ---- Figs 6, 8: optimal trajectories in the p–q frame -----------------------------------
+export function drawTrajectories(gd, result, { arrowsEvery = 8 } = {}) {
+  const traces = [];
+  const switches = { pursuer: { x: [], y: [], text: [] }, evader: { x: [], y: [], text: [] } };
+  const ends = { x: [], y: [], text: [] };
+  (result.trajectories || []).forEach((tr, n) => {
+    if (tr.status !== 'ok' || !tr.samples || tr.samples.length === 0) return;
+    const color = COLORS[n % COLORS.length];
+    const label = `ν ${tr.requested.nu} ${tr.requested.half_plane} b${tr.requested.branch}`;
+    const s = tr.samples;
+    traces.push({
+      type: 'scatter', mode: 'lines', name: label, legendgroup: label,
+      x: s.map((p) => p.p_ft), y: s.map((p) => p.q_ft),
+      line: { color, width: 1.5 },
+      customdata: s.map((p) => [p.t_s, p.relative_heading_rad * DEG]),
+      hovertemplate: 'p %{x:.0f} ft, q %{y:.0f} ft<br>t %{customdata[0]:.1f} s, ψ %{customdata[1]:.1f}°<extra>' + label + '</extra>',
+    });
+    const a = s.filter((_, i) => i % arrowsEvery === 0);
+    traces.push({
+      type: 'scatter', mode: 'markers', name: `${label} heading`, legendgroup: label, showlegend: false,
+      x: a.map((p) => p.p_ft), y: a.map((p) => p.q_ft),
+      // E's heading relative to P, drawn from the +p axis (marker angles run clockwise from up).
+      marker: { symbol: 'arrow', size: 10, color, angle: a.map((p) => 90 - p.relative_heading_rad * DEG) },
+      hoverinfo: 'skip',
+    });
+    for (const ev of tr.events || []) {
+      const who = ev.kind === 'pursuer_switch' ? 'pursuer' : ev.kind === 'evader_switch' ? 'evader' : null;
+      if (!who) continue;
+      switches[who].x.push(ev.p_ft); switches[who].y.push(ev.q_ft); switches[who].text.push(`${label}, t ${ev.t_s.toFixed(2)} s`);
+    }
+    if (tr.end_point) { ends.x.push(tr.end_point.p_ft); ends.y.push(tr.end_point.q_ft); ends.text.push(label); }
+  });
+  traces.push({ type: 'scatter', mode: 'markers', name: 'pursuer switches', ...switches.pursuer,
+    marker: { symbol: 'x', size: 8, color: '#000' } });
+  traces.push({ type: 'scatter', mode: 'markers', name: 'evader switches', ...switches.evader,
+    marker: { symbol: 'diamond-open', size: 8, color: '#444' } });
+  traces.push({ type: 'scatter', mode: 'markers', name: 'end points (t_f)', ...ends,
+    marker: { symbol: 'square', size: 7, color: '#111' } });
+  return draw(gd, traces, equalAxes('p (ft)', 'q (ft)'));
+}
+
+// ---- Fig 9: the p-axis partition -------------------------------------------------------
+// `partition` (kind partition) and/or `region` (kind capture_region): either may be null.
+export function drawPartition(gd, partition, region) {
+  const traces = [];
+  const shapes = [];
+  const addBand = (band, name, color) => {
+    const pts = band.map((b) => ({
+      p: b.p_ft !== undefined ? b.p_ft : 0.5 * (b.p_min_ft + b.p_max_ft),
+      lo: b.heading_min_rad * DEG, hi: b.heading_max_rad * DEG,
+    })).sort((a, b) => a.p - b.p);
+    traces.push({ type: 'scatter', mode: 'lines', name: `${name}: lowest capture heading`, legendgroup: name, showlegend: false,
+      x: pts.map((p) => p.p), y: pts.map((p) => p.lo), line: { color, width: 1 } });
+    traces.push({ type: 'scatter', mode: 'lines', name, legendgroup: name, fill: 'tonexty',
+      x: pts.map((p) => p.p), y: pts.map((p) => p.hi), line: { color, width: 1 } });
+  };
+  const pAxisMarks = (axis, name, color) => {
+    for (const [key, label] of [['rear_p_ft', 'rear'], ['front_p_ft', 'front']]) {
+      if (axis[key] === undefined) continue;
+      shapes.push({ type: 'line', xref: 'x', yref: 'paper', x0: axis[key], x1: axis[key], y0: 0, y1: 1,
+        line: { color, dash: 'dash', width: 1 } });
+    }
+    traces.push({ type: 'scatter', mode: 'markers+text', name: `${name}: rear / front end`,
+      x: [axis.rear_p_ft, axis.front_p_ft], y: [0, 0], text: ['rear', 'front'], textposition: 'top center',
+      marker: { symbol: 'line-ns-open', size: 14, color } });
+  };
+  if (partition && partition.p_axis) {
+    const ax = partition.p_axis;
+    addBand(ax.heading_band || [], 'capture headings (thesis partition)', '#1f77b4');
+    const c = (ax.crossings || []).filter((x) => x.within_interval);
+    traces.push({ type: 'scatter', mode: 'markers', name: 'optimal paths crossing the p axis',
+      x: c.map((x) => x.p_ft), y: c.map((x) => x.relative_heading_rad * DEG),
+      marker: { size: 3, color: '#555' } });
+    pAxisMarks(ax, 'thesis', '#1f77b4');
+    const xds = partition.dispersal && partition.dispersal.x_ds;
+    if (xds) {
+      traces.push({ type: 'scatter', mode: 'markers', name: 'dispersal point x_ds',
+        x: [xds.p_ft], y: [xds.relative_heading_rad * DEG], marker: { symbol: 'star', size: 12, color: '#d62728' } });
+    }
+  }
+  if (region && region.slices && region.slices.q0) {
+    const q0 = region.slices.q0;
+    traces.push({ type: 'contour', name: 'level set V ≤ 0 at q = 0', showscale: false, showlegend: true,
+      x: q0.p_ft, y: q0.psi_rad.map((r) => r * DEG), z: q0.value,
+      contours: { type: 'constraint', operation: '<=', value: 0 },
+      fillcolor: 'rgba(44,160,44,0.35)', line: { color: '#2ca02c' } });
+  } else if (region && region.p_axis) {
+    addBand(region.p_axis.heading_band || [], 'capture headings (level set)', '#2ca02c');
+  }
+  if (region && region.p_axis) pAxisMarks(region.p_axis, 'level set', '#2ca02c');
+  return draw(gd, traces, {
+    shapes,
+    xaxis: { title: { text: 'p (ft), on the p axis (q = 0)' } },
+    yaxis: { title: { text: 'relative heading ψ (deg)' } },
+  });
+}
+
+// ---- Fig 10: the p–q projection --------------------------------------------------------
+export function drawProjection(gd, partition, region) {
+  const traces = [];
+  if (partition && partition.pq_projection) {
+    const pts = partition.pq_projection;
+    traces.push({ type: 'scatter', mode: 'markers', name: 'optimal paths inside the capture region (thesis)',
+      x: pts.map((p) => p.p_ft), y: pts.map((p) => p.q_ft), marker: { size: 4, color: '#1f77b4' } });
+    const xds = partition.dispersal && partition.dispersal.x_ds;
+    if (xds) traces.push({ type: 'scatter', mode: 'markers', name: 'dispersal point x_ds', x: [xds.p_ft], y: [xds.q_ft],
+      marker: { symbol: 'star', size: 12, color: '#d62728' } });
+  }
+  if (region && region.slices && region.slices.projection) {
+    const pr = region.slices.projection;
+    traces.push({ type: 'contour', name: 'min over ψ of V ≤ 0 (level set)', showscale: false, showlegend: true,
+      x: pr.p_ft, y: pr.q_ft, z: pr.value,
+      contours: { type: 'constraint', operation: '<=', value: 0 },
+      fillcolor: 'rgba(44,160,44,0.35)', line: { color: '#2ca02c' } });
+  }
+  return draw(gd, traces, equalAxes('p (ft)', 'q (ft)'));
+}
+
+// ---- 3-D capture region: isosurface V = 0 and a movable ψ slice -------------------------
+
+/** The ψ slices available to the slider: [{psi_rad, p_ft, q_ft, value (rows q)}]. */
+export function regionSlices(region) {
+  const full = decodeValues(region);
+  if (full) {
+    const out = [];
+    for (let k = 0; k < full.npsi; k++) out.push({ psi_rad: full.psi[k], p_ft: full.p, q_ft: full.q, value: full.sliceAtPsi(k) });
+    return out;
+  }
+  return (region.slices && region.slices.psi) || [];
+}
+
+/**
+ * The full value grid (output.values = base64_float32), or null. Layout: x (p) index
+ * fastest, then y, then ψ — value[(k * ny + j) * nx + i] (api/README.md, capture_region).
+ */
+export function decodeValues(region) {
+  const v = region.values;
+  if (!v || v.encoding !== 'base64_float32_le' || !v.data || !region.grid) return null;
+  const bin = atob(v.data);
+  const bytes = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+  const f = new Float32Array(bytes.buffer);
+  const g = region.grid;
+  const nx = g.x_ft.nodes, ny = g.y_ft.nodes, npsi = g.psi_rad.nodes;
+  if (f.length !== nx * ny * npsi) return null;
+  const off = g.p_offset_ft || 0;
+  const p = Array.from({ length: nx }, (_, i) => g.x_ft.min + i * g.x_ft.spacing + off);
+  const q = Array.from({ length: ny }, (_, j) => g.y_ft.min + j * g.y_ft.spacing);
+  const psi = Array.from({ length: npsi }, (_, k) => g.psi_rad.min + k * g.psi_rad.spacing);
+  const sliceAtPsi = (k) => {
+    const rows = [];
+    for (let j = 0; j < ny; j++) rows.push(Array.from(f.subarray((k * ny + j) * nx, (k * ny + j + 1) * nx)));
+    return rows;
+  };
+  return { nx, ny, npsi, p, q, psi, data: f, sliceAtPsi };
+}
+
+function sliceTrace(slice) {
+  const z = slice.value.map((row) => row.map(() => slice.psi_rad * DEG));
+  return {
+    type: 'surface', name: `ψ slice ${(slice.psi_rad * DEG).toFixed(1)}°`, showlegend: true,
+    x: slice.p_ft, y: slice.q_ft, z, surfacecolor: slice.value,
+    colorscale: 'RdBu', reversescale: false, cmid: 0, opacity: 0.9,
+    colorbar: { title: { text: 'V' }, len: 0.6 },
+    hovertemplate: 'p %{x:.1f}, q %{y:.1f}<br>V %{surfacecolor:.3g}<extra>slice</extra>',
+  };
+}
+
+export function drawRegion(gd, region, sliceIndex, showIsosurface) {
+  const traces = [];
+  const iso = region.isosurface;
+  if (iso && iso.vertices && iso.vertices.length) {
+    traces.push({
+      type: 'mesh3d', name: `V = 0 (${iso.triangle_count ?? iso.triangles.length} triangles)`, showlegend: true,
+      x: iso.vertices.map((v) => v[0]), y: iso.vertices.map((v) => v[1]), z: iso.vertices.map((v) => v[2] * DEG),
+      i: iso.triangles.map((t) => t[0]), j: iso.triangles.map((t) => t[1]), k: iso.triangles.map((t) => t[2]),
+      color: '#2ca02c', opacity: 0.55, flatshading: false, visible: showIsosurface,
+      lighting: { ambient: 0.5, diffuse: 0.7 }, hoverinfo: 'skip',
+    });
+  }
+  const slices = regionSlices(region);
+  if (slices.length) traces.push(sliceTrace(slices[Math.min(sliceIndex, slices.length - 1)]));
+  gd.classList.add('drawn');
+  return Plotly.react(gd, traces, baseLayout({
+    margin: { l: 0, r: 0, t: 10, b: 0 },
+    scene: {
+      xaxis: { title: { text: 'p (ft)' } }, yaxis: { title: { text: 'q (ft)' } },
+      zaxis: { title: { text: 'ψ (deg)' } }, aspectmode: 'cube',
+    },
+  }), PLOT_CONFIG);
+}
+
+/** Moves the slice (the last trace) without redrawing the isosurface. */
+export function moveSlice(gd, region, sliceIndex) {
+  const slices = regionSlices(region);
+  if (!slices.length) return Promise.resolve();
+  const t = sliceTrace(slices[Math.min(sliceIndex, slices.length - 1)]);
+  const idx = gd.data.length - 1;
+  return Plotly.restyle(gd, { z: [t.z], surfacecolor: [t.surfacecolor], name: t.name, x: [t.x], y: [t.y] }, [idx]);
+}
+
+// ---- Engagement (kind simulate), animated ----------------------------------------------
+export function drawEngagement(gd, sim) {
+  const e = sim.trajectory.earth;
+  const traces = [
+    { type: 'scatter', mode: 'lines', name: 'pursuer path', x: e.pursuer.x_ft, y: e.pursuer.y_ft, line: { color: '#d62728' } },
+    { type: 'scatter', mode: 'lines', name: 'evader path', x: e.evader.x_ft, y: e.evader.y_ft, line: { color: '#1f77b4' } },
+    markerTrace('pursuer', e.pursuer, 0, '#d62728'),
+    markerTrace('evader', e.evader, 0, '#1f77b4'),
+  ];
+  return draw(gd, traces, equalAxes('x (ft), earth frame', 'y (ft)'));
+}
+
+function markerTrace(name, who, i, color) {
+  return { type: 'scatter', mode: 'markers', name, x: [who.x_ft[i]], y: [who.y_ft[i]],
+    // Headings from the +x axis, counterclockwise; marker angles run clockwise from up.
+    marker: { symbol: 'arrow', size: 16, color, angle: [90 - who.heading_rad[i] * DEG] } };
+}
+
+export function moveEngagement(gd, sim, i) {
+  const e = sim.trajectory.earth;
+  const a = markerTrace('pursuer', e.pursuer, i, ''), b = markerTrace('evader', e.evader, i, '');
+  return Plotly.restyle(gd, { x: [a.x, b.x], y: [a.y, b.y], 'marker.angle': [a.marker.angle, b.marker.angle] }, [2, 3]);
+}
+
+// ---- Downloads -------------------------------------------------------------------------
+
+const DATA_KEYS = ['x', 'y', 'z', 'i', 'j', 'k', 'surfacecolor'];
+
+/** The plotted data of `gd` as plain JSON: one entry per trace. */
+export function tracesJson(gd) {
+  return (gd.data || []).map((t) => {
+    const o = { type: t.type || 'scatter', name: t.name };
+    for (const key of DATA_KEYS) if (t[key] !== undefined) o[key] = Array.from(t[key], (v) => (Array.isArray(v) ? v.slice() : v));
+    return o;
+  });
+}
+
+const csvCell = (v) => (v === undefined || v === null ? '' : typeof v === 'string' ? `"${v.replace(/"/g, '""')}"` : String(v));
+
+/**
+ * The plotted data as CSV, one row per point: trace, name, index, x, y, z (a gridded z, of
+ * a contour or surface, is one row per grid node with its x and y). A mesh's rows also
+ * carry its triangles' vertex indices i, j, k (row n = triangle n).
+ */
+export function tracesCsv(gd) {
+  const rows = [['trace', 'name', 'index', 'x', 'y', 'z', 'i', 'j', 'k'].join(',')];
+  (gd.data || []).forEach((t, n) => {
+    const name = t.name || t.type;
+    const z = t.surfacecolor || t.z;
+    if (Array.isArray(z) && Array.isArray(z[0])) {
+      let idx = 0;
+      z.forEach((row, r) => row.forEach((v, c) => {
+        rows.push([n, csvCell(name), idx++, t.x[c], t.y[r], v, '', '', ''].join(','));
+      }));
+      return;
+    }
+    const len = Math.max(t.x ? t.x.length : 0, t.i ? t.i.length : 0);
+    for (let m = 0; m < len; m++) {
+      rows.push([n, csvCell(name), m, t.x && t.x[m], t.y && t.y[m], t.z && t.z[m], t.i && t.i[m], t.j && t.j[m], t.k && t.k[m]]
+        .map((v, col) => (col === 1 ? v : v === undefined ? '' : v)).join(','));
+    }
+  });
+  return rows.join('\n') + '\n';
+}
