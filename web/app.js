@@ -10,10 +10,31 @@ import {
 const $ = (id) => document.getElementById(id);
 const STRATEGIES = ['optimal', 'hard_left', 'hard_right', 'pure_pursuit', 'lead_pursuit', 'straight'];
 
+/**
+ * Plotly.js, loaded once the first frame is painted (compiling its 4.8 MB would otherwise
+ * hold the first paint); every drawing waits for it.
+ */
+const plotlyReady = new Promise((resolve, reject) => {
+  requestAnimationFrame(() => setTimeout(() => loadPlotly(resolve, reject), 0));
+});
+
+function loadPlotly(resolve, reject) {
+  const script = document.createElement('script');
+  script.src = '/web/plotly.min.js';
+  script.async = true;
+  script.onload = () => { pkb.plotlyReady = performance.now(); resolve(window.Plotly); };
+  script.onerror = () => {
+    $('form-errors').textContent = 'Plotly.js did not load (/web/plotly.min.js): figures cannot be drawn.';
+    reject(new Error('Plotly.js did not load'));
+  };
+  document.head.appendChild(script);
+}
+
 const pkb = {
   results: {},      // kind → the last result document drawn
   jobs: [],         // {kind, name, state, progress}
-  ready: null,      // ms since navigation start when the page was first usable
+  ready: null,      // ms since navigation start when the form was first usable
+  plotlyReady: null,  // ms since navigation start when Plotly.js had loaded
   drawTimes: {},    // panel → ms the last draw took
 };
 window.pkb = pkb;
@@ -139,10 +160,10 @@ function showViolations(kind, problem) {
     }
     el.setAttribute('aria-invalid', 'true');
     msg.dataset.field = v.field;
-    msg.textContent = msg.textContent ? `${msg.textContent}; ${text}` : text;
+    if (!msg.textContent.split('; ').includes(text)) msg.textContent = msg.textContent ? `${msg.textContent}; ${text}` : text;
   }
   if (!errors.length) general.push(`${kind}: ${problem.title || 'error'}: ${problem.detail || ''}`);
-  if (general.length) $('form-errors').textContent = general.join('\n');
+  if (general.length) $('form-errors').textContent = [...new Set([...$('form-errors').textContent.split('\n').filter(Boolean), ...general])].join('\n');
   const first = document.querySelector('[aria-invalid="true"]');
   if (first) first.focus();
 }
@@ -211,10 +232,11 @@ async function run(kind) {
   }
 }
 
-function timed(panel, fn) {
+async function timed(panel, fn) {
+  await plotlyReady;
   const t0 = performance.now();
-  const p = fn();
-  return Promise.resolve(p).then(() => { pkb.drawTimes[panel] = performance.now() - t0; });
+  await fn();
+  pkb.drawTimes[panel] = performance.now() - t0;
 }
 
 async function runThesis() {
@@ -335,7 +357,7 @@ function addDownloads() {
     const button = (label, fn) => {
       const b = document.createElement('button');
       b.type = 'button'; b.textContent = label; b.dataset.download = label.toLowerCase();
-      b.addEventListener('click', () => { if (gd.data) fn(); });
+      b.addEventListener('click', () => { if (gd.data && window.Plotly) fn(); });
       bar.appendChild(b);
     };
     button('PNG', () => Plotly.downloadImage(gd, { format: 'png', filename: base, width: 1200, height: 800 }));
@@ -412,7 +434,4 @@ function init() {
   document.documentElement.dataset.ready = 'true';
 }
 
-if (typeof Plotly === 'undefined') {
-  document.body.prepend(Object.assign(document.createElement('p'), { className: 'field-error', textContent: 'Plotly.js did not load (/web/plotly.min.js).' }));
-}
 init();

@@ -14,8 +14,8 @@ export const PLOT_CONFIG = {
 
 function baseLayout(extra) {
   return Object.assign({
-    margin: { l: 60, r: 20, t: 30, b: 50 },
-    legend: { orientation: 'h', y: -0.2 },
+    margin: { l: 60, r: 20, t: 20, b: 10 },
+    legend: { orientation: 'h', x: 0, y: -0.18, yanchor: 'top' },
     font: { size: 12 },
     autosize: true,
     uirevision: 'keep',
@@ -70,7 +70,7 @@ export function drawLoci(gd, endpoints) {
     traces.push({ type: 'scatter', mode: 'markers', name: 'spurious (not admissible)', visible: 'legendonly', ...spurious,
       marker: { size: 3, color: '#aaa' } });
   }
-  return draw(gd, traces, equalAxes('x1 (ft)', 'x2 (ft)'));
+  return draw(gd, traces, { xaxis: { title: { text: 'x1 (ft)' } }, yaxis: { title: { text: 'x2 (ft)' } } });
 }
 
 // ---- Figs 6, 8: optimal trajectories in the p–q frame -----------------------------------
@@ -175,8 +175,9 @@ export function drawProjection(gd, partition, region) {
   const traces = [];
   if (partition && partition.pq_projection) {
     const pts = partition.pq_projection;
-    traces.push({ type: 'scatter', mode: 'markers', name: 'optimal paths inside the capture region (thesis)',
-      x: pts.map((p) => p.p_ft), y: pts.map((p) => p.q_ft), marker: { size: 4, color: '#1f77b4' } });
+    traces.push({ type: 'scatter', mode: 'lines+markers', name: 'optimal paths inside the capture region (thesis)',
+      x: pts.map((p) => p.p_ft), y: pts.map((p) => p.q_ft), fill: 'toself', fillcolor: 'rgba(31,119,180,0.15)',
+      line: { color: '#1f77b4', width: 1 }, marker: { size: 4, color: '#1f77b4' } });
     const xds = partition.dispersal && partition.dispersal.x_ds;
     if (xds) traces.push({ type: 'scatter', mode: 'markers', name: 'dispersal point x_ds', x: [xds.p_ft], y: [xds.q_ft],
       marker: { symbol: 'star', size: 12, color: '#d62728' } });
