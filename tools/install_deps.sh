@@ -10,16 +10,21 @@
 #   wrk curl                         bench/http_bench.sh (HTTP benchmarks of `pkbarrier serve`)
 #   clang-14 libclang-rt-14-dev      tools/fuzz.sh (libFuzzer and the ASan/UBSan runtimes
 #                                    of clang 14: -fsanitize=fuzzer,address,undefined)
+#   chromium                         tests/e2e (the dashboard's end-to-end test, driven by the
+#                                    npm playwright-core: Debian's browser, as no browser build
+#                                    can be downloaded here)
 #   nodejs npm                       tools/lint_openapi.sh (Redocly CLI from npm, pinned in
 #                                    package-lock.json); installed only when `node` or `npm`
 #                                    is not on PATH, so a Node.js already installed (e.g.
 #                                    NodeSource's, which bundles npm) is left alone. The
 #                                    pinned @redocly/cli needs Node >= 20.19: bookworm's own
 #                                    nodejs (18) is too old for it, and the lint says so.
+#                                    npm ci (tools/build.sh) also installs plotly.js-dist-min,
+#                                    which the build embeds into the binary (the dashboard).
 set -euo pipefail
 packages=(cmake g++ make pkg-config libeigen3-dev libsundials-dev nlohmann-json3-dev
   libcpp-httplib-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
-  clang-14 libclang-rt-14-dev wrk curl)
+  clang-14 libclang-rt-14-dev wrk curl chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
