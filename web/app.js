@@ -3,7 +3,7 @@
 /* global Plotly */
 import { ApiError, cancelOperation, runAnalysis } from './api.js';
 import {
-  drawEngagement, drawLoci, drawPartition, drawProjection, drawRegion, drawTrajectories,
+  drawEngagement, drawLoci, drawPartition, drawProjection, drawRegion, drawSlice, drawTrajectories,
   moveEngagement, moveSlice, regionSlices, tracesCsv, tracesJson,
 } from './plots.js';
 
@@ -284,6 +284,7 @@ async function drawRegionPanel() {
     (r.time ? `; t reached ${r.time.t_reached_s} s${r.time.converged ? ` (converged at ${r.time.converged_at_s} s)` : ''}` : '') + '.';
   pkb.triangleCount = tris;
   await timed('region', () => drawRegion($('plot-region'), r, Number(slider.value), $('show-isosurface').checked));
+  await timed('slice', () => drawSlice($('plot-slice'), r, Number(slider.value)));
 }
 
 function updateSliceLabel(slices) {
@@ -415,13 +416,16 @@ function init() {
   $('run-simulate').addEventListener('click', runSimulate);
   $('preset-chapter5').addEventListener('click', () => set(presets.chapter5));
   $('preset-air3d').addEventListener('click', () => set(presets.air3d));
+  // The 2-D slice follows the slider at once; the 3-D plane once the slider rests (250 ms).
+  let planeTimer = null;
   $('slice-psi').addEventListener('input', () => {
     const r = pkb.results.capture_region;
     if (!r) return;
-    const slices = regionSlices(r);
-    updateSliceLabel(slices);
-    const t0 = performance.now();
-    moveSlice($('plot-region'), r, Number($('slice-psi').value)).then(() => { pkb.drawTimes.slice = performance.now() - t0; });
+    updateSliceLabel(regionSlices(r));
+    const k = Number($('slice-psi').value);
+    timed('slice', () => drawSlice($('plot-slice'), r, k));
+    clearTimeout(planeTimer);
+    planeTimer = setTimeout(() => timed('slice3d', () => moveSlice($('plot-region'), r, k)), 250);
   });
   $('show-isosurface').addEventListener('change', () => {
     if (pkb.results.capture_region) Plotly.restyle($('plot-region'), { visible: $('show-isosurface').checked }, [0]);

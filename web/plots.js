@@ -194,24 +194,15 @@ export function drawProjection(gd, partition, region) {
 
 // ---- 3-D capture region: isosurface V = 0 and a movable ψ slice -------------------------
 
-/** The ψ slices available to the slider: [{psi_rad, p_ft, q_ft, value (rows q)}]. */
-export function regionSlices(region) {
-  const full = decodeValues(region);
-  if (full) {
-    const out = [];
-    for (let k = 0; k < full.npsi; k++) out.push({ psi_rad: full.psi[k], p_ft: full.p, q_ft: full.q, value: full.sliceAtPsi(k) });
-    return out;
-  }
-  return (region.slices && region.slices.psi) || [];
-}
-
 /**
- * The full value grid (output.values = base64_float32), or null. Layout: x (p) index
- * fastest, then y, then ψ — value[(k * ny + j) * nx + i] (api/README.md, capture_region).
+ * The full value grid (output.values = base64_float32), or null. Layout: the core's
+ * row-major order with ψ fastest — value[(i_X · n_Y + i_Y) · n_ψ + i_ψ]
+ * (core capture_region.h, api/README.md capture_region).
  */
 export function decodeValues(region) {
   const v = region.values;
   if (!v || v.encoding !== 'base64_float32_le' || !v.data || !region.grid) return null;
+  if (region._decoded) return region._decoded;
   const bin = atob(v.data);
   const bytes = new Uint8Array(bin.length);
   for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
@@ -225,19 +216,38 @@ export function decodeValues(region) {
   const psi = Array.from({ length: npsi }, (_, k) => g.psi_rad.min + k * g.psi_rad.spacing);
   const sliceAtPsi = (k) => {
     const rows = [];
-    for (let j = 0; j < ny; j++) rows.push(Array.from(f.subarray((k * ny + j) * nx, (k * ny + j + 1) * nx)));
+    for (let j = 0; j < ny; j++) {
+      const row = new Array(nx);
+      for (let i = 0; i < nx; i++) row[i] = f[(i * ny + j) * npsi + k];
+      rows.push(row);
+    }
     return rows;
   };
-  return { nx, ny, npsi, p, q, psi, data: f, sliceAtPsi };
+  // Not enumerable: the result's JSON download stays the API's document.
+  Object.defineProperty(region, '_decoded', { value: { nx, ny, npsi, p, q, psi, data: f, sliceAtPsi }, enumerable: false });
+  return region._decoded;
+}
+
+/** The ψ slices available to the slider: [{psi_rad, p_ft, q_ft, value (rows q)}], lazily. */
+export function regionSlices(region) {
+  const full = decodeValues(region);
+  if (full) {
+    return Array.from({ length: full.npsi }, (_, k) => ({
+      psi_rad: full.psi[k], p_ft: full.p, q_ft: full.q,
+      get value() { return full.sliceAtPsi(k); },
+    }));
+  }
+  return (region.slices && region.slices.psi) || [];
 }
 
 function sliceTrace(slice) {
-  const z = slice.value.map((row) => row.map(() => slice.psi_rad * DEG));
+  const value = slice.value;
+  const z = value.map((row) => row.map(() => slice.psi_rad * DEG));
   return {
     type: 'surface', name: `ψ slice ${(slice.psi_rad * DEG).toFixed(1)}°`, showlegend: true,
-    x: slice.p_ft, y: slice.q_ft, z, surfacecolor: slice.value,
+    x: slice.p_ft, y: slice.q_ft, z, surfacecolor: value,
     colorscale: 'RdBu', reversescale: false, cmid: 0, opacity: 0.9,
-    colorbar: { title: { text: 'V' }, len: 0.6 },
+    showscale: false,
     hovertemplate: 'p %{x:.1f}, q %{y:.1f}<br>V %{surfacecolor:.3g}<extra>slice</extra>',
   };
 }
@@ -250,7 +260,7 @@ export function drawRegion(gd, region, sliceIndex, showIsosurface) {
       type: 'mesh3d', name: `V = 0 (${iso.triangle_count ?? iso.triangles.length} triangles)`, showlegend: true,
       x: iso.vertices.map((v) => v[0]), y: iso.vertices.map((v) => v[1]), z: iso.vertices.map((v) => v[2] * DEG),
       i: iso.triangles.map((t) => t[0]), j: iso.triangles.map((t) => t[1]), k: iso.triangles.map((t) => t[2]),
-      color: '#2ca02c', opacity: 0.55, flatshading: false, visible: showIsosurface,
+      color: '#2ca02c', opacity: 0.55, flatshading: true, visible: showIsosurface,
       lighting: { ambient: 0.5, diffuse: 0.7 }, hoverinfo: 'skip',
     });
   }
@@ -266,13 +276,34 @@ export function drawRegion(gd, region, sliceIndex, showIsosurface) {
   }), PLOT_CONFIG);
 }
 
-/** Moves the slice (the last trace) without redrawing the isosurface. */
+/**
+ * Moves the 3-D slice plane (the last trace). Plotly re-converts every trace of a 3-D scene
+ * on any restyle (a large isosurface too), so callers do this once the slider rests and
+ * follow the slider itself with drawSlice (2-D).
+ */
 export function moveSlice(gd, region, sliceIndex) {
   const slices = regionSlices(region);
-  if (!slices.length) return Promise.resolve();
+  if (!slices.length || !gd.data) return Promise.resolve();
   const t = sliceTrace(slices[Math.min(sliceIndex, slices.length - 1)]);
   const idx = gd.data.length - 1;
   return Plotly.restyle(gd, { z: [t.z], surfacecolor: [t.surfacecolor], name: t.name, x: [t.x], y: [t.y] }, [idx]);
+}
+
+/** The ψ slice as a 2-D map of V with its V = 0 line: cheap to redraw while the slider moves. */
+export function drawSlice(gd, region, sliceIndex) {
+  const slices = regionSlices(region);
+  if (!slices.length) return Promise.resolve();
+  const s = slices[Math.min(sliceIndex, slices.length - 1)];
+  const value = s.value;
+  const label = `ψ = ${(s.psi_rad * DEG).toFixed(1)}°`;
+  const traces = [
+    { type: 'heatmap', name: `V at ${label}`, x: s.p_ft, y: s.q_ft, z: value, colorscale: 'RdBu', zmid: 0,
+      colorbar: { title: { text: 'V' }, len: 0.8 }, hovertemplate: 'p %{x:.1f}, q %{y:.1f}<br>V %{z:.3g}<extra></extra>' },
+    { type: 'contour', name: `V = 0 at ${label}`, x: s.p_ft, y: s.q_ft, z: value, showscale: false, showlegend: true,
+      contours: { type: 'constraint', operation: '<=', value: 0 }, fillcolor: 'rgba(44,160,44,0.25)',
+      line: { color: '#2ca02c', width: 2 }, hoverinfo: 'skip' },
+  ];
+  return draw(gd, traces, { ...equalAxes('p (ft)', 'q (ft)'), title: { text: label, font: { size: 12 } }, margin: { l: 60, r: 10, t: 30, b: 10 } });
 }
 
 // ---- Engagement (kind simulate), animated ----------------------------------------------

@@ -284,12 +284,17 @@ describe('dashboard', { timeout: 900_000 }, () => {
     const surface = region.find((t) => t.type === 'surface');
     assert.ok(surface && surface.nz > 1, '3-D: no ψ slice');
     metrics.air3d_triangles = await page.evaluate(() => window.pkb.triangleCount);
-    // Keyboard on the slider moves the slice.
+    assert.ok((await traces('plot-slice')).some((t) => t.type === 'heatmap' && t.nz > 1), 'no 2-D ψ slice');
+    // Keyboard on the slider moves the slice: the 2-D map at once, the 3-D plane when it rests.
     const name0 = await page.evaluate(() => document.getElementById('plot-region').data.at(-1).name);
+    const map0 = await page.evaluate(() => document.getElementById('plot-slice').data[0].name);
     await page.locator('#slice-psi').focus();
     await page.keyboard.press('ArrowRight');
+    await page.waitForFunction((n) => document.getElementById('plot-slice').data[0].name !== n, map0);
     await page.waitForFunction((n) => document.getElementById('plot-region').data.at(-1).name !== n, name0);
-    metrics.air3d_slice_move_ms = await page.evaluate(() => window.pkb.drawTimes.slice);
+    metrics.air3d_slice_2d_ms = await page.evaluate(() => window.pkb.drawTimes.slice);
+    metrics.air3d_slice_3d_ms = await page.evaluate(() => window.pkb.drawTimes.slice3d);
+    metrics.air3d_region_draw_ms = await page.evaluate(() => window.pkb.drawTimes.region);
     // The level set's q = 0 slice and projection join the Fig 9 and Fig 10 panels.
     assert.ok((await traces('plot-partition')).some((t) => t.type === 'contour' && t.nz > 1), 'Fig 9: no level-set slice');
     assert.ok((await traces('plot-projection')).some((t) => t.type === 'contour' && t.nz > 1), 'Fig 10: no level-set projection');
