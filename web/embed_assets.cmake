@@ -37,10 +37,7 @@ foreach(entry IN LISTS ASSETS)
   if(name MATCHES "\\.html$")
     set(type "text/html; charset=utf-8")
   elseif(name MATCHES "\\.m?js$")
-    # Not text/javascript: cpp-httplib compresses text/* bodies on every response, and with
-    # Accept-Encoding br (brotli at quality 11) the 4.8 MB Plotly bundle took 9 s to serve.
-    # With the parameter this JavaScript type is left alone (served as stored, revalidated by ETag).
-    set(type "application/javascript; charset=utf-8")
+    set(type "text/javascript; charset=utf-8")
   elseif(name MATCHES "\\.css$")
     set(type "text/css; charset=utf-8")
   elseif(name MATCHES "\\.svg$")
