@@ -25,17 +25,33 @@ foreach(file IN LISTS pkb_web_files)
   list(APPEND pkb_web_assets "${name}=${file}")
 endforeach()
 list(APPEND pkb_web_assets "plotly.min.js=${PKB_PLOTLY_JS}")
+set(pkb_web_generated "")
+# Plotly also gzip-compressed once, here (1.5 MB instead of 4.8 MB for a remote browser;
+# static_assets.cc serves it to clients that accept gzip). Without gzip: served as is.
+find_program(PKB_GZIP gzip)
+if(PKB_GZIP)
+  set(pkb_plotly_copy ${CMAKE_CURRENT_BINARY_DIR}/web/plotly.min.js)
+  add_custom_command(
+    OUTPUT ${pkb_plotly_copy}.gz
+    COMMAND ${CMAKE_COMMAND} -E copy ${PKB_PLOTLY_JS} ${pkb_plotly_copy}
+    COMMAND ${PKB_GZIP} -9 -n -f ${pkb_plotly_copy}
+    DEPENDS ${PKB_PLOTLY_JS}
+    COMMENT "Compressing Plotly.js for the dashboard"
+    VERBATIM)
+  list(APPEND pkb_web_assets "plotly.min.js.gz=${pkb_plotly_copy}.gz")
+  list(APPEND pkb_web_generated ${pkb_plotly_copy}.gz)
+endif()
 string(REPLACE ";" "|" pkb_web_assets_arg "${pkb_web_assets}")
 set(PKB_STATIC_ASSETS_CC ${CMAKE_CURRENT_BINARY_DIR}/static_assets_data.cc)
 add_custom_command(
   OUTPUT ${PKB_STATIC_ASSETS_CC}
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${PKB_STATIC_ASSETS_CC} "-DASSETS=${pkb_web_assets_arg}"
           -P ${PKB_WEB_DIR}/embed_assets.cmake
-  DEPENDS ${PKB_WEB_DIR}/embed_assets.cmake ${pkb_web_files} ${PKB_PLOTLY_JS}
+  DEPENDS ${PKB_WEB_DIR}/embed_assets.cmake ${pkb_web_files} ${PKB_PLOTLY_JS} ${pkb_web_generated}
   COMMENT "Embedding the dashboard (web/) and Plotly.js"
   VERBATIM)
 # .incbin reads the files when the object is assembled: rebuild it when one changes.
-set_source_files_properties(${PKB_STATIC_ASSETS_CC} PROPERTIES OBJECT_DEPENDS "${pkb_web_files};${PKB_PLOTLY_JS}")
+set_source_files_properties(${PKB_STATIC_ASSETS_CC} PROPERTIES OBJECT_DEPENDS "${pkb_web_files};${PKB_PLOTLY_JS};${pkb_web_generated}")
 
 add_library(pkbarrier_server
   src/analysis_service.cc

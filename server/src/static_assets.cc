@@ -33,13 +33,35 @@ bool NoneMatchHits(const std::string& header, std::string_view etag) {
   return false;
 }
 
+// Whether Accept-Encoding accepts gzip (named without q=0).
+bool AcceptsGzip(const std::string& header) {
+  std::size_t i = 0;
+  while (i < header.size()) {
+    std::size_t j = header.find(',', i);
+    if (j == std::string::npos) j = header.size();
+    std::string token = header.substr(i, j - i);
+    token.erase(std::remove_if(token.begin(), token.end(), [](char c) { return c == ' ' || c == '\t'; }), token.end());
+    if (token == "gzip" || token == "*") return true;
+    if (token.rfind("gzip;", 0) == 0) return token.find("q=0") == std::string::npos || token.find("q=0.") != std::string::npos;
+    i = j + 1;
+  }
+  return false;
+}
+
 }  // namespace
 
-void ServeStaticAsset(const httplib::Request& req, httplib::Response& res, const StaticAsset& asset) {
+void ServeStaticAsset(const httplib::Request& req, httplib::Response& res, const StaticAsset& original) {
+  // A file embedded in gzip form too (name + ".gz") goes out compressed to a client that
+  // takes gzip, with its own ETag (another representation).
+  const StaticAsset* compressed = FindStaticAsset(std::string(original.name) + ".gz");
+  const bool gzip = compressed != nullptr && AcceptsGzip(req.get_header_value("Accept-Encoding"));
+  if (compressed != nullptr) res.set_header("Vary", "Accept-Encoding");
+  if (gzip) res.set_header("Content-Encoding", "gzip");
+  const StaticAsset& asset = gzip ? *compressed : original;
   res.set_header("ETag", std::string(asset.etag));
   res.set_header("Cache-Control", "no-cache");
   res.set_header("X-Content-Type-Options", "nosniff");
-  if (asset.content_type.rfind("text/html", 0) == 0) {
+  if (original.content_type.rfind("text/html", 0) == 0) {
     res.set_header("Content-Security-Policy",
                    "default-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data: blob:; "
                    "connect-src 'self'; object-src 'none'; base-uri 'none'; frame-ancestors 'none'");
@@ -55,10 +77,10 @@ void ServeStaticAsset(const httplib::Request& req, httplib::Response& res, const
   // provider's bytes go out as stored. It also spares a copy of the 4.8 MB bundle per request.
   const std::string_view body = asset.body;
   if (body.empty()) {
-    res.set_content("", std::string(asset.content_type));
+    res.set_content("", std::string(original.content_type));
     return;
   }
-  res.set_content_provider(body.size(), std::string(asset.content_type),
+  res.set_content_provider(body.size(), std::string(original.content_type),
                            [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
                              if (offset >= body.size()) return false;
                              return sink.write(body.data() + offset, std::min(length, body.size() - offset));
