@@ -326,13 +326,28 @@ function play() {
   const duration = 4000;  // ms for the whole engagement
   const start = performance.now() - (Number(slider.value) / Math.max(1, n - 1)) * duration;
   $('play').textContent = 'Pause';
-  let busy = false;
+  pkb.animationDone = false;
+  // One redraw at a time; the latest wanted frame is drawn next, and the last one always.
+  let busy = false, want = 0, shown = -1;
+  const pump = () => {
+    if (busy || want === shown) return;
+    busy = true;
+    const k = want;
+    showTime(k).then(() => {
+      shown = k;
+      busy = false;
+      if (shown === n - 1) pkb.animationDone = true;
+      pump();
+    });
+  };
   const frame = (now) => {
-    const i = Math.min(n - 1, Math.round(((now - start) / duration) * (n - 1)));
+    // A frame's timestamp may precede `start` (it is the frame's start): clamp at 0.
+    const i = Math.max(0, Math.min(n - 1, Math.round(((now - start) / duration) * (n - 1))));
     slider.value = String(i);
-    if (!busy) { busy = true; showTime(i).then(() => { busy = false; }); }
+    want = i;
+    pump();
     if (i < n - 1) animation = requestAnimationFrame(frame);
-    else { animation = null; $('play').textContent = 'Play'; pkb.animationDone = true; }
+    else { animation = null; $('play').textContent = 'Play'; }
   };
   animation = requestAnimationFrame(frame);
 }

@@ -80,6 +80,54 @@ async function shot(name) {
   return file;
 }
 
+
+/**
+ * A capture_region result of the contract's shape (api/README.md) for a sphere of radius R
+ * in (p, q, ψ·scale): the isosurface a UV sphere of 2·nTheta·nPhi triangles, the values
+ * V = r − R on the grid (ψ fastest), and a simulate result on two circles. For the panel
+ * test that needs no solver and for a known triangle count.
+ */
+function syntheticResults(nTheta, nPhi) {
+  const R = 3000, scale = 1000, vertices = [], triangles = [];
+  for (let a = 0; a <= nTheta; a++) for (let c = 0; c < nPhi; c++) {
+    const th = (Math.PI * a) / nTheta, ph = (2 * Math.PI * c) / nPhi;
+    vertices.push([R * Math.sin(th) * Math.cos(ph), R * Math.sin(th) * Math.sin(ph), (R * Math.cos(th)) / scale]);
+  }
+  for (let a = 0; a < nTheta; a++) for (let c = 0; c < nPhi; c++) {
+    const i0 = a * nPhi + c, i1 = a * nPhi + ((c + 1) % nPhi);
+    triangles.push([i0, i1, i0 + nPhi], [i1, i1 + nPhi, i0 + nPhi]);
+  }
+  const nx = 41, ny = 61, npsi = 72, dx = 200, dy = 200, dpsi = (2 * Math.PI) / npsi;
+  const f = new Float32Array(nx * ny * npsi);
+  for (let i = 0; i < nx; i++) for (let j = 0; j < ny; j++) for (let k = 0; k < npsi; k++) {
+    f[(i * ny + j) * npsi + k] = Math.hypot(-4000 + i * dx, -6000 + j * dy, (-Math.PI + k * dpsi) * scale) - R;
+  }
+  const region = {
+    schema_version: '1', kind: 'capture_region', status: 'ok', message: '', request: {}, game: {},
+    grid: { x_ft: { min: -9000, max: -1000, nodes: nx, spacing: dx }, y_ft: { min: -6000, max: 6000, nodes: ny, spacing: dy },
+      psi_rad: { min: -Math.PI, nodes: npsi, spacing: dpsi }, p_offset_ft: 5000 },
+    time: { horizon_s: 10, t_reached_s: 10, converged: false, steps: 100 },
+    capture_volume_ft2_rad: (4 / 3) * Math.PI * R ** 3 / scale,
+    p_axis: { rear_p_ft: -R, front_p_ft: R, heading_band: Array.from({ length: 31 }, (_, n) => {
+      const p = -R + (n * 2 * R) / 30, h = Math.sqrt(Math.max(0, R * R - p * p)) / scale;
+      return { p_ft: p, heading_min_rad: -h, heading_max_rad: h };
+    }) },
+    isosurface: { vertices, triangles, triangle_count: triangles.length },
+    values: { encoding: 'base64_float32_le', data: Buffer.from(f.buffer).toString('base64') },
+  };
+  const n = 401, t = Array.from({ length: n }, (_, i) => i * 0.05);
+  const circle = (r, w, x0) => ({ x_ft: t.map((s) => x0 + r * Math.cos(w * s)), y_ft: t.map((s) => r * Math.sin(w * s)),
+    heading_rad: t.map((s) => w * s + Math.PI / 2) });
+  const simulate = {
+    schema_version: '1', kind: 'simulate', status: 'ok', message: '', game: {},
+    request: { strategies: { pursuer: 'optimal', evader: 'straight' }, horizon_s: 20 },
+    outcome: 'captured', capture_time_s: 20,
+    trajectory: { t_s: t, ebody: { x_ft: t, y_ft: t, psi_rad: t }, earth: { pursuer: circle(1000, 0.2, 0), evader: circle(800, 0.25, 300) },
+      controls: { pursuer_turn_rate_rad_s: t.map(() => 0.2), evader_turn_rate_rad_s: t.map(() => 0.25) } },
+  };
+  return { region, simulate };
+}
+
 describe('dashboard', { timeout: 900_000 }, () => {
   before(async () => {
     assert.ok(fs.existsSync(bin), `no server binary at ${bin} (build first: tools/build.sh)`);
@@ -103,7 +151,7 @@ describe('dashboard', { timeout: 900_000 }, () => {
     const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
     page = await context.newPage();
     page.setDefaultTimeout(30_000);
-    page.on('pageerror', (e) => { metrics.pageErrors = (metrics.pageErrors || []).concat(String(e)); });
+    page.on('pageerror', (e) => { metrics.pageErrors = (metrics.pageErrors || []).concat(String(e.stack || e)); });
     page.on('console', (m) => { if (m.type() === 'error') metrics.consoleErrors = (metrics.consoleErrors || []).concat(m.text()); });
     page.on('request', (r) => { if (r.url().endsWith('/events')) sseRequests.push(r.url()); });
   });
@@ -269,6 +317,59 @@ describe('dashboard', { timeout: 900_000 }, () => {
     await page.locator('#preset-chapter5').click();
     await page.locator('#traj_nu').fill('-1.5, -0.5, -0.05');
     await page.locator('#traj_horizon').fill('12');
+  });
+
+
+  test('3-D and engagement panels on contract-shaped results (synthetic, 100,000 triangles)', async () => {
+    // The answers of POST /v1/analyses for these two kinds are replaced by results of the
+    // contract's shape: the panels' code is exercised, and timed at a known triangle count,
+    // whatever the server's solver does. The real kinds run in the tests below.
+    const { region, simulate } = syntheticResults(200, 250);
+    await page.route('**/v1/analyses', async (route) => {
+      const body = JSON.parse(route.request().postData() || '{}');
+      const result = body.kind === 'capture_region' ? region : body.kind === 'simulate' ? simulate : null;
+      if (!result) return route.fallback();
+      return route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(result) });
+    });
+    try {
+      await page.locator('#run-capture').click();
+      assert.equal((await jobState('capture_region')).state, 'done');
+      await page.waitForFunction(() => document.getElementById('plot-region').data && document.getElementById('plot-slice').data);
+      const mesh = (await traces('plot-region')).find((t) => t.type === 'mesh3d');
+      assert.ok(mesh && mesh.ni === 100_000, `3-D: mesh of ${mesh && mesh.ni} triangles`);
+      const t0 = await page.evaluate(() => ({ region: window.pkb.drawTimes.region, triangles: window.pkb.triangleCount }));
+      const name0 = await page.evaluate(() => document.getElementById('plot-slice').data[0].name);
+      await page.locator('#slice-psi').focus();
+      await page.keyboard.press('ArrowLeft');
+      await page.waitForFunction((nm) => document.getElementById('plot-slice').data[0].name !== nm, name0);
+      await page.waitForFunction(() => window.pkb.drawTimes.slice3d !== undefined, null, { timeout: 60_000 });
+      // Rotating the camera (what a drag does) must stay quick with the mesh drawn.
+      const rotate = await page.evaluate(async () => {
+        const s = performance.now();
+        await window.Plotly.relayout('plot-region', { 'scene.camera.eye': { x: 1.4, y: -1.4, z: 0.8 } });
+        return performance.now() - s;
+      });
+      metrics.synthetic_3d = { triangles: t0.triangles, draw_ms: Math.round(t0.region),
+        slice_2d_ms: Math.round(await page.evaluate(() => window.pkb.drawTimes.slice)),
+        slice_3d_ms: Math.round(await page.evaluate(() => window.pkb.drawTimes.slice3d)), rotate_ms: Math.round(rotate) };
+      assert.ok(metrics.synthetic_3d.slice_2d_ms < 1000, `the 2-D slice took ${metrics.synthetic_3d.slice_2d_ms} ms to follow the slider`);
+      assert.ok(rotate < 1000, `a camera move took ${rotate} ms`);
+      const band = (await traces('plot-partition')).find((t) => t.name === 'capture headings (level set)');
+      assert.ok(band && band.nx === 31, 'Fig 9: no level-set heading band');
+      await shot('synthetic-region-1280x800');
+
+      await page.locator('#run-simulate').click();
+      assert.equal((await jobState('simulate')).state, 'done');
+      await page.waitForFunction(() => window.pkb.animationDone === true, null, { timeout: 30_000 });
+      const eng = await traces('plot-engagement');
+      assert.equal(eng.filter((t) => t.name.endsWith('path') && t.nx === 401).length, 2, 'engagement: two paths of 401 samples');
+      const end = await page.evaluate(() => document.getElementById('plot-engagement').data[2].x[0]);
+      assert.equal(end, simulate.trajectory.earth.pursuer.x_ft.at(-1), 'the animation did not reach the end');
+      assert.match(await page.locator('#engagement-note').textContent(), /Captured at t = 20\.00 s/);
+    } finally {
+      await page.unroute('**/v1/analyses');
+      await page.evaluate(() => { delete window.pkb.results.capture_region; delete window.pkb.results.simulate; window.pkb.animationDone = false; });
+    }
   });
 
   test('capture region (air3D): isosurface and movable slice', async (t) => {
