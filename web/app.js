@@ -395,8 +395,10 @@ export const presets = {
   chapter5: {
     altitude_ft: 20000, pursuer_speed: 850, evader_speed: 780, pursuer_limit: 'aircraft', evader_limit: 'aircraft',
     target_type: 'pk', target_pk: 0.5555555555555556, target_delta: 2, sample_spacing: 0.5,
-    grid_x_min: -12000, grid_x_max: 2000, grid_x_nodes: 71, grid_y_min: -7000, grid_y_max: 7000, grid_y_nodes: 71,
-    grid_psi_nodes: 48, horizon: 40, scheme_spatial: 'eno2', scheme_time: 'rk2', cfl: 0.75,
+    // The core's default capture grid (capture_region.h CaptureGridSpec): X ∈ [−9000, −1000] ft
+    // (p ∈ [−4000, 4000]), Y ∈ [−6000, 6000] ft, 360 ψ nodes.
+    grid_x_min: -9000, grid_x_max: -1000, grid_x_nodes: 41, grid_y_min: -6000, grid_y_max: 6000, grid_y_nodes: 61,
+    grid_psi_nodes: 360, horizon: 40, scheme_spatial: 'eno2', scheme_time: 'rk2', cfl: 0.75,
     start_x: -9000, start_y: 1500, start_psi: 0.5, sim_horizon: 60, sim_step: 0.01,
   },
   // The air3D benchmark (Mitchell): unit speeds 5, turn rates 1, a capture circle of 5.

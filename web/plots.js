@@ -15,7 +15,7 @@ export const PLOT_CONFIG = {
 function baseLayout(extra) {
   return Object.assign({
     margin: { l: 60, r: 20, t: 20, b: 10 },
-    legend: { orientation: 'h', x: 0, y: -0.18, yanchor: 'top' },
+    legend: { orientation: 'h', x: 0, y: -0.22, yanchor: 'top' },
     font: { size: 12 },
     autosize: true,
     uirevision: 'keep',
