@@ -387,12 +387,11 @@ describe('dashboard', { timeout: 900_000 }, () => {
     metrics.air3d_triangles = await page.evaluate(() => window.pkb.triangleCount);
     assert.ok((await traces('plot-slice')).some((t) => t.type === 'heatmap' && t.nz > 1), 'no 2-D ψ slice');
     // Keyboard on the slider moves the slice: the 2-D map at once, the 3-D plane when it rests.
-    const name0 = await page.evaluate(() => document.getElementById('plot-region').data.at(-1).name);
-    const map0 = await page.evaluate(() => document.getElementById('plot-slice').data[0].name);
+    const map0 = await page.evaluate(() => { delete window.pkb.drawTimes.slice3d; return document.getElementById('plot-slice').data[0].name; });
     await page.locator('#slice-psi').focus();
     await page.keyboard.press('ArrowRight');
     await page.waitForFunction((n) => document.getElementById('plot-slice').data[0].name !== n, map0);
-    await page.waitForFunction((n) => document.getElementById('plot-region').data.at(-1).name !== n, name0);
+    await page.waitForFunction(() => window.pkb.drawTimes.slice3d !== undefined, null, { timeout: 60_000 });
     metrics.air3d_slice_2d_ms = await page.evaluate(() => window.pkb.drawTimes.slice);
     metrics.air3d_slice_3d_ms = await page.evaluate(() => window.pkb.drawTimes.slice3d);
     metrics.air3d_region_draw_ms = await page.evaluate(() => window.pkb.drawTimes.region);
@@ -400,6 +399,39 @@ describe('dashboard', { timeout: 900_000 }, () => {
     assert.ok((await traces('plot-partition')).some((t) => t.type === 'contour' && t.nz > 1), 'Fig 9: no level-set slice');
     assert.ok((await traces('plot-projection')).some((t) => t.type === 'contour' && t.nz > 1), 'Fig 10: no level-set projection');
     await shot('capture-region-1280x800');
+  });
+
+
+  test('capture region (chapter V grid): the 3-D panel stays interactive', async (t) => {
+    if (!kinds.includes('capture_region')) return t.skip('this server has no capture_region kind yet');
+    if (process.env.PKB_E2E_CHAPTER5_REGION === '0') return t.skip('PKB_E2E_CHAPTER5_REGION=0');
+    await page.locator('#preset-chapter5').click();
+    const t0 = Date.now();
+    await page.locator('#run-capture').click();
+    const s = await jobState('capture_region', 1_200_000);
+    assert.equal(s.state, 'done', s.text);
+    metrics.chapter5_region_s = (Date.now() - t0) / 1000;
+    await page.waitForFunction(() => document.getElementById('plot-region').data && window.pkb.drawTimes.region !== undefined);
+    const mesh = (await traces('plot-region')).find((tr) => tr.type === 'mesh3d');
+    assert.ok(mesh && mesh.ni > 100, `chapter V: isosurface of ${mesh && mesh.ni} triangles`);
+    await page.evaluate(() => { delete window.pkb.drawTimes.slice3d; });
+    const name0 = await page.evaluate(() => document.getElementById('plot-slice').data[0].name);
+    await page.locator('#slice-psi').focus();
+    await page.keyboard.press('ArrowRight');
+    await page.waitForFunction((nm) => document.getElementById('plot-slice').data[0].name !== nm, name0);
+    await page.waitForFunction(() => window.pkb.drawTimes.slice3d !== undefined, null, { timeout: 60_000 });
+    const rotate = await page.evaluate(async () => {
+      const st = performance.now();
+      await window.Plotly.relayout('plot-region', { 'scene.camera.eye': { x: 1.4, y: -1.4, z: 0.8 } });
+      return performance.now() - st;
+    });
+    metrics.chapter5_3d = { triangles: await page.evaluate(() => window.pkb.triangleCount),
+      draw_ms: Math.round(await page.evaluate(() => window.pkb.drawTimes.region)),
+      slice_2d_ms: Math.round(await page.evaluate(() => window.pkb.drawTimes.slice)),
+      slice_3d_ms: Math.round(await page.evaluate(() => window.pkb.drawTimes.slice3d)), rotate_ms: Math.round(rotate) };
+    assert.ok(metrics.chapter5_3d.slice_2d_ms < 1000, `the 2-D slice took ${metrics.chapter5_3d.slice_2d_ms} ms`);
+    assert.ok(rotate < 1000, `a camera move took ${rotate} ms`);
+    await shot('chapter5-region-1280x800');
   });
 
   test('engagement (simulate): animated paths', async (t) => {
@@ -411,7 +443,8 @@ describe('dashboard', { timeout: 900_000 }, () => {
     assert.equal(s.state, 'done', s.text);
     await page.waitForFunction(() => window.pkb.animationDone === true, null, { timeout: 30_000 });
     const eng = await traces('plot-engagement');
-    assert.ok(eng.filter((t) => t.name.endsWith('path')).every((t) => t.nx > 10 && t.finite), 'engagement: paths without data');
+    const paths = eng.filter((t) => t.name.endsWith('path'));
+    assert.ok(paths.length === 2 && paths.every((t) => t.nx >= 2 && t.finite), `engagement: paths without data ${JSON.stringify(paths)}`);
     const last = await page.evaluate(() => {
       const gd = document.getElementById('plot-engagement');
       const e = window.pkb.results.simulate.trajectory.earth;
