@@ -273,8 +273,9 @@ async function drawRegionPanel() {
   const slices = regionSlices(r);
   const slider = $('slice-psi');
   slider.max = String(Math.max(0, slices.length - 1));
-  if (Number(slider.value) > slices.length - 1) slider.value = '0';
-  if (slices.length && slider.value === '0') slider.value = String(Math.floor(slices.length / 2));
+  // A new result starts at its middle slice (setting max clamps the old value, which could
+  // leave the slider stuck at its end).
+  slider.value = String(Math.floor(slices.length / 2));
   slider.disabled = slices.length < 2;
   updateSliceLabel(slices);
   const iso = r.isosurface;
