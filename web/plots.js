@@ -4,6 +4,8 @@
 /* global Plotly */
 
 const DEG = 180 / Math.PI;
+// The V = 0 line alone (a constraint contour shaded the wrong side of it).
+const V_ZERO = { coloring: 'lines', start: 0, end: 0, size: 1, showlabels: false };
 const COLORS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22'];
 
 export const PLOT_CONFIG = {
@@ -155,10 +157,9 @@ export function drawPartition(gd, partition, region) {
   }
   if (region && region.slices && region.slices.q0) {
     const q0 = region.slices.q0;
-    traces.push({ type: 'contour', name: 'level set V ≤ 0 at q = 0', showscale: false, showlegend: true,
+    traces.push({ type: 'contour', name: 'level set V = 0 at q = 0', showscale: false, showlegend: true,
       x: q0.p_ft, y: q0.psi_rad.map((r) => r * DEG), z: q0.value,
-      contours: { type: 'constraint', operation: '<=', value: 0 },
-      fillcolor: 'rgba(44,160,44,0.35)', line: { color: '#2ca02c' } });
+      contours: V_ZERO, colorscale: [[0, '#2ca02c'], [1, '#2ca02c']], line: { color: '#2ca02c', width: 2 } });
   } else if (region && region.p_axis) {
     addBand(region.p_axis.heading_band || [], 'capture headings (level set)', '#2ca02c');
   }
@@ -184,10 +185,9 @@ export function drawProjection(gd, partition, region) {
   }
   if (region && region.slices && region.slices.projection) {
     const pr = region.slices.projection;
-    traces.push({ type: 'contour', name: 'min over ψ of V ≤ 0 (level set)', showscale: false, showlegend: true,
+    traces.push({ type: 'contour', name: 'min over ψ of V = 0 (level set)', showscale: false, showlegend: true,
       x: pr.p_ft, y: pr.q_ft, z: pr.value,
-      contours: { type: 'constraint', operation: '<=', value: 0 },
-      fillcolor: 'rgba(44,160,44,0.35)', line: { color: '#2ca02c' } });
+      contours: V_ZERO, colorscale: [[0, '#2ca02c'], [1, '#2ca02c']], line: { color: '#2ca02c', width: 2 } });
   }
   return draw(gd, traces, equalAxes('p (ft)', 'q (ft)'));
 }
@@ -300,8 +300,7 @@ export function drawSlice(gd, region, sliceIndex) {
     { type: 'heatmap', name: `V at ${label}`, x: s.p_ft, y: s.q_ft, z: value, colorscale: 'RdBu', zmid: 0,
       colorbar: { title: { text: 'V' }, len: 0.8 }, hovertemplate: 'p %{x:.1f}, q %{y:.1f}<br>V %{z:.3g}<extra></extra>' },
     { type: 'contour', name: `V = 0 at ${label}`, x: s.p_ft, y: s.q_ft, z: value, showscale: false, showlegend: true,
-      contours: { type: 'constraint', operation: '<=', value: 0 }, fillcolor: 'rgba(44,160,44,0.25)',
-      line: { color: '#2ca02c', width: 2 }, hoverinfo: 'skip' },
+      contours: V_ZERO, colorscale: [[0, '#2ca02c'], [1, '#2ca02c']], line: { color: '#2ca02c', width: 2 }, hoverinfo: 'skip' },
   ];
   return draw(gd, traces, { ...equalAxes('p (ft)', 'q (ft)'), title: { text: label, font: { size: 12 } }, margin: { l: 60, r: 10, t: 30, b: 10 } });
 }
