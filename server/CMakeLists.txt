@@ -65,6 +65,7 @@ add_library(pkbarrier_server
   src/serve_command.cc
   src/sha256.cc
   src/static_assets.cc
+  src/response_body.cc
   ${PKB_STATIC_ASSETS_CC}
 )
 add_library(pkbarrier::server ALIAS pkbarrier_server)

@@ -14,6 +14,7 @@
 #include "pkbarrier/api/problem.h"
 #include "pkbarrier/api/request.h"
 #include "pkbarrier/api/version.h"
+#include "response_body.h"
 #include "static_assets.h"
 
 namespace pkbarrier::server {
@@ -81,7 +82,7 @@ std::string Dump(const nlohmann::json& j) { return j.dump(-1, ' ', false, nlohma
 
 void SendProblemJson(httplib::Response& res, const nlohmann::json& problem) {
   res.status = problem.value("status", 500);
-  res.set_content(Dump(problem), kProblemJson);
+  SetBody(res, Dump(problem), kProblemJson);
 }
 
 void SendProblem(httplib::Response& res, int status, const std::string& type, const std::string& title,
@@ -354,7 +355,8 @@ void HttpServer::Routes() {
   });
 
   s.set_error_handler(httplib::Server::HandlerWithResponse([this](const httplib::Request& req, httplib::Response& res) {
-    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    // A handler already answered: a body, or (response_body.h) a body provider.
+    if (!res.body.empty() || res.content_provider_) return httplib::Server::HandlerResponse::Unhandled;
     if (res.status == 404) {
       std::string allow;
       if (RouteTemplate(req.method, req.path, &allow) != "unmatched") {
@@ -416,7 +418,7 @@ void HttpServer::Routes() {
   s.Get(R"(/v1/batches/([^/]+))", [this](const httplib::Request& q, httplib::Response& r) { GetBatch(q, r); });
   s.Get(R"(/v1/batches/([^/]+)/results)",
         [this](const httplib::Request& q, httplib::Response& r) { BatchResults(q, r); });
-  s.Get("/livez", [](const httplib::Request&, httplib::Response& r) { r.set_content("{\"status\":\"ok\"}", kJson); });
+  s.Get("/livez", [](const httplib::Request&, httplib::Response& r) { SetBody(r, "{\"status\":\"ok\"}", kJson); });
   s.Get("/readyz", [this](const httplib::Request&, httplib::Response& r) {
     if (service_->draining()) {
       r.set_header("Retry-After", "5");
@@ -425,11 +427,11 @@ void HttpServer::Routes() {
       r.set_header("Retry-After", "1");
       SendProblem(r, 503, "queue-full", "Service Unavailable", "the work queue is full");
     } else {
-      r.set_content("{\"status\":\"ready\"}", kJson);
+      SetBody(r, "{\"status\":\"ready\"}", kJson);
     }
   });
   s.Get("/metrics", [this](const httplib::Request&, httplib::Response& r) {
-    r.set_content(metrics_->Render(), "text/plain; version=0.0.4; charset=utf-8");
+    SetBody(r, metrics_->Render(), "text/plain; version=0.0.4; charset=utf-8");
   });
   s.Get("/openapi.json", [this](const httplib::Request&, httplib::Response& r) {
     if (openapi_ == nullptr) {
@@ -437,7 +439,7 @@ void HttpServer::Routes() {
       return;
     }
     const std::string_view doc = openapi_();
-    r.set_content(std::string(doc), kJson);
+    SetBody(r, std::string(doc), kJson);
   });
   // The dashboard (web/, static_assets.h): a client of the API above, nothing more.
   s.Get("/", [](const httplib::Request& q, httplib::Response& r) {
@@ -457,7 +459,7 @@ void HttpServer::SendResult(httplib::Response& res, const std::string& hash, con
   res.set_header("ETag", "\"" + hash + "\"");
   if (result.status == "ok") {
     res.status = 200;
-    res.set_content(result.body, kJson);
+    SetBody(res, result.body, kJson);
     return;
   }
   nlohmann::json problem = ProblemJson(422, "unsolvable", "The analysis has no solution",
@@ -468,7 +470,7 @@ void HttpServer::SendResult(httplib::Response& res, const std::string& hash, con
   text.pop_back();
   text += ",\"result\":" + result.body + "}";
   res.status = 422;
-  res.set_content(text, kProblemJson);
+  SetBody(res, text, kProblemJson);
 }
 
 bool HttpServer::AcceptsNewWork(const httplib::Request& req, httplib::Response& res) {
@@ -536,7 +538,7 @@ void HttpServer::Analyses(const httplib::Request& req, httplib::Response& res) {
   }
   res.status = 202;
   res.set_header("Retry-After", "1");
-  res.set_content(out.op->ToJsonText(snap), kJson);
+  SetBody(res, out.op->ToJsonText(snap), kJson);
 }
 
 void HttpServer::GetOperation(const httplib::Request& req, httplib::Response& res) {
@@ -559,7 +561,7 @@ void HttpServer::GetOperation(const httplib::Request& req, httplib::Response& re
     }
   }
   if (!snap.done()) res.set_header("Retry-After", "1");
-  res.set_content(op->ToJsonText(snap), kJson);
+  SetBody(res, op->ToJsonText(snap), kJson);
 }
 
 void HttpServer::ListOperations(const httplib::Request& req, httplib::Response& res) {
@@ -599,7 +601,7 @@ void HttpServer::ListOperations(const httplib::Request& req, httplib::Response& 
   text += "]";
   if (ops.size() > page_size) text += ",\"next_page_token\":\"" + std::to_string(ops[page_size - 1]->sequence()) + "\"";
   text += "}";
-  res.set_content(text, kJson);
+  SetBody(res, text, kJson);
 }
 
 void HttpServer::CancelOperation(const httplib::Request& req, httplib::Response& res) {
@@ -615,7 +617,7 @@ void HttpServer::CancelOperation(const httplib::Request& req, httplib::Response&
   const OperationSnapshot snap = op->RequestCancel(Operation::CancelReason::kClient);
   logger_->info(Dump({{"event", "operation_cancel_requested"}, {"operation", op->id()},
                       {"request_id", res.get_header_value("X-Request-Id")}}));
-  res.set_content(op->ToJsonText(snap), kJson);
+  SetBody(res, op->ToJsonText(snap), kJson);
 }
 
 void HttpServer::Events(const httplib::Request& req, httplib::Response& res) {
@@ -674,7 +676,7 @@ void HttpServer::GetResult(const httplib::Request& req, httplib::Response& res) 
     res.status = 304;
     return;
   }
-  res.set_content(result->body, kJson);
+  SetBody(res, std::shared_ptr<const std::string>(result, &result->body), kJson);  // shared, not copied
 }
 
 void HttpServer::PostBatch(const httplib::Request& req, httplib::Response& res) {
@@ -798,7 +800,7 @@ void HttpServer::PostBatch(const httplib::Request& req, httplib::Response& res) 
   res.status = 202;
   res.set_header("Location", "/v1/batches/" + batch->id);
   res.set_header("Retry-After", "1");
-  res.set_content(BatchJsonText(*batch), kJson);
+  SetBody(res, BatchJsonText(*batch), kJson);
 }
 
 void HttpServer::GetBatch(const httplib::Request& req, httplib::Response& res) {
@@ -807,7 +809,7 @@ void HttpServer::GetBatch(const httplib::Request& req, httplib::Response& res) {
     SendProblem(res, 404, "not-found", "Not Found", "no such batch (it may have expired)");
     return;
   }
-  res.set_content(BatchJsonText(*batch), kJson);
+  SetBody(res, BatchJsonText(*batch), kJson);
 }
 
 void HttpServer::BatchResults(const httplib::Request& req, httplib::Response& res) {

@@ -1,5 +1,7 @@
 #include "static_assets.h"
 
+#include "response_body.h"
+
 #include <httplib.h>
 
 #include <algorithm>
@@ -71,20 +73,9 @@ void ServeStaticAsset(const httplib::Request& req, httplib::Response& res, const
     return;
   }
   res.status = 200;
-  // A content provider with a known length, not set_content: cpp-httplib compresses a
-  // body of a text type on every response (brotli at quality 11 when the client accepts
-  // br, as Chromium does on localhost: 125 ms for the 12 kB page, 9 s for Plotly), while a
-  // provider's bytes go out as stored. It also spares a copy of the 4.8 MB bundle per request.
-  const std::string_view body = asset.body;
-  if (body.empty()) {
-    res.set_content("", std::string(original.content_type));
-    return;
-  }
-  res.set_content_provider(body.size(), std::string(original.content_type),
-                           [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
-                             if (offset >= body.size()) return false;
-                             return sink.write(body.data() + offset, std::min(length, body.size() - offset));
-                           });
+  // As stored (response_body.h): cpp-httplib would brotli-compress a text body at quality 11
+  // on every request; the gzip copy above is the compressed form.
+  SetStaticBody(res, asset.body, std::string(original.content_type));
 }
 
 }  // namespace pkbarrier::server

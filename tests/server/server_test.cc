@@ -664,6 +664,13 @@ TEST(Server, SimulateReusesTheCachedValueFunction) {
   const auto parsed = api::ParseAnalysisRequest(kSimulate, api::Limits{});
   ASSERT_TRUE(parsed.has_value());
   EXPECT_EQ(json::parse(sim->body), api::RunAnalysis(parsed.value(), RunContext{}));
+  // Bodies go out as stored even to a client that takes brotli (response_body.h): no
+  // quality-11 compression of a result per request.
+  auto plain = c.Get(sim->get_header_value("Content-Location").c_str(), {{"Accept-Encoding", "br, gzip"}});
+  ASSERT_TRUE(plain);
+  EXPECT_EQ(plain->status, 200);
+  EXPECT_FALSE(plain->has_header("Content-Encoding"));
+  EXPECT_EQ(plain->body, sim->body);
   // A bad level-set request names the field.
   auto bad = PostJson(c, "/v1/analyses", R"({"kind":"capture_region",)" PKB_AIR3D_GAME R"(,"scheme":{"spatial":"weno9"}})");
   ASSERT_TRUE(bad);
