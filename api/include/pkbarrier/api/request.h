@@ -138,9 +138,11 @@ struct BandRequest {
 };
 
 // The level-set computation of kind capture_region (and the value function of simulate).
+// Defaults from the chapter V study (docs/LEVELSET.md): WENO5 + RK3 puts the rear bound
+// within a few ft of the grid-converged answer at 200 ft / 1° cells, ENO2 + RK2 70 ft short.
 struct CaptureSchemeRequest {
-  levelset::SpatialScheme spatial = levelset::SpatialScheme::kEno2;
-  levelset::TimeScheme time = levelset::TimeScheme::kRk2;
+  levelset::SpatialScheme spatial = levelset::SpatialScheme::kWeno5;
+  levelset::TimeScheme time = levelset::TimeScheme::kRk3;
   double cfl = 0.75;
   levelset::Dissipation dissipation = levelset::Dissipation::kGlobal;
   // s of the target function l = max(contour part, s·(|ε| − δ)) (capture_target.h), ft/rad.
@@ -152,7 +154,9 @@ struct CaptureComputationRequest {
   CaptureSchemeRequest scheme;
   double horizon_s = 30.0;
   levelset::ConvergenceCriterion convergence = levelset::ConvergenceCriterion::kZeroLevelSet;
-  double convergence_window_s = 1.0;
+  // The late rear front creeps at under a cell per second: a 1 s window stopped some
+  // chapter V runs early, 2 s did not.
+  double convergence_window_s = 2.0;
 };
 
 struct CaptureRegionRequest {
