@@ -6,6 +6,7 @@
 //   capture_study convergence OUT.csv [quick|main|scale]   grids, δ, angle scale, ψ domain, scheme
 //   capture_study band OUT.csv                  level-set band vs core ComputePartition
 //   capture_study validate OUT.csv [N]          N sampled states (default 100), simulate
+//   capture_study disputed OUT.csv              states between the two bands' edges, simulate
 //
 // Everything is deterministic (fixed seeds; the solver is bit-identical for any thread count).
 #include <chrono>
@@ -298,6 +299,43 @@ int Validate(const std::string& path, int samples) {
   return misses == misses_near ? 0 : 1;
 }
 
+// Where the two bands disagree: states on q = 0 between the level-set band's edge and the
+// partition's, played out with each side's optimal feedback against every strategy of the other.
+int Disputed(const std::string& path) {
+  const PartitionResult partition = ComputePartition(ChapterFiveGame());
+  const Outcome o = Solve(Config{});
+  const levelset::CvGameParameters game = ChapterFive();
+  EngagementOptions opt;
+  opt.horizon_s = 60.0;
+  opt.step_s = 0.005;
+  opt.sample_spacing_s = 60.0;
+  std::ofstream csv(path);
+  csv << "p_ft,psi_deg,levelset_edge_deg,partition_edge_deg,value_ft,pursuer,evader,outcome,capture_time_s\n";
+  for (const HeadingBandBin& bin : partition.band) {
+    if (bin.count == 0) continue;
+    const double p = 0.5 * (bin.p_min_ft + bin.p_max_ft);
+    const double ls_edge = BandHalfWidthAt(o.axis, p) / kDeg, part_edge = bin.heading_max_rad / kDeg;
+    if (part_edge - ls_edge < 1.5) continue;  // within about a ψ cell: not disputed
+    const double psi = 0.5 * (ls_edge + part_edge) * kDeg;
+    const EBodyState s{p - o.region.target.POffsetFt(), 0.0, psi};
+    for (int side = 0; side < 2; ++side) {
+      for (Strategy other : kAllStrategies) {
+        opt.pursuer = side == 0 ? Strategy::kOptimal : other;
+        opt.evader = side == 0 ? other : Strategy::kOptimal;
+        const EngagementResult r = SimulateEngagement(game, o.region.target, &o.region, s, opt, RunContext{});
+        char line[256];
+        std::snprintf(line, sizeof line, "%.1f,%.2f,%.2f,%.2f,%.2f,%s,%s,%s,%.3f\n", p, psi / kDeg, ls_edge, part_edge,
+                      o.region.ValueAt(s.x_ft, s.y_ft, s.psi_rad), StrategyToString(opt.pursuer),
+                      StrategyToString(opt.evader), r.captured ? "captured" : "escaped",
+                      r.captured ? r.capture_time_s : 0.0);
+        csv << line;
+        std::printf("%s", line);
+      }
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -308,6 +346,7 @@ int main(int argc, char** argv) {
   const std::string mode = argv[1], path = argv[2];
   if (mode == "convergence") return Convergence(path, argc > 3 ? argv[3] : "main");
   if (mode == "band") return Band(path);
+  if (mode == "disputed") return Disputed(path);
   if (mode == "validate") return Validate(path, argc > 3 ? std::atoi(argv[3]) : 100);
   std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
   return 2;

@@ -19,7 +19,7 @@ projection_path = band_path.replace(".csv", "_projection.csv")
 
 band = list(csv.DictReader(open(band_path)))
 projection = list(csv.DictReader(open(projection_path)))
-W, H, M = 1100, 480, 60
+W, H, M = 1100, 520, 80
 svg = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="12">',
        '<rect width="100%" height="100%" fill="white"/>']
 
@@ -35,7 +35,7 @@ def panel(x0, w, xr, yr, xlabel, ylabel, title):
         svg.append(f'<text x="{sx(a) - 4:.1f}" y="{sy(yv) + 4:.1f}" text-anchor="end">{yv:.0f}</text>')
     svg.append(f'<text x="{(sx(a) + sx(b)) / 2:.1f}" y="{H - 18}" text-anchor="middle">{xlabel}</text>')
     svg.append(f'<text x="{x0 + 14}" y="{H / 2}" transform="rotate(-90 {x0 + 14} {H / 2})" text-anchor="middle">{ylabel}</text>')
-    svg.append(f'<text x="{(sx(a) + sx(b)) / 2:.1f}" y="{M - 25}" text-anchor="middle" font-weight="bold">{title}</text>')
+    svg.append(f'<text x="{(sx(a) + sx(b)) / 2:.1f}" y="16" text-anchor="middle" font-weight="bold">{title}</text>')
     return sx, sy
 
 
@@ -58,7 +58,7 @@ for source, colour, dash in (("interval_partition", "#d62728", "6,3"), ("interva
     for r in rows(source):
         p = float(r["p_ft"])
         svg.append(f'<line x1="{sx(p):.1f}" y1="{sy(-45):.1f}" x2="{sx(p):.1f}" y2="{sy(45):.1f}" stroke="{colour}" stroke-dasharray="{dash}"/>')
-lx, ly = sx(-2500), sy(40)
+lx, ly = sx(-2600), 34  # the legend, above the axes
 svg.append(f'<rect x="{lx:.1f}" y="{ly - 9:.1f}" width="14" height="10" fill="#9ecae1" stroke="#3182bd"/><text x="{lx + 20:.1f}" y="{ly:.1f}">level set, V ≤ 0 (41×61×181, δ = 2°)</text>')
 svg.append(f'<line x1="{lx:.1f}" y1="{ly + 12:.1f}" x2="{lx + 14:.1f}" y2="{ly + 12:.1f}" stroke="#d62728" stroke-width="2"/><text x="{lx + 20:.1f}" y="{ly + 16:.1f}">backward-integration partition (bins)</text>')
 svg.append(f'<text x="{lx:.1f}" y="{ly + 32:.1f}">dashed: the p intervals (red x_DS, x_PB; blue level set)</text>')
