@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -12,6 +13,8 @@
 #include "pkbarrier/endpoints.h"
 #include "pkbarrier/partition.h"
 #include "pkbarrier/status.h"
+#include "pkbarrier/vv_backward.h"
+#include "pkbarrier/vv_dispersal.h"
 #include "pkbarrier/api/errors.h"
 #include "pkbarrier/api/json_output.h"
 #include "pkbarrier/api/version.h"
@@ -31,17 +34,101 @@ json PlayerJson(double speed, double u_max, double gravity) {
           {"load_factor_max", N(std::sqrt(u_max * u_max + 1.0), "load_factor_max")}};
 }
 
+json TargetJson(const TerminalContour& t) {
+  const PkContourModel& m = t.model;
+  return {{"pk", N(t.Pk(), "target.pk")},
+          {"contour_semi_minor_ft", N(t.semi_minor_ft, "target.contour_semi_minor_ft")},
+          {"offset_ft", N(m.offset_ft, "target.offset_ft")},
+          {"eccentricity", N(m.eccentricity_k, "target.eccentricity")},
+          {"zero_contour_semi_minor_ft", N(m.zero_contour_semi_minor_ft, "target.zero_contour_semi_minor_ft")}};
+}
+
 json GameJson(const CvGame& g, double altitude_ft) {
-  const PkContourModel& m = g.target.model;
   return {{"altitude_ft", N(altitude_ft, "altitude_ft")},
           {"pursuer", PlayerJson(g.pursuer_speed_ft_s, g.pursuer_u_max, g.gravity_ft_s2)},
           {"evader", PlayerJson(g.evader_speed_ft_s, g.evader_u_max, g.gravity_ft_s2)},
-          {"target",
-           {{"pk", N(g.target.Pk(), "target.pk")},
-            {"contour_semi_minor_ft", N(g.target.semi_minor_ft, "target.contour_semi_minor_ft")},
-            {"offset_ft", N(m.offset_ft, "target.offset_ft")},
-            {"eccentricity", N(m.eccentricity_k, "target.eccentricity")},
-            {"zero_contour_semi_minor_ft", N(m.zero_contour_semi_minor_ft, "target.zero_contour_semi_minor_ft")}}}};
+          {"target", TargetJson(g.target)}};
+}
+
+// ---- variable velocity (ch. VI) --------------------------------------------------------
+
+// One VV player: its turn limit at the end speed V(t_f), its speed domain and corner
+// speed, and its drag (A-18..A-21) and thrust terms.
+json VvPlayerJson(const VvPlayer& p, double speed_tf, double gravity) {
+  const AircraftModel& a = p.aircraft();
+  const double u_max = p.MaxTurnControl(speed_tf);
+  const std::optional<double> corner = p.CornerSpeed();
+  return {{"speed_tf_ft_s", N(speed_tf, "speed_tf_ft_s")},
+          {"mach_tf", N(MachNumber(a, speed_tf), "mach_tf")},
+          {"u_max_tf", N(u_max, "u_max_tf")},
+          {"turn_rate_max_tf_rad_s", N(gravity * u_max / speed_tf, "turn_rate_max_tf_rad_s")},
+          {"load_factor_max_tf", N(std::sqrt(u_max * u_max + 1.0), "load_factor_max_tf")},
+          {"min_speed_ft_s", N(a.MinSpeed(), "min_speed_ft_s")},
+          {"max_speed_ft_s", N(a.MaxSpeed(), "max_speed_ft_s")},
+          {"corner_speed_ft_s", corner ? N(*corner, "corner_speed_ft_s") : json(nullptr)},
+          {"weight_lb", N(a.parameters().weight_lb, "weight_lb")},
+          {"drag_a3_lb_s2_per_ft2", N(a.A3(), "drag_a3")},
+          {"drag_a4_lb_ft2_per_s2", N(a.A4(), "drag_a4")},
+          {"drag_a5_lb_ft6_per_s6", N(a.A5(), "drag_a5")},
+          {"thrust_tf_lb", N(a.Thrust(speed_tf), "thrust_tf_lb")},
+          {"speed_dynamics", p.HasSpeedDynamics()}};
+}
+
+json VvGameJson(const VvGame& g, double altitude_ft) {
+  return {{"altitude_ft", N(altitude_ft, "altitude_ft")},
+          {"pursuer", VvPlayerJson(g.pursuer, g.pursuer_speed_tf_ft_s, g.gravity_ft_s2)},
+          {"evader", VvPlayerJson(g.evader, g.evader_speed_tf_ft_s, g.gravity_ft_s2)},
+          {"target", TargetJson(g.target)}};
+}
+
+// x and λ are 6-vectors: x5 = V_p, x6 = V_e (ft/s), λ5, λ6 (s/ft).
+json VvSampleJson(const VvTrajectoryPoint& s) {
+  return {{"t_s", N(s.t_s, "sample.t_s")},
+          {"x", FiniteArray(s.x, "sample.x")},
+          {"lambda", FiniteArray(s.lambda, "sample.lambda")},
+          {"p_ft", N(s.p_ft, "sample.p_ft")},
+          {"q_ft", N(s.q_ft, "sample.q_ft")},
+          {"relative_heading_rad", N(s.relative_heading_rad, "sample.relative_heading_rad")},
+          {"u_p", N(s.controls.pursuer, "sample.u_p")},
+          {"u_e", N(s.controls.evader, "sample.u_e")},
+          {"pursuer_arc", VvControlArcToString(s.controls.pursuer_arc)},
+          {"evader_arc", VvControlArcToString(s.controls.evader_arc)},
+          {"pursuer_mach", N(s.pursuer_mach, "sample.pursuer_mach")},
+          {"evader_mach", N(s.evader_mach, "sample.evader_mach")},
+          {"hamiltonian", N(s.hamiltonian, "sample.hamiltonian")}};
+}
+
+json VvEventJson(const VvTrajectoryEvent& e) {
+  const VvTrajectoryPoint& s = e.point;
+  return {{"kind", VvEventKindToString(e.kind)},
+          {"t_s", N(s.t_s, "event.t_s")},
+          {"p_ft", N(s.p_ft, "event.p_ft")},
+          {"q_ft", N(s.q_ft, "event.q_ft")},
+          {"relative_heading_rad", N(s.relative_heading_rad, "event.relative_heading_rad")},
+          {"x", FiniteArray(s.x, "event.x")},
+          {"lambda", FiniteArray(s.lambda, "event.lambda")},
+          {"crossing_index", e.crossing_index}};
+}
+
+json VvTrajectoryJson(const VvTrajectory& t) {
+  json samples = json::array(), events = json::array();
+  for (const VvTrajectoryPoint& s : t.samples) samples.push_back(VvSampleJson(s));
+  for (const VvTrajectoryEvent& e : t.events) events.push_back(VvEventJson(e));
+  return {{"status", StatusToString(t.status)},
+          {"termination", VvTerminationToString(t.termination)},
+          {"message", t.message},
+          {"max_abs_hamiltonian", N(t.max_abs_hamiltonian, "trajectory.max_abs_hamiltonian")},
+          {"max_abs_rotation_invariant", N(t.max_abs_rotation_invariant, "trajectory.max_abs_rotation_invariant")},
+          {"max_interior_control_residual",
+           N(t.max_interior_control_residual, "trajectory.max_interior_control_residual")},
+          {"speed_range",
+           {{"pursuer_min_ft_s", N(t.min_pursuer_speed_ft_s, "trajectory.speed_range")},
+            {"pursuer_max_ft_s", N(t.max_pursuer_speed_ft_s, "trajectory.speed_range")},
+            {"evader_min_ft_s", N(t.min_evader_speed_ft_s, "trajectory.speed_range")},
+            {"evader_max_ft_s", N(t.max_evader_speed_ft_s, "trajectory.speed_range")}}},
+          {"steps", t.steps},
+          {"samples", samples},
+          {"events", events}};
 }
 
 json EndPointJson(const CvGame& game, const EndPoint& ep) {
@@ -230,7 +317,10 @@ void RunEndpoints(const AnalysisRequest& r, const CvGame& game, const RunContext
   (*out)["loci"] = lj;
 }
 
-void RunTrajectories(const AnalysisRequest& r, const CvGame& game, const RunContext& run, json* out) {
+// vv: the variable-velocity game (then `game` is its TerminalCvGame, whose end points are
+// the VV end points at the end speeds), or null for the CV game.
+void RunTrajectories(const AnalysisRequest& r, const CvGame& game, const VvGame* vv, const RunContext& run,
+                     json* out) {
   const TrajectoriesRequest& t = r.trajectories;
   EndPointOptions ep_options;
   BackwardOptions options = ToBackwardOptions(r.integration);
@@ -275,6 +365,12 @@ void RunTrajectories(const AnalysisRequest& r, const CvGame& game, const RunCont
   }
 
   BackwardIntegrator integrator;
+  std::optional<VvBackwardIntegrator> vv_integrator;
+  VvBackwardOptions vv_options;
+  if (vv) {
+    vv_integrator.emplace();
+    vv_options.common = options;
+  }
   json trajectories = json::array();
   Status overall = Status::kOk;
   std::string overall_message;
@@ -298,11 +394,19 @@ void RunTrajectories(const AnalysisRequest& r, const CvGame& game, const RunCont
       }
       const EndPoint& ep = item.end_point;
       const double n = static_cast<double>(items.size());
-      const Trajectory tr = integrator.Integrate(
-          game, ep.x, ep.lambda, ep.controls, options,
-          SubContext(run, 0.1 + 0.9 * static_cast<double>(i) / n, 0.1 + 0.9 * static_cast<double>(i + 1) / n));
-      status = tr.status;
-      tj = TrajectoryJson(tr);
+      const RunContext sub =
+          SubContext(run, 0.1 + 0.9 * static_cast<double>(i) / n, 0.1 + 0.9 * static_cast<double>(i + 1) / n);
+      if (vv) {
+        const VvTrajectory tr = vv_integrator->Integrate(
+            *vv, ToVvState(ep.x, vv->pursuer_speed_tf_ft_s, vv->evader_speed_tf_ft_s), ToVvCostate(ep.lambda),
+            ep.controls, vv_options, sub);
+        status = tr.status;
+        tj = VvTrajectoryJson(tr);
+      } else {
+        const Trajectory tr = integrator.Integrate(game, ep.x, ep.lambda, ep.controls, options, sub);
+        status = tr.status;
+        tj = TrajectoryJson(tr);
+      }
       tj["end_point"] = EndPointJson(game, ep);
     }
     tj["requested"] = {{"nu", N(item.requested.nu, "requested.nu")},
@@ -386,6 +490,87 @@ void RunDispersal(const AnalysisRequest& r, const CvGame& game, const RunContext
     (*out)["lambda_t0_ebody"] = EBodyJson(d.lambda_t0_ebody);
     (*out)["lambda_t0_ebody_mirror"] = EBodyJson(d.lambda_t0_ebody_mirror);
   }
+}
+
+VvDispersalOptions ToVvDispersalOptions(const AnalysisRequest& r) {
+  VvDispersalOptions o;
+  o.nu_min = r.search.nu_min;
+  o.nu_max = r.search.nu_max;
+  o.nu_samples = r.search.nu_samples;
+  o.search_horizon_s = r.search.horizon_s;
+  o.integration.common = ToBackwardOptions(r.integration);
+  // The ch. V method (V̇ ≡ 0) searches ν < 0 (request.h, SearchRequest).
+  o.singular_arc.nu_min = r.search.nu_min;
+  o.singular_arc.nu_max = std::min(r.search.nu_max, kVvSingularArcNuMax);
+  o.singular_arc.nu_samples = r.search.nu_samples;
+  o.singular_arc.max_dwell_s = r.search.max_dwell_s;
+  o.singular_arc.dwell_samples = r.search.dwell_samples;
+  o.singular_arc.search_horizon_s = r.search.horizon_s;
+  return o;
+}
+
+json VvEBodyJson(const VvEBodyCostate& c) {
+  json j = EBodyJson(c.position_heading);
+  j["lambda_pursuer_speed"] = N(c.lambda_pursuer_speed, "lambda_pursuer_speed");
+  j["lambda_evader_speed"] = N(c.lambda_evader_speed, "lambda_evader_speed");
+  return j;
+}
+
+// The VV x_DS (vv_dispersal.h). Not an intermediate of the service's cache: its core
+// result is a VvDispersalResult, and no VV kind depends on it.
+void RunVvDispersal(const AnalysisRequest& r, const VvGame& vv, const CvGame& game, const RunContext& run,
+                    json* out) {
+  const VvDispersalResult d = FindVvDispersalPoint(vv, ToVvDispersalOptions(r), run);
+  SetStatus(out, d.status, d.message);
+  (*out)["method"] = VvDispersalMethodToString(d.method);
+  (*out)["trajectories_integrated"] = d.trajectories_integrated;
+  json candidates = json::array();
+  if (d.method == VvDispersalMethod::kNuSearch) {
+    for (const VvDispersalCandidate& c : d.candidates) {
+      candidates.push_back({{"nu", N(c.nu, "candidate.nu")},
+                            {"branch", c.branch},
+                            {"theta_rad", N(c.theta_rad, "candidate.theta_rad")},
+                            {"t0_s", N(c.t0_s, "candidate.t0_s")},
+                            {"p_ft", N(c.p_ft, "candidate.p_ft")},
+                            {"relative_heading_rad", N(c.relative_heading_rad, "candidate.relative_heading_rad")},
+                            {"end_point_spurious", c.end_point_spurious}});
+    }
+  } else {
+    // The ch. V search's tangency candidates, and its switch once found.
+    for (const SingularArcCandidate& c : d.singular_arc.candidates) candidates.push_back(CandidateJson(c));
+    if (d.singular_arc.status == Status::kOk) {
+      (*out)["singular_arc"] = CandidateJson(d.singular_arc.arc);
+      (*out)["dwell_s"] = N(d.singular_arc.dwell_s, "dwell_s");
+      (*out)["exit_sign"] = d.singular_arc.exit_sign;
+    }
+  }
+  (*out)["candidates"] = candidates;
+  if (d.status != Status::kOk) return;  // x_DS and its trajectories exist only when ok
+  (*out)["nu_star"] = N(d.nu, "nu_star");
+  (*out)["end_point"] = EndPointJson(game, d.end_point);
+  (*out)["x_ds"] = {{"p_ft", N(d.p_ft, "x_ds.p_ft")},
+                    {"q_ft", N(d.q_ft, "x_ds.q_ft")},
+                    {"relative_heading_rad", N(d.relative_heading_rad, "x_ds.relative_heading_rad")},
+                    {"t0_s", N(d.t0_s, "x_ds.t0_s")},
+                    {"state", FiniteArray(d.x_ds, "x_ds.state")},
+                    {"pursuer_mach", N(MachNumber(vv.pursuer.aircraft(), d.x_ds[4]), "x_ds.pursuer_mach")},
+                    {"evader_mach", N(MachNumber(vv.evader.aircraft(), d.x_ds[5]), "x_ds.evader_mach")}};
+  (*out)["lambda_t0"] = FiniteArray(d.lambda_t0, "lambda_t0");
+  (*out)["lambda_t0_mirror"] = FiniteArray(d.lambda_t0_mirror, "lambda_t0_mirror");
+  (*out)["lambda_t0_ebody"] = VvEBodyJson(d.lambda_t0_ebody);
+  (*out)["lambda_t0_ebody_mirror"] = VvEBodyJson(d.lambda_t0_ebody_mirror);
+  json t1 = VvTrajectoryJson(d.trajectory);
+  t1["end_point"] = EndPointJson(game, d.end_point);
+  // The mirror's end point is the (−ν, lower) one, as for the CV x_DS (RunDispersal).
+  EndPoint mirror = d.end_point;
+  mirror.nu = -d.end_point.nu;
+  mirror.half_plane = HalfPlane::kLower;
+  mirror.x = MirrorState(d.end_point.x);
+  mirror.lambda = MirrorCostate(d.end_point.lambda);
+  mirror.controls = TerminalControls(game, mirror.x, mirror.lambda);
+  json t2 = VvTrajectoryJson(d.mirror);
+  t2["end_point"] = EndPointJson(game, mirror);
+  (*out)["trajectories"] = {t1, t2};
 }
 
 void RunPartition(const AnalysisRequest& r, const CvGame& game, const RunContext& run,
@@ -500,7 +685,20 @@ json RunAnalysisWith(const AnalysisRequest& request, const RunContext& run,
   out["request"] = Canonicalize(request);
   const CvGame game = ResolveGame(request.game);  // InternalError if not validated
   const bool level_set = request.kind == AnalysisKind::kCaptureRegion || request.kind == AnalysisKind::kSimulate;
-  out["game"] = level_set ? LevelSetGameJson(request.game, request.game.altitude_ft) : GameJson(game, request.game.altitude_ft);
+  std::optional<VvGame> vv;
+  if (request.game.IsVariableVelocity()) {
+    // Validation admits only endpoints, trajectories and dispersal with this model.
+    if (level_set || request.kind == AnalysisKind::kPartition) {
+      throw InternalError(std::string("kind ") + AnalysisKindToString(request.kind) +
+                          " has no variable-velocity method (a validation bug)");
+    }
+    vv.emplace(ResolveVvGame(request.game));
+    out["model"] = request.game.model;  // the CV documents of v1 carry no such key
+    out["game"] = VvGameJson(*vv, request.game.altitude_ft);
+  } else {
+    out["game"] = level_set ? LevelSetGameJson(request.game, request.game.altitude_ft)
+                            : GameJson(game, request.game.altitude_ft);
+  }
   // RunContext promises non-decreasing progress; some core calls restart it for inner
   // integrations (FindDispersalPoint's final trajectories), so forward only new maxima.
   double last_progress = 0.0;
@@ -513,8 +711,14 @@ json RunAnalysisWith(const AnalysisRequest& request, const RunContext& run,
   try {
     switch (request.kind) {
       case AnalysisKind::kEndpoints: RunEndpoints(request, game, monotone, given, produced, &out); break;
-      case AnalysisKind::kTrajectories: RunTrajectories(request, game, monotone, &out); break;
-      case AnalysisKind::kDispersal: RunDispersal(request, game, monotone, given, produced, &out); break;
+      case AnalysisKind::kTrajectories: RunTrajectories(request, game, vv ? &*vv : nullptr, monotone, &out); break;
+      case AnalysisKind::kDispersal:
+        if (vv) {
+          RunVvDispersal(request, *vv, game, monotone, &out);
+        } else {
+          RunDispersal(request, game, monotone, given, produced, &out);
+        }
+        break;
       case AnalysisKind::kPartition: RunPartition(request, game, monotone, given, produced, &out); break;
       case AnalysisKind::kCaptureRegion: RunCaptureRegion(request, monotone, given, produced, &out); break;
       case AnalysisKind::kSimulate: RunSimulate(request, monotone, given, produced, &out); break;

@@ -19,13 +19,34 @@ json ValueListJson(const ValueList& v, const std::string& what) {
   return out;
 }
 
-json PlayerJson(const PlayerRequest& p, const std::string& what) {
+// vv: variable_velocity, whose players always carry their full aircraft (thrust and drag
+// are used with a turn-limit override too); the CV form is unchanged from v1.
+json PlayerJson(const PlayerRequest& p, bool vv, const std::string& what) {
   json out = {{"speed_ft_s", FiniteNumber(p.speed_ft_s, what + "/speed_ft_s")}};
+  const AircraftParameters& a = p.aircraft;
+  if (vv) {
+    out["aircraft"] = {{"weight_lb", a.weight_lb},
+                       {"wing_area_ft2", a.wing_area_ft2},
+                       {"pilot_load_limit", a.pilot_load_limit},
+                       {"cd0", a.cd0},
+                       {"k1", a.k1},
+                       {"k2", a.k2},
+                       {"thrust_a_lb", a.thrust_a_lb},
+                       {"thrust_b_lb_per_ft", a.thrust_b_lb_per_ft},
+                       {"thrust_c_lb_per_ft_s", a.thrust_c_lb_per_ft_s},
+                       {"lift_n0", a.lift_n0},
+                       {"lift_slope_per_ft_s", a.lift_slope_per_ft_s},
+                       {"lift_slope_altitude_per_kft", a.lift_slope_altitude_per_kft},
+                       {"lift_reference_speed_ft_s", a.lift_reference_speed_ft_s},
+                       {"max_mach", a.max_mach}};
+  }
   switch (p.turn_limit.kind) {
     case TurnLimit::Kind::kAircraftModel:
-      out["aircraft"] = {{"weight_lb", p.aircraft.weight_lb},
-                         {"wing_area_ft2", p.aircraft.wing_area_ft2},
-                         {"pilot_load_limit", p.aircraft.pilot_load_limit}};
+      if (!vv) {
+        out["aircraft"] = {{"weight_lb", a.weight_lb},
+                           {"wing_area_ft2", a.wing_area_ft2},
+                           {"pilot_load_limit", a.pilot_load_limit}};
+      }
       break;
     case TurnLimit::Kind::kLoadFactor:
       out["load_factor_max"] = p.turn_limit.value;
@@ -62,8 +83,8 @@ json Canonicalize(const AnalysisRequest& r) {
   }
   out["game"] = {{"model", g.model},
                  {"altitude_ft", g.altitude_ft},
-                 {"pursuer", PlayerJson(g.pursuer, "/game/pursuer")},
-                 {"evader", PlayerJson(g.evader, "/game/evader")},
+                 {"pursuer", PlayerJson(g.pursuer, g.IsVariableVelocity(), "/game/pursuer")},
+                 {"evader", PlayerJson(g.evader, g.IsVariableVelocity(), "/game/evader")},
                  {"target", target}};
   const IntegrationRequest& in = r.integration;
   json integration = {{"rtol", in.rtol}, {"sample_spacing_s", in.sample_spacing_s}, {"max_steps", in.max_steps}};

@@ -22,6 +22,14 @@ nlohmann::json FiniteArray(const Eigen::Vector4d& v, std::string_view what) {
   return out;
 }
 
+nlohmann::json FiniteArray(const Eigen::Matrix<double, 6, 1>& v, std::string_view what) {
+  nlohmann::json out = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) {
+    out.push_back(FiniteNumber(v[i], std::string(what) + "/" + std::to_string(i)));
+  }
+  return out;
+}
+
 void RequireFinite(const nlohmann::json& document) {
   std::vector<std::pair<const nlohmann::json*, std::string>> stack{{&document, ""}};
   while (!stack.empty()) {

@@ -102,7 +102,63 @@ ValueList DefaultNuRange() {
 
 // --- game ------------------------------------------------------------------------------
 
-void ReadPlayer(Object& game_obj, const std::string& key, bool altitude_ok, double altitude_ft,
+// The aircraft fields only the variable_velocity model uses (the CV game reads only the
+// turn limit, so its canonical form stays the v1 three-field object).
+const std::set<std::string> kVvAircraftKeys = {"cd0", "k1", "k2", "thrust_a_lb", "thrust_b_lb_per_ft",
+                                               "thrust_c_lb_per_ft_s", "lift_n0", "lift_slope_per_ft_s",
+                                               "lift_slope_altitude_per_kft", "lift_reference_speed_ft_s",
+                                               "max_mach"};
+
+// The aircraft object. vv: the model is variable_velocity (thrust law, drag polar, lift fit
+// and Mach limit may be set too). Returns false when a field was rejected.
+bool ReadAircraft(Object& a, bool vv, double altitude_ft, bool altitude_ok, AircraftParameters* p) {
+  bool ok = ReadNumber(a, "weight_lb", OpenClosed(0.0, 1e6), &p->weight_lb);
+  ok = ReadNumber(a, "wing_area_ft2", OpenClosed(0.0, 1e5), &p->wing_area_ft2) && ok;
+  ok = ReadNumber(a, "pilot_load_limit",
+                  {"must be a finite number > 1 and <= " + Num(kMaxLoadFactor),
+                   [](double v) { return v > 1.0 && v <= kMaxLoadFactor; }},
+                  &p->pilot_load_limit) &&
+       ok;
+  if (vv) {
+    // Drag polar C_D = C_D0 + k1 C_L² + k2 C_L⁴: non-negative coefficients (0 = no
+    // drag term; all zero with zero thrust is V̇ ≡ 0, the CV game).
+    ok = ReadNumber(a, "cd0", Closed(0.0, 1.0), &p->cd0) && ok;
+    ok = ReadNumber(a, "k1", Closed(0.0, 10.0), &p->k1) && ok;
+    ok = ReadNumber(a, "k2", Closed(0.0, 10.0), &p->k2) && ok;
+    // Thrust T = a + b·h + c·V, lb, h in ft, V in ft/s.
+    ok = ReadNumber(a, "thrust_a_lb", Closed(-1e6, 1e6), &p->thrust_a_lb) && ok;
+    ok = ReadNumber(a, "thrust_b_lb_per_ft", Closed(-100.0, 100.0), &p->thrust_b_lb_per_ft) && ok;
+    ok = ReadNumber(a, "thrust_c_lb_per_ft_s", Closed(-1e4, 1e4), &p->thrust_c_lb_per_ft_s) && ok;
+    // Lift-limited load factor n = n0 + (s0 − s1·h_kft)(V − v_ref).
+    ok = ReadNumber(a, "lift_n0", Closed(-100.0, 100.0), &p->lift_n0) && ok;
+    const bool s0_ok = ReadNumber(a, "lift_slope_per_ft_s", OpenClosed(0.0, 1.0), &p->lift_slope_per_ft_s);
+    const bool s1_ok =
+        ReadNumber(a, "lift_slope_altitude_per_kft", Closed(-1.0, 1.0), &p->lift_slope_altitude_per_kft);
+    ok = s0_ok && s1_ok && ok;
+    ok = ReadNumber(a, "lift_reference_speed_ft_s", Closed(0.0, 1e4), &p->lift_reference_speed_ft_s) && ok;
+    ok = ReadNumber(a, "max_mach", OpenClosed(0.0, 2.0), &p->max_mach) && ok;
+    if (s0_ok && s1_ok && altitude_ok) {
+      const double slope = p->lift_slope_per_ft_s - p->lift_slope_altitude_per_kft * altitude_ft / 1000.0;
+      if (!(slope > 0.0)) {
+        a.checker().Add(a.Ptr("lift_slope_altitude_per_kft"),
+                        "must leave a positive lift slope at the altitude: lift_slope_per_ft_s - "
+                        "lift_slope_altitude_per_kft * altitude_ft / 1000 > 0 (it is " +
+                            Num(slope) + ")",
+                        p->lift_slope_altitude_per_kft);
+        ok = false;
+      }
+    }
+    a.RejectUnknown();
+  } else {
+    a.RejectUnknown("only the variable_velocity model uses the thrust law, drag polar, lift fit and Mach limit",
+                    kVvAircraftKeys);
+  }
+  return ok;
+}
+
+// vv: the model is variable_velocity. speed_ft_s is then the end speed V(t_f), the
+// aircraft is always used (thrust and drag) and may be given with a turn-limit override.
+void ReadPlayer(Object& game_obj, const std::string& key, bool vv, bool altitude_ok, double altitude_ft,
                 PlayerRequest* player) {
   const json* pv = GetObject(game_obj, key, true);
   if (!pv) return;
@@ -133,37 +189,31 @@ void ReadPlayer(Object& game_obj, const std::string& key, bool altitude_ok, doub
   }
   bool aircraft_ok = true;
   if (const json* av = GetObject(o, "aircraft")) {
-    if (has_load || has_rate) {
+    if ((has_load || has_rate) && !vv) {
       c.Add(o.Ptr("aircraft"),
             "must not be given together with load_factor_max or turn_rate_rad_s (the aircraft "
-            "model is not used with a turn-limit override)",
+            "model is not used with a turn-limit override; the variable_velocity model uses it for "
+            "thrust and drag)",
             *av);
       aircraft_ok = false;
     }
     Object a(*av, o.Ptr("aircraft"), &c);
-    aircraft_ok = ReadNumber(a, "weight_lb", OpenClosed(0.0, 1e6), &player->aircraft.weight_lb) && aircraft_ok;
-    aircraft_ok =
-        ReadNumber(a, "wing_area_ft2", OpenClosed(0.0, 1e5), &player->aircraft.wing_area_ft2) && aircraft_ok;
-    aircraft_ok = ReadNumber(a, "pilot_load_limit",
-                             {"must be a finite number > 1 and <= " + Num(kMaxLoadFactor),
-                              [](double v) { return v > 1.0 && v <= kMaxLoadFactor; }},
-                             &player->aircraft.pilot_load_limit) &&
-                  aircraft_ok;
-    a.RejectUnknown();
+    aircraft_ok = ReadAircraft(a, vv, altitude_ft, altitude_ok, &player->aircraft) && aircraft_ok;
   } else if (o.Has("aircraft")) {
     aircraft_ok = false;
   }
   o.RejectUnknown();
   if (!speed_ok) return;
-  if (player->turn_limit.kind == TurnLimit::Kind::kAircraftModel) {
+  if (player->turn_limit.kind == TurnLimit::Kind::kAircraftModel || vv) {
     if (!altitude_ok || !aircraft_ok) return;  // the domain is unknown; reported elsewhere
     const AircraftModel model(player->aircraft, altitude_ft);
     if (!model.IsSpeedValid(player->speed_ft_s)) {
       c.Add(o.Ptr("speed_ft_s"),
-            "must lie in the aircraft model's speed domain at " + Num(altitude_ft) + " ft: " +
+            std::string("must lie in the aircraft model's speed domain at ") + Num(altitude_ft) + " ft: " +
                 Num(model.MinSpeed()) + " < speed_ft_s <= " + Num(model.MaxSpeed()) +
                 " ft/s (above the slowest speed with a level turn, n_lift > 1, and at most Mach " +
-                Num(player->aircraft.max_mach) + ")",
+                Num(player->aircraft.max_mach) + ")" +
+                (vv ? "; with variable_velocity it is the end speed V(t_f)" : ""),
             pv->at("speed_ft_s"));
     }
   } else if (load_ok && rate_ok && player->speed_ft_s > kMaxSpeedOverrideFtS) {
@@ -239,32 +289,47 @@ void ReadTarget(Object& game_obj, bool level_set, TargetRequest* target) {
   }
 }
 
-void ReadGame(Object& top, bool level_set, GameRequest* game, bool* ok_out) {
+bool IsLevelSetKind(AnalysisKind kind) {
+  return kind == AnalysisKind::kCaptureRegion || kind == AnalysisKind::kSimulate;
+}
+
+// kind_known: `kind` was read (the model's kind restrictions are checked only then).
+void ReadGame(Object& top, AnalysisKind kind, bool kind_known, GameRequest* game, bool* ok_out) {
+  const bool level_set = kind_known && IsLevelSetKind(kind);
   const std::size_t before = top.checker().total();
   const json* gv = GetObject(top, "game", true);
   if (gv) {
     Checker& c = top.checker();
     Object o(*gv, "/game", &c);
     if (const json* mv = o.Get("model")) {
-      if (mv->is_string() && *mv == "variable_velocity") {
-        c.Add("/game/model", "variable_velocity is not supported yet by this version (use constant_velocity)", *mv);
-      } else if (!(mv->is_string() && *mv == "constant_velocity")) {
-        c.Add("/game/model",
-              "must be \"constant_velocity\" (\"variable_velocity\" is not supported yet by this version)", *mv);
+      if (mv->is_string() && (*mv == "constant_velocity" || *mv == "variable_velocity")) {
+        game->model = mv->get<std::string>();
+      } else {
+        c.Add("/game/model", "must be \"constant_velocity\" or \"variable_velocity\"", *mv);
       }
+    }
+    const bool vv = game->IsVariableVelocity();
+    if (vv && level_set) {
+      c.Add("/game/model",
+            std::string("must be \"constant_velocity\" for kind ") + AnalysisKindToString(kind) +
+                ": the level-set kinds solve the 3-D constant-velocity game (SPEC §6); the "
+                "variable-velocity game is 5-D in the E-body frame",
+            *o.Get("model"));
+    } else if (vv && kind_known && kind == AnalysisKind::kPartition) {
+      c.Add("/game/model",
+            "must be \"constant_velocity\" for kind partition: the partition is built on the "
+            "singular-arc dispersal point and the heading band of ch. V, and the variable-velocity "
+            "game has no singular arc (docs/VARIABLE_VELOCITY.md §5); use kind dispersal",
+            *o.Get("model"));
     }
     const bool altitude_ok =
         ReadNumber(o, "altitude_ft", Closed(kMinAltitudeFt, kMaxAltitudeFt), &game->altitude_ft);
-    ReadPlayer(o, "pursuer", altitude_ok, game->altitude_ft, &game->pursuer);
-    ReadPlayer(o, "evader", altitude_ok, game->altitude_ft, &game->evader);
+    ReadPlayer(o, "pursuer", vv, altitude_ok, game->altitude_ft, &game->pursuer);
+    ReadPlayer(o, "evader", vv, altitude_ok, game->altitude_ft, &game->evader);
     ReadTarget(o, level_set, &game->target);
     o.RejectUnknown();
   }
   *ok_out = top.checker().total() == before;
-}
-
-bool IsLevelSetKind(AnalysisKind kind) {
-  return kind == AnalysisKind::kCaptureRegion || kind == AnalysisKind::kSimulate;
 }
 
 // --- integration -----------------------------------------------------------------------
@@ -473,16 +538,30 @@ void ReadTrajectories(Object& top, const json& doc, const IntegrationRequest& in
   }
 }
 
-void ReadSearch(Object& top, SearchRequest* s) {
+// vv: the variable-velocity x_DS (core VvDispersalOptions): the ν search of F(ν) = ψ at
+// the first q = 0 crossing on [nu_min, nu_max] (ν may be ≥ 0), with the singular-arc
+// method of ch. V (V̇ ≡ 0 for both players) searching [nu_min, min(nu_max, −0.001)].
+void ReadSearch(Object& top, bool vv, SearchRequest* s) {
+  if (vv) *s = VvSearchDefaults();
   const json* sv = GetObject(top, "search");
   if (!sv) return;
   Checker& c = top.checker();
   Object o(*sv, "/search", &c);
-  const NumberRule nu_rule{"must be a finite number within [-" + Num(kMaxAbsNu) + ", 0)",
-                           [](double v) { return v >= -kMaxAbsNu && v < 0.0; }};
+  const NumberRule nu_rule =
+      vv ? NumberRule{"must be a finite number within [-" + Num(kMaxAbsNu) + ", " + Num(kMaxAbsNu) + "]",
+                      [](double v) { return std::abs(v) <= kMaxAbsNu; }}
+         : NumberRule{"must be a finite number within [-" + Num(kMaxAbsNu) + ", 0)",
+                      [](double v) { return v >= -kMaxAbsNu && v < 0.0; }};
   bool ok = ReadNumber(o, "nu_min", nu_rule, &s->nu_min);
   ok = ReadNumber(o, "nu_max", nu_rule, &s->nu_max) && ok;
   if (ok && !(s->nu_min < s->nu_max)) c.Add("/search/nu_min", "min must be < max (nu_min < nu_max)", s->nu_min);
+  if (ok && vv && !(s->nu_min < kVvSingularArcNuMax)) {
+    c.Add("/search/nu_min",
+          "must be < " + Num(kVvSingularArcNuMax) +
+              " with variable_velocity (the singular-arc method, used when V̇ ≡ 0, searches [nu_min, "
+              "min(nu_max, " + Num(kVvSingularArcNuMax) + ")])",
+          s->nu_min);
+  }
   ReadInteger(o, "nu_samples", 2, kMaxSearchSamples, &s->nu_samples);
   ReadNumber(o, "max_dwell_s", OpenClosed(0.0, 600.0), &s->max_dwell_s);
   ReadInteger(o, "dwell_samples", 2, kMaxSearchSamples, &s->dwell_samples);
@@ -560,7 +639,7 @@ Expected<AnalysisRequest, std::vector<Violation>> ValidateAnalysisRequest(const 
     c.Add("/kind", "must be one of: endpoints, trajectories, dispersal, partition, capture_region, simulate", *kv);
   }
   bool game_ok = false;
-  ReadGame(top, kind_known && IsLevelSetKind(r.kind), &r.game, &game_ok);
+  ReadGame(top, r.kind, kind_known, &r.game, &game_ok);
   ReadIntegration(top, r.kind, kind_known, &r.integration);
   const IntegrationRequest& in = r.integration;
   if (!kind_known) {
@@ -577,7 +656,7 @@ Expected<AnalysisRequest, std::vector<Violation>> ValidateAnalysisRequest(const 
         break;
       case AnalysisKind::kDispersal:
       case AnalysisKind::kPartition: {
-        ReadSearch(top, &r.search);
+        ReadSearch(top, r.game.IsVariableVelocity(), &r.search);
         if (r.kind == AnalysisKind::kPartition) ReadBand(top, &r.band);
         // The reported x_DS trajectories run for up to 2·search.horizon_s + max_dwell_s.
         CheckSampleSpacing(c, doc, in.sample_spacing_s, 2.0 * r.search.horizon_s + r.search.max_dwell_s,
@@ -598,7 +677,7 @@ Expected<AnalysisRequest, std::vector<Violation>> ValidateAnalysisRequest(const 
   if (c.total() == 0) {
     // Belt and braces: the resolved game must satisfy core's own checks.
     try {
-      (void)ResolveGame(r.game);
+      (void)ResolveGame(r.game);  // with variable_velocity: ResolveVvGame too
     } catch (const InternalError& e) {
       c.Add("/game", std::string("is not usable: ") + e.what());
     }
@@ -616,7 +695,36 @@ Expected<AnalysisRequest, std::vector<Violation>> ParseAnalysisRequest(std::stri
   return ValidateAnalysisRequest(doc.value());
 }
 
+SearchRequest VvSearchDefaults() {
+  const VvDispersalOptions d;
+  SearchRequest s;
+  s.nu_min = d.nu_min;
+  s.nu_max = d.nu_max;
+  s.nu_samples = d.nu_samples;
+  s.max_dwell_s = d.singular_arc.max_dwell_s;
+  s.dwell_samples = d.singular_arc.dwell_samples;
+  s.horizon_s = d.search_horizon_s;
+  return s;
+}
+
+VvGame ResolveVvGame(const GameRequest& g) {
+  try {
+    VvGame game{VvPlayer(AircraftModel(g.pursuer.aircraft, g.altitude_ft), g.pursuer.turn_limit),
+                VvPlayer(AircraftModel(g.evader.aircraft, g.altitude_ft), g.evader.turn_limit)};
+    game.pursuer_speed_tf_ft_s = g.pursuer.speed_ft_s;
+    game.evader_speed_tf_ft_s = g.evader.speed_ft_s;
+    game.target.model = g.target.contour_model;
+    game.target.semi_minor_ft = g.target.SemiMinorFt();
+    std::string error;
+    if (!game.IsValid(&error)) throw InternalError("resolved variable-velocity game is invalid: " + error);
+    return game;
+  } catch (const std::invalid_argument& e) {
+    throw InternalError(std::string("resolving the variable-velocity game: ") + e.what());
+  }
+}
+
 CvGame ResolveGame(const GameRequest& g) {
+  if (g.IsVariableVelocity()) return TerminalCvGame(ResolveVvGame(g));  // the VV end points' game
   try {
     CvGame game;
     game.pursuer_speed_ft_s = g.pursuer.speed_ft_s;

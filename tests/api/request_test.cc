@@ -346,8 +346,9 @@ TEST(Validation, MalformedJson) {
 }
 
 TEST(Validation, UnsupportedModel) {
-  EXPECT_TRUE(HasViolation(Violations(With(Minimal("dispersal"), "/game/model", "variable_velocity")), "/game/model",
-                           "not supported yet by this version"));
+  // variable_velocity is accepted (tests/api/vv_test.cc), except by the partition.
+  EXPECT_TRUE(HasViolation(Violations(With(Minimal("partition"), "/game/model", "variable_velocity")), "/game/model",
+                           "must be \"constant_velocity\" for kind partition"));
   EXPECT_TRUE(HasViolation(Violations(With(Minimal("dispersal"), "/game/model", "cv")), "/game/model",
                            "must be \"constant_velocity\""));
 }

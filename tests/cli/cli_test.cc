@@ -164,6 +164,30 @@ TEST(Cli, EvaderLimitedTo2Point5GHasNoSingularArc) {
   EXPECT_CLOSE(r["game"]["evader"]["load_factor_max"].get<double>(), 2.5, 1e-12);
 }
 
+// Thesis ch. VI with the corrected model (docs/VARIABLE_VELOCITY.md §5): the one VV x_DS
+// of the default ν search, p = +11,898.6 ft at t0 = −43.552 s, V_p = 592.86, V_e = 598.67
+// ft/s (quoted to the last digit given).
+TEST(Cli, ChapterSixVariableVelocityDispersal) {
+  constexpr double kChapterSixXdsTolerance_ft = 0.1;
+  constexpr double kChapterSixTimeTolerance_s = 1e-3;
+  constexpr double kChapterSixSpeedTolerance_ft_s = 0.01;
+  const CliRun run = RunCli("analyze " + Quote(DataFile("chapter6_dispersal.request.json")));
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.out.substr(0, 300);
+  const json r = run.Json();
+  EXPECT_EQ(r["model"], "variable_velocity");
+  EXPECT_EQ(r["method"], "nu_search");
+  EXPECT_EQ(r["request"]["search"]["nu_samples"], 341);  // the VV defaults, filled
+  EXPECT_CLOSE(r["x_ds"]["p_ft"].get<double>(), 11898.6, kChapterSixXdsTolerance_ft);
+  EXPECT_CLOSE(r["x_ds"]["t0_s"].get<double>(), -43.552, kChapterSixTimeTolerance_s);
+  EXPECT_CLOSE(r["x_ds"]["state"][4].get<double>(), 592.86, kChapterSixSpeedTolerance_ft_s);
+  EXPECT_CLOSE(r["x_ds"]["state"][5].get<double>(), 598.67, kChapterSixSpeedTolerance_ft_s);
+  ASSERT_EQ(r["trajectories"].size(), 2u);
+  // The speed history: 850 ft/s at t_f, slowing backward to the x_DS speed.
+  const json& samples = r["trajectories"][0]["samples"];
+  EXPECT_EQ(samples.front()["x"][4], 850.0);
+  EXPECT_EQ(samples.back()["x"][4], r["x_ds"]["state"][4]);
+}
+
 TEST(Cli, Dispatcher) {
   const CliRun version = RunCli("--version");
   EXPECT_EQ(version.exit_code, 0);

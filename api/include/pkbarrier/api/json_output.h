@@ -16,6 +16,8 @@ namespace pkbarrier::api {
 nlohmann::json FiniteNumber(double value, std::string_view what);
 // A 4-vector as a JSON array of 4 finite numbers.
 nlohmann::json FiniteArray(const Eigen::Vector4d& v, std::string_view what);
+// A 6-vector (the variable-velocity state or costate) as 6 finite numbers.
+nlohmann::json FiniteArray(const Eigen::Matrix<double, 6, 1>& v, std::string_view what);
 
 // Throws NonFiniteNumberError with the JSON Pointer of the first non-finite number in
 // `document` (iterative: no recursion-depth limit).

@@ -25,6 +25,8 @@
 #include "pkbarrier/partition.h"
 #include "pkbarrier/game.h"
 #include "pkbarrier/target.h"
+#include "pkbarrier/vv_dispersal.h"
+#include "pkbarrier/vv_game.h"
 #include "pkbarrier/api/expected.h"
 #include "pkbarrier/api/json_document.h"
 #include "pkbarrier/api/violation.h"
@@ -51,11 +53,15 @@ struct ValueList {
 };
 
 struct PlayerRequest {
+  // ft/s. constant_velocity: the constant speed; variable_velocity: the end speed V(t_f)
+  // (x5 or x6 at the end points).
   double speed_ft_s = 0.0;
   // kAircraftModel (default), or a direct load-factor / turn-rate override.
   TurnLimit turn_limit;
-  // Used only with kAircraftModel; weight_lb, wing_area_ft2 and pilot_load_limit may be
-  // overridden by the request, the rest are the core defaults.
+  // constant_velocity: used only with kAircraftModel, and only weight_lb, wing_area_ft2
+  // and pilot_load_limit may be set. variable_velocity: always used (thrust and drag,
+  // also with an override), and every field may be set. Unset fields: core defaults
+  // (SPEC §1, the F-4E).
   AircraftParameters aircraft;
 };
 
@@ -77,8 +83,10 @@ struct TargetRequest {
 };
 
 struct GameRequest {
-  // Only "constant_velocity" is supported by this version.
+  // "constant_velocity" (ch. II–V) or "variable_velocity" (ch. VI; kinds endpoints,
+  // trajectories and dispersal only).
   std::string model = "constant_velocity";
+  bool IsVariableVelocity() const { return model == "variable_velocity"; }
   double altitude_ft = 20000.0;
   PlayerRequest pursuer, evader;
   TargetRequest target;
@@ -119,7 +127,11 @@ struct TrajectoriesRequest {
   std::optional<PqBox> box;
 };
 
-// Maps onto core DispersalOptions (defaults are core's).
+// Maps onto core DispersalOptions (defaults are core's). With variable_velocity onto
+// VvDispersalOptions (defaults VvSearchDefaults(): its ν search, and the singular-arc
+// method's dwell settings): nu_min, nu_max, nu_samples and horizon_s serve the ν search,
+// and the singular-arc method (V̇ ≡ 0) uses [nu_min, min(nu_max, kVvSingularArcNuMax)],
+// nu_samples, horizon_s, max_dwell_s and dwell_samples.
 struct SearchRequest {
   double nu_min = DispersalOptions{}.nu_min;
   double nu_max = DispersalOptions{}.nu_max;
@@ -128,6 +140,9 @@ struct SearchRequest {
   int dwell_samples = DispersalOptions{}.dwell_samples;
   double horizon_s = DispersalOptions{}.search_horizon_s;
 };
+
+inline constexpr double kVvSingularArcNuMax = -1e-3;  // DispersalOptions{}.nu_max
+SearchRequest VvSearchDefaults();
 
 // Maps onto the band fields of core PartitionOptions (defaults are core's).
 struct BandRequest {
@@ -223,6 +238,12 @@ nlohmann::json Canonicalize(const AnalysisRequest& request);
 // The resolved core game. Throws InternalError if the request was not validated (the
 // core's preconditions fail).
 CvGame ResolveGame(const GameRequest& game);
+
+// The resolved variable-velocity game (request.game.IsVariableVelocity()): each player's
+// aircraft at the altitude with its turn limit, end speeds = speed_ft_s. Throws
+// InternalError if the request was not validated. For such a request ResolveGame gives
+// TerminalCvGame of it (the CV game frozen at the end speeds: the VV end points).
+VvGame ResolveVvGame(const GameRequest& game);
 
 // The level-set game and terminal set of kinds capture_region and simulate: speeds, turn
 // rates ω_max = g·u_max/V from ResolveGame, and the target (pk contour with δ and the
