@@ -8,6 +8,7 @@ add_library(pkbarrier_core
   src/root_finding.cc
   src/endpoints.cc
   src/backward.cc
+  src/cvode_session.cc
   src/dispersal.cc
   src/partition.cc
   src/vv_game.cc

@@ -8,10 +8,7 @@
 
 #include "pkbarrier/endpoints.h"
 
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+#include "cvode_session.h"
 
 namespace pkbarrier {
 namespace {
@@ -28,95 +25,6 @@ constexpr std::size_t kMaxEvents = 20000;
 
 bool PositiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
 
-// Lean versions of the serial N_Vector operations CVODE's Adams stepper calls most
-// (its predictor alone makes q(q+1)/2 N_VLinearSum calls a step). The generic serial
-// versions branch on special cases before their loop, which dominates at length 6.
-// Same arithmetic: results are identical to the serial ones up to operation order.
-// Installed on the template vector before CVodeInit, so every clone CVODE makes inherits them.
-namespace lean {
-inline realtype* Data(N_Vector v) { return NV_DATA_S(v); }
-inline sunindextype Length(N_Vector v) { return NV_LENGTH_S(v); }
-
-void LinearSum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
-  const realtype *xd = Data(x), *yd = Data(y);
-  realtype* zd = Data(z);
-  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
-}
-void Scale(realtype c, N_Vector x, N_Vector z) {
-  const realtype* xd = Data(x);
-  realtype* zd = Data(z);
-  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = c * xd[i];
-}
-realtype WrmsNorm(N_Vector x, N_Vector w) {
-  const realtype *xd = Data(x), *wd = Data(w);
-  realtype sum = 0.0;
-  const sunindextype n = Length(x);
-  for (sunindextype i = 0; i < n; ++i) sum += (xd[i] * wd[i]) * (xd[i] * wd[i]);
-  return std::sqrt(sum / static_cast<realtype>(n));
-}
-int LinearCombination(int nvec, realtype* c, N_Vector* x, N_Vector z) {
-  realtype* zd = Data(z);
-  const sunindextype n = Length(z);
-  // z may alias x[0] (CVODE relies on it): accumulate into a local copy first.
-  realtype acc[kDim];
-  if (n > kDim) return -1;
-  for (sunindextype i = 0; i < n; ++i) acc[i] = c[0] * Data(x[0])[i];
-  for (int k = 1; k < nvec; ++k) {
-    const realtype* xd = Data(x[k]);
-    for (sunindextype i = 0; i < n; ++i) acc[i] += c[k] * xd[i];
-  }
-  for (sunindextype i = 0; i < n; ++i) zd[i] = acc[i];
-  return 0;
-}
-int ScaleAddMulti(int nvec, realtype* a, N_Vector x, N_Vector* y, N_Vector* z) {
-  const realtype* xd = Data(x);
-  const sunindextype n = Length(x);
-  for (int k = 0; k < nvec; ++k) {
-    const realtype* yd = Data(y[k]);
-    realtype* zd = Data(z[k]);
-    for (sunindextype i = 0; i < n; ++i) zd[i] = a[k] * xd[i] + yd[i];
-  }
-  return 0;
-}
-
-void Const(realtype c, N_Vector z) {
-  realtype* zd = Data(z);
-  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = c;
-}
-void Prod(N_Vector x, N_Vector y, N_Vector z) {
-  const realtype *xd = Data(x), *yd = Data(y);
-  realtype* zd = Data(z);
-  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = xd[i] * yd[i];
-}
-void Abs(N_Vector x, N_Vector z) {
-  const realtype* xd = Data(x);
-  realtype* zd = Data(z);
-  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = std::abs(xd[i]);
-}
-void Inv(N_Vector x, N_Vector z) {
-  const realtype* xd = Data(x);
-  realtype* zd = Data(z);
-  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = 1.0 / xd[i];
-}
-void AddConst(N_Vector x, realtype b, N_Vector z) {
-  const realtype* xd = Data(x);
-  realtype* zd = Data(z);
-  for (sunindextype i = 0, n = Length(z); i < n; ++i) zd[i] = xd[i] + b;
-}
-
-void Install(N_Vector v) {
-  v->ops->nvconst = Const;
-  v->ops->nvprod = Prod;
-  v->ops->nvabs = Abs;
-  v->ops->nvinv = Inv;
-  v->ops->nvaddconst = AddConst;
-  v->ops->nvlinearsum = LinearSum;
-  v->ops->nvscale = Scale;
-  v->ops->nvwrmsnorm = WrmsNorm;
-  v->ops->nvlinearcombination = LinearCombination;
-  v->ops->nvscaleaddmulti = ScaleAddMulti;
-}
-}  // namespace lean
 
 }  // namespace
 
@@ -199,12 +107,7 @@ const TrajectoryEvent* Trajectory::QCrossing(int k) const {
 }
 
 struct BackwardIntegrator::Impl {
-  SUNContext context = nullptr;
-  void* cvode = nullptr;
-  N_Vector y = nullptr;
-  N_Vector y_dense = nullptr;
-  N_Vector abstol = nullptr;
-  SUNNonlinearSolver solver = nullptr;
+  detail::CvodeSession session{kDim, kNumRoots, &Impl::Rhs, &Impl::Roots, this};
 
   // The arc the right-hand side reads (set between segments only).
   const CvGame* game = nullptr;
@@ -220,8 +123,6 @@ struct BackwardIntegrator::Impl {
   bool pursuer_root_armed = true;
   PqBox box;
   bool has_box = false;
-  const RunContext* run = nullptr;
-  std::string last_error;
 
   double PursuerControl() const {
     switch (pursuer_arc) {
@@ -266,41 +167,6 @@ struct BackwardIntegrator::Impl {
     return 0;
   }
 
-  static void ErrorHandler(int code, const char* module, const char* function, char* msg,
-                           void* user) {
-    Impl* self = static_cast<Impl*>(user);
-    std::ostringstream os;
-    os << module << "." << function << " (" << code << "): " << msg;
-    self->last_error = os.str();
-    if (self->run) self->run->Diagnostic(self->last_error);
-  }
-
-  Impl() {
-    if (SUNContext_Create(nullptr, &context) != 0) throw std::runtime_error("SUNContext_Create failed");
-    y = N_VNew_Serial(kDim, context);
-    if (y) lean::Install(y);
-    y_dense = y ? N_VClone(y) : nullptr;
-    abstol = y ? N_VClone(y) : nullptr;
-    N_VConst(0.0, y);
-    cvode = CVodeCreate(CV_ADAMS, context);
-    if (!y || !y_dense || !abstol || !cvode) throw std::runtime_error("CVODE allocation failed");
-    if (CVodeInit(cvode, &Impl::Rhs, 0.0, y) != CV_SUCCESS) throw std::runtime_error("CVodeInit failed");
-    solver = SUNNonlinSol_FixedPoint(y, 0, context);
-    CVodeSetNonlinearSolver(cvode, solver);
-    CVodeRootInit(cvode, kNumRoots, &Impl::Roots);
-    CVodeSetUserData(cvode, this);
-    CVodeSetErrHandlerFn(cvode, &Impl::ErrorHandler, this);
-  }
-
-  ~Impl() {
-    if (cvode) CVodeFree(&cvode);
-    if (solver) SUNNonlinSolFree(solver);
-    if (abstol) N_VDestroy(abstol);
-    if (y_dense) N_VDestroy(y_dense);
-    if (y) N_VDestroy(y);
-    if (context) SUNContext_Free(&context);
-  }
-
   TrajectoryPoint MakePoint(double t, const realtype* s) const {
     TrajectoryPoint pt;
     pt.t_s = t;
@@ -332,17 +198,17 @@ Trajectory BackwardIntegrator::Integrate(const CvGame& game, const State& x_tf,
     }
   }
   Impl& m = *impl_;
+  detail::CvodeSession& cv = m.session;
   m.game = &game;
-  m.run = &run;
-  m.last_error.clear();
+  cv.Begin(run);
   m.pursuer_switching = options.pursuer_switching;
   m.has_box = options.box.has_value();
   if (m.has_box) m.box = *options.box;
   m.pursuer_arc = controls_tf.pursuer < 0.0 ? PursuerArc::kNegative : PursuerArc::kPositive;
   m.evader_sign = controls_tf.evader < 0.0 ? -1.0 : 1.0;
 
-  realtype* s = N_VGetArrayPointer(m.y);
-  realtype* tol = N_VGetArrayPointer(m.abstol);
+  realtype* s = cv.state();
+  realtype* tol = cv.abstol();
   for (int i = 0; i < 4; ++i) s[i] = x_tf[i];
   m.lambda1 = lambda_tf[0];
   m.lambda2 = lambda_tf[1];
@@ -368,29 +234,11 @@ Trajectory BackwardIntegrator::Integrate(const CvGame& game, const State& x_tf,
   };
 
   const double t_end = -options.horizon_s;
-  // Segment boundaries of a planned singular arc (absolute times, decreasing).
-  double t_enter = t_end, t_exit = t_end;
-  int plan_stage = 0;  // 0: before the arc, 1: on it, 2: after it (or no plan)
-  m.pursuer_root_armed = !options.singular_arc.has_value();
-  if (options.singular_arc) {
-    t_enter = std::max(options.singular_arc->enter_time_s, t_end);
-    t_exit = std::max(options.singular_arc->enter_time_s - options.singular_arc->dwell_s, t_end);
-  } else {
-    plan_stage = 2;
-  }
-  auto next_stop = [&]() {
-    if (plan_stage == 0) return t_enter;
-    if (plan_stage == 1) return t_exit;
-    return t_end;
-  };
-  auto restart = [&](double t0) {
-    CVodeReInit(m.cvode, t0, m.y);
-    CVodeSetStopTime(m.cvode, next_stop());
-  };
+  detail::SingularArcSchedule plan(options.singular_arc, t_end);
+  m.pursuer_root_armed = !plan.planned();
+  auto restart = [&](double t0) { cv.Restart(t0, plan.NextStop()); };
 
-  CVodeSVtolerances(m.cvode, options.rtol, m.abstol);
-  // In CV_ONE_STEP mode CVODE's own mxstep never triggers; max_steps is enforced in the loop.
-  CVodeSetMaxStep(m.cvode, 0.0);  // no limit
+  cv.SetTolerances(options.rtol);
   restart(0.0);
 
   double t = 0.0;
@@ -415,15 +263,9 @@ Trajectory BackwardIntegrator::Integrate(const CvGame& game, const State& x_tf,
     m.pursuer_root_armed = false;
     add_event(EventKind::kSingularArcExit, m.MakePoint(t_now, s));
   };
-  if (plan_stage == 0 && t_enter >= 0.0) {
-    plan_stage = 1;
-    enter_singular(0.0);
-    if (t_exit >= 0.0) {
-      plan_stage = 2;
-      exit_singular(0.0);
-    }
-    restart(0.0);
-  }
+  // The transitions due at t: a planned singular arc entered and/or left.
+  auto advance_plan = [&](double t_now) { return plan.AdvanceAndApply(t_now, enter_singular, exit_singular, restart); };
+  advance_plan(0.0);
 
   while (!done) {
     if (run.Cancelled()) {
@@ -440,24 +282,24 @@ Trajectory BackwardIntegrator::Integrate(const CvGame& game, const State& x_tf,
       break;
     }
     realtype t_ret = t;
-    const int flag = CVode(m.cvode, t_end, m.y, &t_ret, CV_ONE_STEP);
+    const int flag = CVode(cv.cvode(), t_end, cv.y(), &t_ret, CV_ONE_STEP);
     ++traj.steps;
     if (flag < 0) {
       traj.status = Status::kSolverFailure;
       traj.termination = Termination::kSolverFailure;
       traj.message = std::string("CVODE failed at t = ") + std::to_string(t) + " s: " +
-                     CVodeGetReturnFlagName(flag) + (m.last_error.empty() ? "" : " — " + m.last_error);
+                     CVodeGetReturnFlagName(flag) + (cv.last_error().empty() ? "" : " — " + cv.last_error());
       break;
     }
     // Dense samples inside the step just taken, on the arc that produced it.
     while (next_sample >= t_ret) {
-      CVodeGetDky(m.cvode, next_sample, 0, m.y_dense);
-      add_sample(m.MakePoint(next_sample, N_VGetArrayPointer(m.y_dense)));
+      CVodeGetDky(cv.cvode(), next_sample, 0, cv.y_dense());
+      add_sample(m.MakePoint(next_sample, N_VGetArrayPointer(cv.y_dense())));
       next_sample -= spacing;
     }
     t = t_ret;
     if (flag == CV_ROOT_RETURN) {
-      CVodeGetRootInfo(m.cvode, roots_found.data());
+      CVodeGetRootInfo(cv.cvode(), roots_found.data());
       bool reinit = false;
       if (traj.events.size() > kMaxEvents) {
         traj.status = Status::kSolverFailure;
@@ -480,7 +322,7 @@ Trajectory BackwardIntegrator::Integrate(const CvGame& game, const State& x_tf,
         } else {
           add_event(EventKind::kLambda3Minimum, pt);
         }
-        if (!m.pursuer_root_armed && plan_stage == 2) {
+        if (!m.pursuer_root_armed && plan.after_arc()) {
           m.pursuer_root_armed = true;
           reinit = true;
         }
@@ -518,19 +360,7 @@ Trajectory BackwardIntegrator::Integrate(const CvGame& game, const State& x_tf,
       }
       if (reinit && !done) restart(t);
     } else if (flag == CV_TSTOP_RETURN) {
-      if (plan_stage == 0 && t <= t_enter && t_enter > t_end) {
-        plan_stage = 1;
-        enter_singular(t);
-        if (t_exit >= t) {
-          plan_stage = 2;
-          exit_singular(t);
-        }
-        restart(t);
-      } else if (plan_stage == 1 && t <= t_exit && t_exit > t_end) {
-        plan_stage = 2;
-        exit_singular(t);
-        restart(t);
-      } else {
+      if (!advance_plan(t)) {
         traj.termination = Termination::kHorizon;
         done = true;
       }

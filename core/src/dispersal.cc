@@ -1,5 +1,7 @@
 #include "pkbarrier/dispersal.h"
 
+#include "bracketing.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -212,8 +214,7 @@ DispersalResult FindDispersalPoint(const CvGame& game, const DispersalOptions& o
     for (int k = 1; k < n; ++k) {
       const double d = options.max_dwell_s * k / (n - 1);
       const double f = crossing_heading(d, sign);
-      if (std::isfinite(f) && std::isfinite(prev_f) && (f > 0.0) != (prev_f > 0.0) &&
-          std::abs(f - prev_f) < kWrapJumpRad) {
+      if (detail::BracketsZero(prev_f, f, kWrapJumpRad)) {
         const BracketedRoot r = BrentRoot([&](double x) { return crossing_heading(x, sign); }, prev_d,
                                           d, prev_f, f, options.dwell_tolerance_s);
         if (r.converged) switches.push_back({r.x, sign});

@@ -8,10 +8,7 @@
 
 #include "pkbarrier/endpoints.h"
 
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+#include "cvode_session.h"
 
 namespace pkbarrier {
 namespace {
@@ -98,12 +95,7 @@ Controls VvTerminalControls(const VvGame& game, const VvState& x, const VvCostat
 }
 
 struct VvBackwardIntegrator::Impl {
-  SUNContext context = nullptr;
-  void* cvode = nullptr;
-  N_Vector y = nullptr;
-  N_Vector y_dense = nullptr;
-  N_Vector abstol = nullptr;
-  SUNNonlinearSolver solver = nullptr;
+  detail::CvodeSession session{kDim, kNumRoots, &Impl::Rhs, &Impl::Roots, this};
 
   // What the right-hand side and the root functions read (set between segments only).
   const VvGame* game = nullptr;
@@ -120,8 +112,6 @@ struct VvBackwardIntegrator::Impl {
   double evader_min_speed = 0.0, evader_max_speed = 0.0;
   double pursuer_corner = 0.0, evader_corner = 0.0;
   bool has_pursuer_corner = false, has_evader_corner = false;
-  const RunContext* run = nullptr;
-  std::string last_error;
 
   VvState X(const realtype* s) const {
     VvState x;
@@ -149,8 +139,9 @@ struct VvBackwardIntegrator::Impl {
     const VvState x = self->X(s);
     const VvCostate l = self->L(s);
     const VvControls u = self->ControlsAt(x, l);
-    const VvState f = VvDynamics(*self->game, x, u.pursuer, u.evader);  // (6-1)
-    const VvCostate r = VvCostateRate(*self->game, x, l, u);             // −∂H*/∂x
+    const VvHeadingTrig trig(x);                                               // once per call
+    const VvState f = VvDynamics(*self->game, x, u.pursuer, u.evader, trig);  // (6-1)
+    const VvCostate r = VvCostateRate(*self->game, x, l, u, trig);            // −∂H*/∂x
     for (int i = 0; i < 6; ++i) d[i] = f[i];
     for (int i = 0; i < 4; ++i) d[6 + i] = r[2 + i];
     return 0;
@@ -182,39 +173,6 @@ struct VvBackwardIntegrator::Impl {
     gout[kPursuerCorner] = self->has_pursuer_corner ? s[4] - self->pursuer_corner : 1.0;
     gout[kEvaderCorner] = self->has_evader_corner ? s[5] - self->evader_corner : 1.0;
     return 0;
-  }
-
-  static void ErrorHandler(int code, const char* module, const char* function, char* msg, void* user) {
-    Impl* self = static_cast<Impl*>(user);
-    std::ostringstream os;
-    os << module << "." << function << " (" << code << "): " << msg;
-    self->last_error = os.str();
-    if (self->run) self->run->Diagnostic(self->last_error);
-  }
-
-  Impl() {
-    if (SUNContext_Create(nullptr, &context) != 0) throw std::runtime_error("SUNContext_Create failed");
-    y = N_VNew_Serial(kDim, context);
-    y_dense = y ? N_VClone(y) : nullptr;
-    abstol = y ? N_VClone(y) : nullptr;
-    if (y) N_VConst(0.0, y);
-    cvode = CVodeCreate(CV_ADAMS, context);
-    if (!y || !y_dense || !abstol || !cvode) throw std::runtime_error("CVODE allocation failed");
-    if (CVodeInit(cvode, &Impl::Rhs, 0.0, y) != CV_SUCCESS) throw std::runtime_error("CVodeInit failed");
-    solver = SUNNonlinSol_FixedPoint(y, 0, context);
-    CVodeSetNonlinearSolver(cvode, solver);
-    CVodeRootInit(cvode, kNumRoots, &Impl::Roots);
-    CVodeSetUserData(cvode, this);
-    CVodeSetErrHandlerFn(cvode, &Impl::ErrorHandler, this);
-  }
-
-  ~Impl() {
-    if (cvode) CVodeFree(&cvode);
-    if (solver) SUNNonlinSolFree(solver);
-    if (abstol) N_VDestroy(abstol);
-    if (y_dense) N_VDestroy(y_dense);
-    if (y) N_VDestroy(y);
-    if (context) SUNContext_Free(&context);
   }
 
   VvTrajectoryPoint MakePoint(double t, const realtype* s) const {
@@ -275,9 +233,9 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
         "control is interior, so the control is unique and there is no singular arc");
   }
   Impl& m = *impl_;
+  detail::CvodeSession& cv = m.session;
   m.game = &game;
-  m.run = &run;
-  m.last_error.clear();
+  cv.Begin(run);
   m.pursuer_switching = common.pursuer_switching;
   m.has_box = common.box.has_value();
   if (m.has_box) m.box = *common.box;
@@ -295,8 +253,8 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
   m.pursuer_corner = game.pursuer.CornerSpeed().value_or(0.0);
   m.evader_corner = game.evader.CornerSpeed().value_or(0.0);
 
-  realtype* s = N_VGetArrayPointer(m.y);
-  realtype* tol = N_VGetArrayPointer(m.abstol);
+  realtype* s = cv.state();
+  realtype* tol = cv.abstol();
   for (int i = 0; i < 6; ++i) s[i] = x_tf[i];
   m.lambda1 = lambda_tf[0];
   m.lambda2 = lambda_tf[1];
@@ -338,27 +296,11 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
   };
 
   const double t_end = -common.horizon_s;
-  double t_enter = t_end, t_exit = t_end;
-  int plan_stage = 0;  // 0: before a planned singular arc, 1: on it, 2: after it (or no plan)
-  m.pursuer_root_armed = !common.singular_arc.has_value();
-  if (common.singular_arc) {
-    t_enter = std::max(common.singular_arc->enter_time_s, t_end);
-    t_exit = std::max(common.singular_arc->enter_time_s - common.singular_arc->dwell_s, t_end);
-  } else {
-    plan_stage = 2;
-  }
-  auto next_stop = [&]() {
-    if (plan_stage == 0) return t_enter;
-    if (plan_stage == 1) return t_exit;
-    return t_end;
-  };
-  auto restart = [&](double t0) {
-    CVodeReInit(m.cvode, t0, m.y);
-    CVodeSetStopTime(m.cvode, next_stop());
-  };
+  detail::SingularArcSchedule plan(common.singular_arc, t_end);
+  m.pursuer_root_armed = !plan.planned();
+  auto restart = [&](double t0) { cv.Restart(t0, plan.NextStop()); };
 
-  CVodeSVtolerances(m.cvode, common.rtol, m.abstol);
-  CVodeSetMaxStep(m.cvode, 0.0);
+  cv.SetTolerances(common.rtol);
   restart(0.0);
 
   double t = 0.0;
@@ -394,15 +336,9 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
     m.pursuer_root_armed = false;
     add_event(VvEventKind::kSingularArcExit, m.MakePoint(t_now, s));
   };
-  if (plan_stage == 0 && t_enter >= 0.0) {
-    plan_stage = 1;
-    enter_singular(0.0);
-    if (t_exit >= 0.0) {
-      plan_stage = 2;
-      exit_singular(0.0);
-    }
-    restart(0.0);
-  }
+  // The transitions due at t: a planned singular arc entered and/or left.
+  auto advance_plan = [&](double t_now) { return plan.AdvanceAndApply(t_now, enter_singular, exit_singular, restart); };
+  advance_plan(0.0);
   auto fail = [&](VvTermination termination, Status status, const std::string& message) {
     traj.status = status;
     traj.termination = termination;
@@ -422,22 +358,22 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
       break;
     }
     realtype t_ret = t;
-    const int flag = CVode(m.cvode, t_end, m.y, &t_ret, CV_ONE_STEP);
+    const int flag = CVode(cv.cvode(), t_end, cv.y(), &t_ret, CV_ONE_STEP);
     ++traj.steps;
     if (flag < 0) {
       fail(VvTermination::kSolverFailure, Status::kSolverFailure,
            std::string("CVODE failed at t = ") + std::to_string(t) + " s: " + CVodeGetReturnFlagName(flag) +
-               (m.last_error.empty() ? "" : " — " + m.last_error));
+               (cv.last_error().empty() ? "" : " — " + cv.last_error()));
       break;
     }
     while (next_sample >= t_ret) {
-      CVodeGetDky(m.cvode, next_sample, 0, m.y_dense);
-      add_sample(m.MakePoint(next_sample, N_VGetArrayPointer(m.y_dense)));
+      CVodeGetDky(cv.cvode(), next_sample, 0, cv.y_dense());
+      add_sample(m.MakePoint(next_sample, N_VGetArrayPointer(cv.y_dense())));
       next_sample -= spacing;
     }
     t = t_ret;
     if (flag == CV_ROOT_RETURN) {
-      CVodeGetRootInfo(m.cvode, roots_found.data());
+      CVodeGetRootInfo(cv.cvode(), roots_found.data());
       bool reinit = false;
       if (traj.events.size() > kMaxEvents) {
         fail(VvTermination::kSolverFailure, Status::kSolverFailure,
@@ -460,7 +396,7 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
         } else {
           add_event(VvEventKind::kLambda3Minimum, pt);
         }
-        if (!m.pursuer_root_armed && plan_stage == 2) {
+        if (!m.pursuer_root_armed && plan.after_arc()) {
           m.pursuer_root_armed = true;
           reinit = true;
         }
@@ -530,19 +466,7 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
       }
       if (reinit && !done) restart(t);
     } else if (flag == CV_TSTOP_RETURN) {
-      if (plan_stage == 0 && t <= t_enter && t_enter > t_end) {
-        plan_stage = 1;
-        enter_singular(t);
-        if (t_exit >= t) {
-          plan_stage = 2;
-          exit_singular(t);
-        }
-        restart(t);
-      } else if (plan_stage == 1 && t <= t_exit && t_exit > t_end) {
-        plan_stage = 2;
-        exit_singular(t);
-        restart(t);
-      } else {
+      if (!advance_plan(t)) {
         traj.termination = VvTermination::kHorizon;
         done = true;
       }

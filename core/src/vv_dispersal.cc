@@ -1,5 +1,7 @@
 #include "pkbarrier/vv_dispersal.h"
 
+#include "bracketing.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -202,10 +204,7 @@ VvDispersalResult FindVvDispersalPoint(const VvGame& game, const VvDispersalOpti
           b = &c;
         }
       }
-      if (!b || !std::isfinite(a.psi) || !std::isfinite(b->psi) || (a.psi > 0.0) == (b->psi > 0.0) ||
-          std::abs(a.psi - b->psi) > kJumpRad) {
-        continue;
-      }
+      if (!b || !detail::BracketsZero(a.psi, b->psi, kJumpRad)) continue;
       double hint = a.theta;
       std::vector<EndPoint> inner;
       auto f = [&](double nu) {

@@ -218,11 +218,18 @@ const char* VvControlArcToString(VvControlArc arc) {
   return "unknown";
 }
 
+VvHeadingTrig::VvHeadingTrig(const VvState& x)
+    : c3(std::cos(x[2])), s3(std::sin(x[2])), c4(std::cos(x[3])), s4(std::sin(x[3])) {}
+
 VvState VvDynamics(const VvGame& game, const VvState& x, double u_p, double u_e) {
+  return VvDynamics(game, x, u_p, u_e, VvHeadingTrig(x));
+}
+
+VvState VvDynamics(const VvGame& game, const VvState& x, double u_p, double u_e, const VvHeadingTrig& t) {
   const double g = game.gravity_ft_s2, vp = x[4], ve = x[5];
   VvState f;
-  f[0] = vp * std::cos(x[2]) - ve * std::cos(x[3]);  // (6-1)
-  f[1] = vp * std::sin(x[2]) - ve * std::sin(x[3]);
+  f[0] = vp * t.c3 - ve * t.c4;  // (6-1)
+  f[1] = vp * t.s3 - ve * t.s4;
   f[2] = g * u_p / vp;
   f[3] = g * u_e / ve;
   f[4] = g / game.pursuer.WeightLb() * (game.pursuer.Thrust(vp) - game.pursuer.Drag(vp, u_p));
@@ -249,8 +256,13 @@ Controls VvHamiltonianControlCurvature(const VvGame& game, const VvState& x, con
 
 VvCostate VvCostateRateFixedControls(const VvGame& game, const VvState& x, const VvCostate& l,
                                      double u_p, double u_e) {
+  return VvCostateRateFixedControls(game, x, l, u_p, u_e, VvHeadingTrig(x));
+}
+
+VvCostate VvCostateRateFixedControls(const VvGame& game, const VvState& x, const VvCostate& l, double u_p,
+                                     double u_e, const VvHeadingTrig& t) {
   const double g = game.gravity_ft_s2, vp = x[4], ve = x[5];
-  const double c3 = std::cos(x[2]), s3 = std::sin(x[2]), c4 = std::cos(x[3]), s4 = std::sin(x[3]);
+  const double c3 = t.c3, s3 = t.s3, c4 = t.c4, s4 = t.s4;
   const VvPlayer& p = game.pursuer;
   const VvPlayer& e = game.evader;
   VvCostate r;
@@ -266,7 +278,12 @@ VvCostate VvCostateRateFixedControls(const VvGame& game, const VvState& x, const
 }
 
 VvCostate VvCostateRate(const VvGame& game, const VvState& x, const VvCostate& l, const VvControls& u) {
-  VvCostate r = VvCostateRateFixedControls(game, x, l, u.pursuer, u.evader);
+  return VvCostateRate(game, x, l, u, VvHeadingTrig(x));
+}
+
+VvCostate VvCostateRate(const VvGame& game, const VvState& x, const VvCostate& l, const VvControls& u,
+                        const VvHeadingTrig& t) {
+  VvCostate r = VvCostateRateFixedControls(game, x, l, u.pursuer, u.evader, t);
   const double g = game.gravity_ft_s2;
   r[4] += BoundSlopeTerm(Pursuer(game, x, l), g, u.pursuer_arc, u.pursuer);
   r[5] += BoundSlopeTerm(Evader(game, x, l), g, u.evader_arc, u.evader);

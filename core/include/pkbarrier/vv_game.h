@@ -135,8 +135,16 @@ struct VvControls {
   VvControlArc evader_arc = VvControlArc::kUpper;
 };
 
+// cos and sin of the headings x3, x4: computed once when a right-hand side needs both
+// VvDynamics and VvCostateRate (the overloads taking it give identical results).
+struct VvHeadingTrig {
+  explicit VvHeadingTrig(const VvState& x);
+  double c3, s3, c4, s4;
+};
+
 // Equations of motion (6-1 corrected).
 VvState VvDynamics(const VvGame& game, const VvState& x, double u_p, double u_e);
+VvState VvDynamics(const VvGame& game, const VvState& x, double u_p, double u_e, const VvHeadingTrig& trig);
 // H = λᵀ f.
 double VvHamiltonian(const VvGame& game, const VvState& x, const VvCostate& lambda, double u_p,
                      double u_e);
@@ -152,10 +160,14 @@ Controls VvHamiltonianControlCurvature(const VvGame& game, const VvState& x,
 //   λ̇6 =  λ1 cos x4 + λ2 sin x4 + λ4 g u_e/x6² − λ6 (g/W_e)(T_e' − D_e,V).
 VvCostate VvCostateRateFixedControls(const VvGame& game, const VvState& x, const VvCostate& lambda,
                                      double u_p, double u_e);
+VvCostate VvCostateRateFixedControls(const VvGame& game, const VvState& x, const VvCostate& lambda,
+                                     double u_p, double u_e, const VvHeadingTrig& trig);
 // λ̇ = −∂H*/∂x along an optimal arc: the above plus, on a bound arc, −H_u · (±u_max'(V))
 // in λ̇5 / λ̇6 (the bound is a function of the speed).
 VvCostate VvCostateRate(const VvGame& game, const VvState& x, const VvCostate& lambda,
                         const VvControls& controls);
+VvCostate VvCostateRate(const VvGame& game, const VvState& x, const VvCostate& lambda,
+                        const VvControls& controls, const VvHeadingTrig& trig);
 
 // The switching margins of the header comment: ≥ 0 ⇔ that bound is the player's optimum.
 struct VvSwitchingMargins {
