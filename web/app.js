@@ -397,9 +397,10 @@ export const presets = {
     altitude_ft: 20000, pursuer_speed: 850, evader_speed: 780, pursuer_limit: 'aircraft', evader_limit: 'aircraft',
     target_type: 'pk', target_pk: 0.5555555555555556, target_delta: 2, sample_spacing: 0.5,
     // The core's default capture grid (capture_region.h CaptureGridSpec): X ∈ [−9000, −1000] ft
-    // (p ∈ [−4000, 4000]), Y ∈ [−6000, 6000] ft, 360 ψ nodes.
+    // (p ∈ [−4000, 4000]), Y ∈ [−6000, 6000] ft, 360 ψ nodes; WENO5 + RK3, the API's default
+    // scheme (ENO2 comes out 74 ft short of x_DS on this grid: docs/LEVELSET.md).
     grid_x_min: -9000, grid_x_max: -1000, grid_x_nodes: 41, grid_y_min: -6000, grid_y_max: 6000, grid_y_nodes: 61,
-    grid_psi_nodes: 360, horizon: 40, scheme_spatial: 'eno2', scheme_time: 'rk2', cfl: 0.75,
+    grid_psi_nodes: 360, horizon: 40, scheme_spatial: 'weno5', scheme_time: 'rk3', cfl: 0.75,
     start_x: -9000, start_y: 1500, start_psi: 0.5, sim_horizon: 60, sim_step: 0.01,
   },
   // The air3D benchmark (Mitchell): unit speeds 5, turn rates 1, a capture circle of 5.
@@ -407,7 +408,7 @@ export const presets = {
     pursuer_speed: 5, evader_speed: 5, pursuer_limit: 'turn_rate_rad_s', evader_limit: 'turn_rate_rad_s',
     pursuer_limit_value: 1, evader_limit_value: 1, target_type: 'circle', target_radius: 5,
     grid_x_min: -6, grid_x_max: 20, grid_x_nodes: 31, grid_y_min: -10, grid_y_max: 10, grid_y_nodes: 26,
-    grid_psi_nodes: 30, horizon: 2.8, scheme_spatial: 'eno2', scheme_time: 'rk2', cfl: 0.75,
+    grid_psi_nodes: 30, horizon: 2.8, scheme_spatial: 'weno5', scheme_time: 'rk3', cfl: 0.75,
     start_x: 8, start_y: 2, start_psi: 3.14, sim_horizon: 10, sim_step: 0.01,
   },
 };
