@@ -13,6 +13,8 @@ usage: tools/levelset_figure.py [docs/data/levelset_band.csv] [docs/figures/leve
 import csv
 import sys
 
+import svg_plot
+
 band_path = sys.argv[1] if len(sys.argv) > 1 else "docs/data/levelset_band.csv"
 out = sys.argv[2] if len(sys.argv) > 2 else "docs/figures/levelset_partition.svg"
 projection_path = band_path.replace(".csv", "_projection.csv")
@@ -20,23 +22,8 @@ projection_path = band_path.replace(".csv", "_projection.csv")
 band = list(csv.DictReader(open(band_path)))
 projection = list(csv.DictReader(open(projection_path)))
 W, H, M = 1100, 520, 80
-svg = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="12">',
-       '<rect width="100%" height="100%" fill="white"/>']
-
-
-def panel(x0, w, xr, yr, xlabel, ylabel, title):
-    (a, b), (c, d) = xr, yr
-    sx = lambda x: x0 + M + (x - a) / (b - a) * (w - 1.5 * M)
-    sy = lambda y: H - M - (y - c) / (d - c) * (H - 2 * M)
-    svg.append(f'<rect x="{sx(a):.1f}" y="{sy(d):.1f}" width="{sx(b) - sx(a):.1f}" height="{sy(c) - sy(d):.1f}" fill="none" stroke="black"/>')
-    for k in range(6):
-        xv, yv = a + (b - a) * k / 5, c + (d - c) * k / 5
-        svg.append(f'<text x="{sx(xv):.1f}" y="{sy(c) + 15:.1f}" text-anchor="middle">{xv:.0f}</text>')
-        svg.append(f'<text x="{sx(a) - 4:.1f}" y="{sy(yv) + 4:.1f}" text-anchor="end">{yv:.0f}</text>')
-    svg.append(f'<text x="{(sx(a) + sx(b)) / 2:.1f}" y="{H - 18}" text-anchor="middle">{xlabel}</text>')
-    svg.append(f'<text x="{x0 + 14}" y="{H / 2}" transform="rotate(-90 {x0 + 14} {H / 2})" text-anchor="middle">{ylabel}</text>')
-    svg.append(f'<text x="{(sx(a) + sx(b)) / 2:.1f}" y="16" text-anchor="middle" font-weight="bold">{title}</text>')
-    return sx, sy
+figure = svg_plot.Figure(W, H, M, xlabel_dy=18, ylabel_dx=14, title_y=16)
+svg, panel = figure.svg, figure.panel
 
 
 def rows(source):
@@ -79,6 +66,5 @@ outline = [(float(r["p_ft"]), float(r["q_ft"])) for r in projection if r["source
 if outline:
     svg.append('<polyline points="' + " ".join(f"{sx(p):.1f},{sy(q):.1f}" for p, q in outline + outline[:1]) +
                '" fill="none" stroke="#d62728" stroke-width="2"/>')
-svg.append("</svg>")
-open(out, "w").write("\n".join(svg) + "\n")
+figure.write(out)
 print(f"wrote {out}")

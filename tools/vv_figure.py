@@ -10,6 +10,8 @@ import csv
 import math
 import sys
 
+import svg_plot
+
 data = sys.argv[1] if len(sys.argv) > 1 else "docs/data"
 out = sys.argv[2] if len(sys.argv) > 2 else "docs/figures/vv_xds.svg"
 
@@ -21,23 +23,8 @@ def read(name):
 
 vv, cv = read("vv_xds.csv"), read("cv_xds.csv")
 W, H, M = 1000, 460, 55
-svg = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="12">',
-       '<rect width="100%" height="100%" fill="white"/>']
-
-
-def panel(x0, w, xr, yr, xlabel, ylabel, title):
-    (a, b), (c, d) = xr, yr
-    sx = lambda x: x0 + M + (x - a) / (b - a) * (w - 1.5 * M)
-    sy = lambda y: H - M - (y - c) / (d - c) * (H - 2 * M)
-    svg.append(f'<rect x="{sx(a):.1f}" y="{sy(d):.1f}" width="{sx(b) - sx(a):.1f}" height="{sy(c) - sy(d):.1f}" fill="none" stroke="black"/>')
-    for k in range(6):
-        xv, yv = a + (b - a) * k / 5, c + (d - c) * k / 5
-        svg.append(f'<text x="{sx(xv):.1f}" y="{sy(c) + 15:.1f}" text-anchor="middle">{xv:.0f}</text>')
-        svg.append(f'<text x="{sx(a) - 4:.1f}" y="{sy(yv) + 4:.1f}" text-anchor="end">{yv:.0f}</text>')
-    svg.append(f'<text x="{(sx(a) + sx(b)) / 2:.1f}" y="{H - 15}" text-anchor="middle">{xlabel}</text>')
-    svg.append(f'<text x="{x0 + 12}" y="{H / 2}" transform="rotate(-90 {x0 + 12} {H / 2})" text-anchor="middle">{ylabel}</text>')
-    svg.append(f'<text x="{(sx(a) + sx(b)) / 2:.1f}" y="{M - 20}" text-anchor="middle" font-weight="bold">{title}</text>')
-    return sx, sy
+figure = svg_plot.Figure(W, H, M)
+svg, panel = figure.svg, figure.panel
 
 
 def line(sx, sy, pts, colour, dash=""):
@@ -73,7 +60,5 @@ label(sx, sy, -44, 920, "Mach 0.9 (933 ft/s)", "grey")
 label(sx, sy, -44, 830, "corner speed (845 ft/s)", "grey")
 label(sx, sy, -30, 700, "V_p", "#c0392b")
 label(sx, sy, -20, 630, "V_e", "#2060c0")
-svg.append("</svg>")
-with open(out, "w") as f:
-    f.write("\n".join(svg) + "\n")
+figure.write(out)
 print(out)
