@@ -81,56 +81,6 @@ json VvGameJson(const VvGame& g, double altitude_ft) {
           {"target", TargetJson(g.target)}};
 }
 
-// x and λ are 6-vectors: x5 = V_p, x6 = V_e (ft/s), λ5, λ6 (s/ft).
-json VvSampleJson(const VvTrajectoryPoint& s) {
-  return {{"t_s", N(s.t_s, "sample.t_s")},
-          {"x", FiniteArray(s.x, "sample.x")},
-          {"lambda", FiniteArray(s.lambda, "sample.lambda")},
-          {"p_ft", N(s.p_ft, "sample.p_ft")},
-          {"q_ft", N(s.q_ft, "sample.q_ft")},
-          {"relative_heading_rad", N(s.relative_heading_rad, "sample.relative_heading_rad")},
-          {"u_p", N(s.controls.pursuer, "sample.u_p")},
-          {"u_e", N(s.controls.evader, "sample.u_e")},
-          {"pursuer_arc", VvControlArcToString(s.controls.pursuer_arc)},
-          {"evader_arc", VvControlArcToString(s.controls.evader_arc)},
-          {"pursuer_mach", N(s.pursuer_mach, "sample.pursuer_mach")},
-          {"evader_mach", N(s.evader_mach, "sample.evader_mach")},
-          {"hamiltonian", N(s.hamiltonian, "sample.hamiltonian")}};
-}
-
-json VvEventJson(const VvTrajectoryEvent& e) {
-  const VvTrajectoryPoint& s = e.point;
-  return {{"kind", VvEventKindToString(e.kind)},
-          {"t_s", N(s.t_s, "event.t_s")},
-          {"p_ft", N(s.p_ft, "event.p_ft")},
-          {"q_ft", N(s.q_ft, "event.q_ft")},
-          {"relative_heading_rad", N(s.relative_heading_rad, "event.relative_heading_rad")},
-          {"x", FiniteArray(s.x, "event.x")},
-          {"lambda", FiniteArray(s.lambda, "event.lambda")},
-          {"crossing_index", e.crossing_index}};
-}
-
-json VvTrajectoryJson(const VvTrajectory& t) {
-  json samples = json::array(), events = json::array();
-  for (const VvTrajectoryPoint& s : t.samples) samples.push_back(VvSampleJson(s));
-  for (const VvTrajectoryEvent& e : t.events) events.push_back(VvEventJson(e));
-  return {{"status", StatusToString(t.status)},
-          {"termination", VvTerminationToString(t.termination)},
-          {"message", t.message},
-          {"max_abs_hamiltonian", N(t.max_abs_hamiltonian, "trajectory.max_abs_hamiltonian")},
-          {"max_abs_rotation_invariant", N(t.max_abs_rotation_invariant, "trajectory.max_abs_rotation_invariant")},
-          {"max_interior_control_residual",
-           N(t.max_interior_control_residual, "trajectory.max_interior_control_residual")},
-          {"speed_range",
-           {{"pursuer_min_ft_s", N(t.min_pursuer_speed_ft_s, "trajectory.speed_range")},
-            {"pursuer_max_ft_s", N(t.max_pursuer_speed_ft_s, "trajectory.speed_range")},
-            {"evader_min_ft_s", N(t.min_evader_speed_ft_s, "trajectory.speed_range")},
-            {"evader_max_ft_s", N(t.max_evader_speed_ft_s, "trajectory.speed_range")}}},
-          {"steps", t.steps},
-          {"samples", samples},
-          {"events", events}};
-}
-
 json EndPointJson(const CvGame& game, const EndPoint& ep) {
   const EBodyPosition pq = ToEBody(game.target.model, ep.x[0], ep.x[1], ep.x[3]);
   return {{"nu", N(ep.nu, "end_point.nu")},
@@ -160,21 +110,59 @@ json EndPointJson(const CvGame& game, const EndPoint& ep) {
             {"pk_increases", ep.forward.pk_increases}}}};
 }
 
-json SampleJson(const TrajectoryPoint& s) {
-  return {{"t_s", N(s.t_s, "sample.t_s")},
-          {"x", FiniteArray(s.x, "sample.x")},
-          {"lambda", FiniteArray(s.lambda, "sample.lambda")},
-          {"p_ft", N(s.p_ft, "sample.p_ft")},
-          {"q_ft", N(s.q_ft, "sample.q_ft")},
-          {"relative_heading_rad", N(s.relative_heading_rad, "sample.relative_heading_rad")},
-          {"u_p", N(s.u_p, "sample.u_p")},
-          {"u_e", N(s.u_e, "sample.u_e")},
-          {"hamiltonian", N(s.hamiltonian, "sample.hamiltonian")}};
+// ---- trajectories, both models ----------------------------------------------------------
+// One builder each for samples, events and trajectories, over the CV (Trajectory*) and VV
+// (VvTrajectory*) types; the model's own fields come from the AddModelFields overloads,
+// written where the VV ones always stood (fields are checked for finiteness in order).
+// VV: x and λ are 6-vectors: x5 = V_p, x6 = V_e (ft/s), λ5, λ6 (s/ft).
+
+const char* ToString(EventKind kind) { return EventKindToString(kind); }
+const char* ToString(VvEventKind kind) { return VvEventKindToString(kind); }
+const char* ToString(Termination t) { return TerminationToString(t); }
+const char* ToString(VvTermination t) { return VvTerminationToString(t); }
+
+// A sample's controls; VV adds the arcs and Mach numbers.
+void AddModelFields(const TrajectoryPoint& s, json* j) {
+  (*j)["u_p"] = N(s.u_p, "sample.u_p");
+  (*j)["u_e"] = N(s.u_e, "sample.u_e");
+}
+void AddModelFields(const VvTrajectoryPoint& s, json* j) {
+  (*j)["u_p"] = N(s.controls.pursuer, "sample.u_p");
+  (*j)["u_e"] = N(s.controls.evader, "sample.u_e");
+  (*j)["pursuer_arc"] = VvControlArcToString(s.controls.pursuer_arc);
+  (*j)["evader_arc"] = VvControlArcToString(s.controls.evader_arc);
+  (*j)["pursuer_mach"] = N(s.pursuer_mach, "sample.pursuer_mach");
+  (*j)["evader_mach"] = N(s.evader_mach, "sample.evader_mach");
+}
+// A trajectory's summary: nothing more for CV; VV adds the interior-control residual and
+// the speed range.
+void AddModelFields(const Trajectory& /*t*/, json* /*j*/) {}
+void AddModelFields(const VvTrajectory& t, json* j) {
+  (*j)["max_interior_control_residual"] =
+      N(t.max_interior_control_residual, "trajectory.max_interior_control_residual");
+  (*j)["speed_range"] = {{"pursuer_min_ft_s", N(t.min_pursuer_speed_ft_s, "trajectory.speed_range")},
+                         {"pursuer_max_ft_s", N(t.max_pursuer_speed_ft_s, "trajectory.speed_range")},
+                         {"evader_min_ft_s", N(t.min_evader_speed_ft_s, "trajectory.speed_range")},
+                         {"evader_max_ft_s", N(t.max_evader_speed_ft_s, "trajectory.speed_range")}};
 }
 
-json EventJson(const TrajectoryEvent& e) {
-  const TrajectoryPoint& s = e.point;
-  return {{"kind", EventKindToString(e.kind)},
+template <class Point>
+json SampleJson(const Point& s) {
+  json j = {{"t_s", N(s.t_s, "sample.t_s")},
+            {"x", FiniteArray(s.x, "sample.x")},
+            {"lambda", FiniteArray(s.lambda, "sample.lambda")},
+            {"p_ft", N(s.p_ft, "sample.p_ft")},
+            {"q_ft", N(s.q_ft, "sample.q_ft")},
+            {"relative_heading_rad", N(s.relative_heading_rad, "sample.relative_heading_rad")}};
+  AddModelFields(s, &j);
+  j["hamiltonian"] = N(s.hamiltonian, "sample.hamiltonian");
+  return j;
+}
+
+template <class Event>
+json EventJson(const Event& e) {
+  const auto& s = e.point;
+  return {{"kind", ToString(e.kind)},
           {"t_s", N(s.t_s, "event.t_s")},
           {"p_ft", N(s.p_ft, "event.p_ft")},
           {"q_ft", N(s.q_ft, "event.q_ft")},
@@ -185,18 +173,41 @@ json EventJson(const TrajectoryEvent& e) {
 }
 
 // The trajectory fields shared by every kind (end_point added by the caller).
-json TrajectoryJson(const Trajectory& t) {
+template <class Traj>
+json TrajectoryJson(const Traj& t) {
   json samples = json::array(), events = json::array();
-  for (const TrajectoryPoint& s : t.samples) samples.push_back(SampleJson(s));
-  for (const TrajectoryEvent& e : t.events) events.push_back(EventJson(e));
-  return {{"status", StatusToString(t.status)},
-          {"termination", TerminationToString(t.termination)},
-          {"message", t.message},
-          {"max_abs_hamiltonian", N(t.max_abs_hamiltonian, "trajectory.max_abs_hamiltonian")},
-          {"max_abs_rotation_invariant", N(t.max_abs_rotation_invariant, "trajectory.max_abs_rotation_invariant")},
-          {"steps", t.steps},
-          {"samples", samples},
-          {"events", events}};
+  for (const auto& s : t.samples) samples.push_back(SampleJson(s));
+  for (const auto& e : t.events) events.push_back(EventJson(e));
+  json j = {{"status", StatusToString(t.status)},
+            {"termination", ToString(t.termination)},
+            {"message", t.message},
+            {"max_abs_hamiltonian", N(t.max_abs_hamiltonian, "trajectory.max_abs_hamiltonian")},
+            {"max_abs_rotation_invariant", N(t.max_abs_rotation_invariant, "trajectory.max_abs_rotation_invariant")}};
+  AddModelFields(t, &j);
+  j["steps"] = t.steps;
+  j["samples"] = std::move(samples);
+  j["events"] = std::move(events);
+  return j;
+}
+
+// The x_DS trajectory pair of a dispersal result (CV or VV), each with its end point. The
+// mirror image of the (ν, upper) end point is the (−ν, lower) one: the tan-form boresight
+// constraint χ = tan x3 − x2/x1 changes sign under the mirror, so its multiplier does too
+// (λ(t_f) = φ_x + ν χ_x).
+template <class Traj>
+json XdsTrajectoriesJson(const CvGame& game, const EndPoint& end_point, const Traj& trajectory,
+                         const Traj& mirror_trajectory) {
+  json t1 = TrajectoryJson(trajectory);
+  t1["end_point"] = EndPointJson(game, end_point);
+  EndPoint mirror = end_point;
+  mirror.nu = -end_point.nu;
+  mirror.half_plane = HalfPlane::kLower;
+  mirror.x = MirrorState(end_point.x);
+  mirror.lambda = MirrorCostate(end_point.lambda);
+  mirror.controls = TerminalControls(game, mirror.x, mirror.lambda);
+  json t2 = TrajectoryJson(mirror_trajectory);
+  t2["end_point"] = EndPointJson(game, mirror);
+  return {t1, t2};
 }
 
 json EBodyJson(const EBodyCostate& c) {
@@ -401,7 +412,7 @@ void RunTrajectories(const AnalysisRequest& r, const CvGame& game, const VvGame*
             *vv, ToVvState(ep.x, vv->pursuer_speed_tf_ft_s, vv->evader_speed_tf_ft_s), ToVvCostate(ep.lambda),
             ep.controls, vv_options, sub);
         status = tr.status;
-        tj = VvTrajectoryJson(tr);
+        tj = TrajectoryJson(tr);
       } else {
         const Trajectory tr = integrator.Integrate(game, ep.x, ep.lambda, ep.controls, options, sub);
         status = tr.status;
@@ -468,20 +479,7 @@ void RunDispersal(const AnalysisRequest& r, const CvGame& game, const RunContext
   if (switch_found) {
     (*out)["dwell_s"] = N(d.dwell_s, "dwell_s");
     (*out)["exit_sign"] = d.exit_sign;
-    json t1 = TrajectoryJson(d.trajectory);
-    t1["end_point"] = EndPointJson(game, d.end_point);
-    // The mirror image of the (ν, upper) end point is the (−ν, lower) one: the tan-form
-    // boresight constraint χ = tan x3 − x2/x1 changes sign under the mirror, so its
-    // multiplier does too (λ(t_f) = φ_x + ν χ_x).
-    EndPoint mirror = d.end_point;
-    mirror.nu = -d.end_point.nu;
-    mirror.half_plane = HalfPlane::kLower;
-    mirror.x = MirrorState(d.end_point.x);
-    mirror.lambda = MirrorCostate(d.end_point.lambda);
-    mirror.controls = TerminalControls(game, mirror.x, mirror.lambda);
-    json t2 = TrajectoryJson(d.mirror);
-    t2["end_point"] = EndPointJson(game, mirror);
-    (*out)["trajectories"] = {t1, t2};
+    (*out)["trajectories"] = XdsTrajectoriesJson(game, d.end_point, d.trajectory, d.mirror);
   }
   if (d.status == Status::kOk) {
     (*out)["x_ds"] = XdsJson(d.x_ds);
@@ -559,18 +557,7 @@ void RunVvDispersal(const AnalysisRequest& r, const VvGame& vv, const CvGame& ga
   (*out)["lambda_t0_mirror"] = FiniteArray(d.lambda_t0_mirror, "lambda_t0_mirror");
   (*out)["lambda_t0_ebody"] = VvEBodyJson(d.lambda_t0_ebody);
   (*out)["lambda_t0_ebody_mirror"] = VvEBodyJson(d.lambda_t0_ebody_mirror);
-  json t1 = VvTrajectoryJson(d.trajectory);
-  t1["end_point"] = EndPointJson(game, d.end_point);
-  // The mirror's end point is the (−ν, lower) one, as for the CV x_DS (RunDispersal).
-  EndPoint mirror = d.end_point;
-  mirror.nu = -d.end_point.nu;
-  mirror.half_plane = HalfPlane::kLower;
-  mirror.x = MirrorState(d.end_point.x);
-  mirror.lambda = MirrorCostate(d.end_point.lambda);
-  mirror.controls = TerminalControls(game, mirror.x, mirror.lambda);
-  json t2 = VvTrajectoryJson(d.mirror);
-  t2["end_point"] = EndPointJson(game, mirror);
-  (*out)["trajectories"] = {t1, t2};
+  (*out)["trajectories"] = XdsTrajectoriesJson(game, d.end_point, d.trajectory, d.mirror);
 }
 
 void RunPartition(const AnalysisRequest& r, const CvGame& game, const RunContext& run,
