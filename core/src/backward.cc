@@ -20,8 +20,6 @@ constexpr int kDim = 6;
 // Root functions: 0 λ3 (P switch), 1 λ4 (E switch), 2 q, 3 λ̇3/V_p (λ3 extremum),
 // 4..7 the box sides.
 constexpr int kNumRoots = 8;
-// A guard against chattering switches: no optimal trajectory here has this many events.
-constexpr std::size_t kMaxEvents = 20000;
 
 bool PositiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
 
@@ -181,6 +179,20 @@ struct BackwardIntegrator::Impl {
     pt.hamiltonian = CvHamiltonian(*game, pt.x, pt.lambda, pt.u_p, pt.u_e);
     return pt;
   }
+  void Record(const TrajectoryPoint& pt, Trajectory* traj) const {
+    traj->max_abs_hamiltonian = std::max(traj->max_abs_hamiltonian, std::abs(pt.hamiltonian));
+    traj->max_abs_rotation_invariant =
+        std::max(traj->max_abs_rotation_invariant, std::abs(CvRotationInvariant(pt.x, pt.lambda)));
+  }
+  // Project onto the arc manifold λ3 = 0 (5-8); the tangency search left ~1e-12.
+  void EnterSingularArc(realtype* s) {
+    s[4] = 0.0;
+    pursuer_arc = PursuerArc::kSingular;
+  }
+  void ExitSingularArc(realtype* s, int exit_sign) {
+    s[4] = 0.0;
+    pursuer_arc = exit_sign > 0 ? PursuerArc::kPositive : PursuerArc::kNegative;
+  }
 };
 
 BackwardIntegrator::BackwardIntegrator() : impl_(std::make_unique<Impl>()) {}
@@ -219,159 +231,32 @@ Trajectory BackwardIntegrator::Integrate(const CvGame& game, const State& x_tf,
   for (int i = 4; i < kDim; ++i) tol[i] = options.atol_costate;
 
   Trajectory traj;
-  auto record = [&](const TrajectoryPoint& pt) {
-    traj.max_abs_hamiltonian = std::max(traj.max_abs_hamiltonian, std::abs(pt.hamiltonian));
-    traj.max_abs_rotation_invariant =
-        std::max(traj.max_abs_rotation_invariant, std::abs(CvRotationInvariant(pt.x, pt.lambda)));
-  };
-  auto add_sample = [&](const TrajectoryPoint& pt) {
-    record(pt);
-    traj.samples.push_back(pt);
-  };
-  auto add_event = [&](EventKind kind, const TrajectoryPoint& pt, int index = 0) {
-    record(pt);
-    traj.events.push_back({kind, pt, index});
-  };
-
-  const double t_end = -options.horizon_s;
-  detail::SingularArcSchedule plan(options.singular_arc, t_end);
-  m.pursuer_root_armed = !plan.planned();
-  auto restart = [&](double t0) { cv.Restart(t0, plan.NextStop()); };
-
-  cv.SetTolerances(options.rtol);
-  restart(0.0);
-
-  double t = 0.0;
-  const double spacing = options.sample_spacing_s;
-  if (spacing > 0.0) traj.samples.reserve(static_cast<std::size_t>(options.horizon_s / spacing) + 2);
-  add_sample(m.MakePoint(t, s));
-  double next_sample = spacing > 0.0 ? -spacing : t_end - 1.0;
-  int q_crossings = 0;
-  int lambda3_maxima = 0;
-  std::array<int, kNumRoots> roots_found{};
-  bool done = false;
-
-  auto enter_singular = [&](double t_now) {
-    // Project onto the arc manifold λ3 = 0 (5-8); the tangency search left ~1e-12.
-    s[4] = 0.0;
-    m.pursuer_arc = PursuerArc::kSingular;
-    add_event(EventKind::kSingularArcEnter, m.MakePoint(t_now, s));
-  };
-  auto exit_singular = [&](double t_now) {
-    s[4] = 0.0;
-    m.pursuer_arc = options.singular_arc->exit_sign > 0 ? PursuerArc::kPositive : PursuerArc::kNegative;
-    m.pursuer_root_armed = false;
-    add_event(EventKind::kSingularArcExit, m.MakePoint(t_now, s));
-  };
-  // The transitions due at t: a planned singular arc entered and/or left.
-  auto advance_plan = [&](double t_now) { return plan.AdvanceAndApply(t_now, enter_singular, exit_singular, restart); };
-  advance_plan(0.0);
-
-  while (!done) {
-    if (run.Cancelled()) {
-      traj.status = Status::kCancelled;
-      traj.termination = Termination::kCancelled;
-      traj.message = "cancelled";
-      break;
-    }
-    if (traj.steps >= options.max_steps) {
-      traj.status = Status::kSolverFailure;
-      traj.termination = Termination::kSolverFailure;
-      traj.message = "step limit max_steps = " + std::to_string(options.max_steps) +
-                     " reached at t = " + std::to_string(t) + " s";
-      break;
-    }
-    realtype t_ret = t;
-    const int flag = CVode(cv.cvode(), t_end, cv.y(), &t_ret, CV_ONE_STEP);
-    ++traj.steps;
-    if (flag < 0) {
-      traj.status = Status::kSolverFailure;
-      traj.termination = Termination::kSolverFailure;
-      traj.message = std::string("CVODE failed at t = ") + std::to_string(t) + " s: " +
-                     CVodeGetReturnFlagName(flag) + (cv.last_error().empty() ? "" : " — " + cv.last_error());
-      break;
-    }
-    // Dense samples inside the step just taken, on the arc that produced it.
-    while (next_sample >= t_ret) {
-      CVodeGetDky(cv.cvode(), next_sample, 0, cv.y_dense());
-      add_sample(m.MakePoint(next_sample, N_VGetArrayPointer(cv.y_dense())));
-      next_sample -= spacing;
-    }
-    t = t_ret;
-    if (flag == CV_ROOT_RETURN) {
-      CVodeGetRootInfo(cv.cvode(), roots_found.data());
-      bool reinit = false;
-      if (traj.events.size() > kMaxEvents) {
-        traj.status = Status::kSolverFailure;
-        traj.termination = Termination::kSolverFailure;
-        traj.message = "more than " + std::to_string(kMaxEvents) + " events: the switching chatters";
-        break;
-      }
-      if (roots_found[3] != 0) {
-        const TrajectoryPoint pt = m.MakePoint(t, s);
-        // d²λ3/dτ² in backward time τ = −t is g u_p (λ1 cos x3 + λ2 sin x3): < 0 at a maximum.
-        const double curvature =
-            game.gravity_ft_s2 * pt.u_p * (m.lambda1 * std::cos(s[2]) + m.lambda2 * std::sin(s[2]));
-        if (curvature < 0.0) {
-          ++lambda3_maxima;
-          add_event(EventKind::kLambda3Maximum, pt, lambda3_maxima);
-          if (options.stop_at_lambda3_maximum > 0 && lambda3_maxima >= options.stop_at_lambda3_maximum) {
-            traj.termination = Termination::kLambda3Maximum;
-            done = true;
-          }
-        } else {
-          add_event(EventKind::kLambda3Minimum, pt);
+  detail::BackwardRun<Trajectory, Impl> out(cv, m, options, run, traj);
+  out.Start();
+  out.Loop(
+      [&](double t, const int* found) {
+        bool reinit = false;
+        if (found[3] != 0) {
+          const TrajectoryPoint pt = out.MakePoint(t);
+          // d²λ3/dτ² in backward time τ = −t is g u_p (λ1 cos x3 + λ2 sin x3): < 0 at a maximum.
+          reinit = out.Lambda3Extremum(
+              pt, game.gravity_ft_s2 * pt.u_p * (m.lambda1 * std::cos(s[2]) + m.lambda2 * std::sin(s[2])));
         }
-        if (!m.pursuer_root_armed && plan.after_arc()) {
-          m.pursuer_root_armed = true;
+        if (found[0] != 0) {
+          out.AddEvent(EventKind::kPursuerSwitch, out.MakePoint(t));
+          m.pursuer_arc = m.pursuer_arc == PursuerArc::kPositive ? PursuerArc::kNegative : PursuerArc::kPositive;
           reinit = true;
         }
-      }
-      if (roots_found[0] != 0) {
-        add_event(EventKind::kPursuerSwitch, m.MakePoint(t, s));
-        m.pursuer_arc = m.pursuer_arc == PursuerArc::kPositive ? PursuerArc::kNegative : PursuerArc::kPositive;
-        reinit = true;
-      }
-      if (roots_found[1] != 0) {
-        add_event(EventKind::kEvaderSwitch, m.MakePoint(t, s));
-        m.evader_sign = -m.evader_sign;
-        reinit = true;
-      }
-      if (roots_found[2] != 0) {
-        ++q_crossings;
-        add_event(EventKind::kQCrossing, m.MakePoint(t, s), q_crossings);
-        if (options.stop_at_q_crossing > 0 && q_crossings >= options.stop_at_q_crossing) {
-          traj.termination = Termination::kQCrossing;
-          done = true;
+        if (found[1] != 0) {
+          out.AddEvent(EventKind::kEvaderSwitch, out.MakePoint(t));
+          m.evader_sign = -m.evader_sign;
+          reinit = true;
         }
-      }
-      for (int i = 4; i < kNumRoots && !done; ++i) {
-        if (roots_found[i] != 0) {
-          // The box is the analysis domain: outside it the result has no answer.
-          static const char* const kSides[] = {"p_min_ft", "p_max_ft", "q_min_ft", "q_max_ft"};
-          const TrajectoryPoint pt = m.MakePoint(t, s);
-          traj.status = Status::kOutOfDomain;
-          traj.termination = Termination::kLeftBox;
-          traj.message = std::string("the trajectory left the (p, q) domain box through ") + kSides[i - 4] +
-                         " at t = " + std::to_string(t) + " s (p = " + std::to_string(pt.p_ft) +
-                         " ft, q = " + std::to_string(pt.q_ft) + " ft)";
-          done = true;
-        }
-      }
-      if (reinit && !done) restart(t);
-    } else if (flag == CV_TSTOP_RETURN) {
-      if (!advance_plan(t)) {
-        traj.termination = Termination::kHorizon;
-        done = true;
-      }
-    }
-    if (t <= t_end) {
-      traj.termination = done ? traj.termination : Termination::kHorizon;
-      done = true;
-    }
-    if (!done && options.horizon_s > 0.0) run.Progress(std::min(1.0, -t / options.horizon_s));
-  }
-  if (traj.samples.back().t_s != t) add_sample(m.MakePoint(t, s));
+        if (found[2] != 0) out.QCrossing(t);
+        out.LeftBox(t, found + 4);
+        return reinit;
+      },
+      "the switching chatters");
   return traj;
 }
 

@@ -99,7 +99,8 @@ void Install(N_Vector v) {
 
 }  // namespace
 
-CvodeSession::CvodeSession(int dim, int num_roots, CVRhsFn rhs, CVRootFn roots, void* user_data) {
+CvodeSession::CvodeSession(int dim, int num_roots, CVRhsFn rhs, CVRootFn roots, void* user_data)
+    : roots_found_(static_cast<std::size_t>(std::max(num_roots, 0)), 0) {
   if (dim < 1 || dim > kMaxLeanVectorLength) throw std::runtime_error("CvodeSession: unsupported state length");
   if (SUNContext_Create(nullptr, &context_) != 0) throw std::runtime_error("SUNContext_Create failed");
   y_ = N_VNew_Serial(dim, context_);
@@ -151,6 +152,11 @@ void CvodeSession::SetTolerances(double rtol) {
 void CvodeSession::Restart(double t0, double t_stop) {
   CVodeReInit(cvode_, t0, y_);
   CVodeSetStopTime(cvode_, t_stop);
+}
+
+const int* CvodeSession::RootsFound() {
+  CVodeGetRootInfo(cvode_, roots_found_.data());
+  return roots_found_.data();
 }
 
 void CvodeSession::ErrorHandler(int code, const char* module, const char* function, char* msg, void* user) {

@@ -1,16 +1,21 @@
 // Private to core: the CVODE machinery the CV and VV backward integrators share
 // (backward.cc, vv_backward.cc): one SUNContext with an Adams–Moulton CVODE instance and
 // its fixed-point nonlinear solver, the state, dense-output and tolerance vectors, the
-// error handler, lean serial N_Vector operations, and the schedule of a planned
-// singular arc (SPEC §4: enter at t_s, dwell Δ, exit).
+// error handler, lean serial N_Vector operations, the schedule of a planned singular arc
+// (SPEC §4: enter at t_s, dwell Δ, exit), and the step loop with its bookkeeping
+// (BackwardRun).
 //
 // Thread-safety: a CvodeSession is used by one thread at a time (it is an integrator's
-// workspace); SingularArcSchedule is a plain value.
+// workspace); SingularArcSchedule is a plain value; a BackwardRun is one integration's
+// local state.
 #ifndef PKBARRIER_CORE_SRC_CVODE_SESSION_H_
 #define PKBARRIER_CORE_SRC_CVODE_SESSION_H_
 
+#include <algorithm>
+#include <cstddef>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -19,6 +24,7 @@
 
 #include "pkbarrier/backward.h"  // SingularArcPlan
 #include "pkbarrier/run_context.h"
+#include "pkbarrier/status.h"
 
 namespace pkbarrier::detail {
 
@@ -39,6 +45,9 @@ class CvodeSession {
   N_Vector y_dense() const { return y_dense_; }
   realtype* state() const { return N_VGetArrayPointer(y_); }
   realtype* abstol() const { return N_VGetArrayPointer(abstol_); }
+  // After a CV_ROOT_RETURN: which root functions fired (CVodeGetRootInfo; num_roots
+  // entries, valid until the next call).
+  const int* RootsFound();
 
   // Per integration: where CVODE's error messages go (RunContext::Diagnostic) and the
   // last one (for a failure's message). `run` must outlive the integration.
@@ -62,6 +71,7 @@ class CvodeSession {
   SUNNonlinearSolver solver_ = nullptr;
   const RunContext* run_ = nullptr;
   std::string last_error_;
+  std::vector<int> roots_found_;
 };
 
 // The segments of a planned singular arc in backward time (absolute t, decreasing): the
@@ -95,6 +105,191 @@ class SingularArcSchedule {
   bool planned_ = false;
   double t_end_ = 0.0, t_enter_ = 0.0, t_exit_ = 0.0;
   int stage_ = 2;  // 0: before the arc, 1: on it, 2: after it (or no plan)
+};
+
+// A guard against chattering switches: no optimal trajectory here has this many events.
+inline constexpr std::size_t kMaxBackwardEvents = 20000;
+
+// One backward integration from t = 0 to −horizon_s: the trajectory being filled and the
+// CVODE step loop both integrators share. `Traj` is Trajectory or VvTrajectory (their
+// samples, events, status, termination and message); `Model` is the integrator's Impl,
+// which provides
+//   Point MakePoint(double t, const realtype* s) const;   the trajectory point at state s
+//   void Record(const Point& pt, Traj* traj) const;       the running maxima (every point)
+//   void EnterSingularArc(realtype* s);                   P onto the arc, λ3 := 0 (5-8)
+//   void ExitSingularArc(realtype* s, int exit_sign);     P onto the exit bang arc
+//   bool pursuer_root_armed;                              read by its root function
+// The integrator fills CVODE's state and abstol vectors, calls Start() and Loop(); the
+// events particular to its model it handles in Loop's `on_roots`, with the helpers below
+// for those the models share. `cv`, `model`, `options`, `run` and `traj` must outlive it.
+template <class Traj, class Model>
+class BackwardRun {
+ public:
+  using Point = typename decltype(Traj::samples)::value_type;
+  using Event = typename decltype(Traj::events)::value_type;
+  using Kind = decltype(Event::kind);
+  using Term = decltype(Traj::termination);
+
+  BackwardRun(CvodeSession& cv, Model& model, const BackwardOptions& options, const RunContext& run,
+              Traj& traj)
+      : cv_(cv), model_(model), options_(options), run_(run), traj_(traj), t_end_(-options.horizon_s),
+        plan_(options.singular_arc, t_end_) {}
+
+  bool done() const { return done_; }
+
+  // The tolerances, CVODE at t = 0 (stopping at the plan's first stop) and the first
+  // sample, x(t_f). The state and abstol vectors are filled.
+  void Start() {
+    model_.pursuer_root_armed = !plan_.planned();
+    cv_.SetTolerances(options_.rtol);
+    Restart(0.0);
+    const double spacing = options_.sample_spacing_s;
+    if (spacing > 0.0) traj_.samples.reserve(static_cast<std::size_t>(options_.horizon_s / spacing) + 2);
+    AddSample(MakePoint(0.0));
+  }
+
+  // Steps (CV_ONE_STEP) until −horizon_s, a requested stop, a failure, a step or event
+  // limit or cancellation, with dense samples every sample_spacing_s and a planned
+  // singular arc's transitions at its stops; the final point is the last sample.
+  // `on_roots(t, found)` handles a root return (found: RootsFound) in the model's order
+  // and returns whether an arc changed: CVODE then restarts at t unless done.
+  // `chatter` ends the message of the event limit.
+  template <class OnRoots>
+  void Loop(OnRoots&& on_roots, const char* chatter) {
+    AdvancePlan(0.0);
+    const double spacing = options_.sample_spacing_s;
+    double next_sample = spacing > 0.0 ? -spacing : t_end_ - 1.0;
+    while (!done_) {
+      if (run_.Cancelled()) {
+        Fail(Term::kCancelled, Status::kCancelled, "cancelled");
+        break;
+      }
+      if (traj_.steps >= options_.max_steps) {
+        Fail(Term::kSolverFailure, Status::kSolverFailure,
+             "step limit max_steps = " + std::to_string(options_.max_steps) + " reached at t = " +
+                 std::to_string(t_) + " s");
+        break;
+      }
+      realtype t_ret = t_;
+      const int flag = CVode(cv_.cvode(), t_end_, cv_.y(), &t_ret, CV_ONE_STEP);
+      ++traj_.steps;
+      if (flag < 0) {
+        Fail(Term::kSolverFailure, Status::kSolverFailure,
+             std::string("CVODE failed at t = ") + std::to_string(t_) + " s: " + CVodeGetReturnFlagName(flag) +
+                 (cv_.last_error().empty() ? "" : " — " + cv_.last_error()));
+        break;
+      }
+      // Dense samples inside the step just taken, on the arc that produced it.
+      while (next_sample >= t_ret) {
+        CVodeGetDky(cv_.cvode(), next_sample, 0, cv_.y_dense());
+        AddSample(model_.MakePoint(next_sample, N_VGetArrayPointer(cv_.y_dense())));
+        next_sample -= spacing;
+      }
+      t_ = t_ret;
+      if (flag == CV_ROOT_RETURN) {
+        const int* found = cv_.RootsFound();
+        if (traj_.events.size() > kMaxBackwardEvents) {
+          Fail(Term::kSolverFailure, Status::kSolverFailure,
+               "more than " + std::to_string(kMaxBackwardEvents) + " events: " + chatter);
+          break;
+        }
+        const bool reinit = on_roots(t_, found);
+        if (reinit && !done_) Restart(t_);
+      } else if (flag == CV_TSTOP_RETURN) {
+        if (!AdvancePlan(t_)) Stop(Term::kHorizon);
+      }
+      if (t_ <= t_end_ && !done_) Stop(Term::kHorizon);
+      if (!done_ && options_.horizon_s > 0.0) run_.Progress(std::min(1.0, -t_ / options_.horizon_s));
+    }
+    if (traj_.samples.back().t_s != t_) AddSample(MakePoint(t_));
+  }
+
+  // The point at time t on the current state.
+  Point MakePoint(double t) const { return model_.MakePoint(t, cv_.state()); }
+  void AddSample(const Point& pt) {
+    model_.Record(pt, &traj_);
+    traj_.samples.push_back(pt);
+  }
+  void AddEvent(Kind kind, const Point& pt, int index = 0) {
+    model_.Record(pt, &traj_);
+    traj_.events.push_back({kind, pt, index});
+  }
+  // Ends the run with `termination` (status unchanged).
+  void Stop(Term termination) {
+    traj_.termination = termination;
+    done_ = true;
+  }
+  void Fail(Term termination, Status status, const std::string& message) {
+    traj_.status = status;
+    traj_.message = message;
+    Stop(termination);
+  }
+
+  // A λ̇3 = 0 root at pt: a maximum of λ3 in backward time where `curvature` = d²λ3/dτ²
+  // (τ = −t) < 0, counted for stop_at_lambda3_maximum, else a minimum. After a planned
+  // singular arc it re-arms P's switching root; returns whether CVODE must restart.
+  bool Lambda3Extremum(const Point& pt, double curvature) {
+    if (curvature < 0.0) {
+      ++lambda3_maxima_;
+      AddEvent(Kind::kLambda3Maximum, pt, lambda3_maxima_);
+      if (options_.stop_at_lambda3_maximum > 0 && lambda3_maxima_ >= options_.stop_at_lambda3_maximum) {
+        Stop(Term::kLambda3Maximum);
+      }
+    } else {
+      AddEvent(Kind::kLambda3Minimum, pt);
+    }
+    if (!model_.pursuer_root_armed && plan_.after_arc()) {
+      model_.pursuer_root_armed = true;
+      return true;
+    }
+    return false;
+  }
+  // A q = 0 root at t: counted for stop_at_q_crossing.
+  void QCrossing(double t) {
+    ++q_crossings_;
+    AddEvent(Kind::kQCrossing, MakePoint(t), q_crossings_);
+    if (options_.stop_at_q_crossing > 0 && q_crossings_ >= options_.stop_at_q_crossing) Stop(Term::kQCrossing);
+  }
+  // The box roots (box_found: p_min, p_max, q_min, q_max): the box is the analysis
+  // domain, so outside it the result has no answer (kOutOfDomain).
+  void LeftBox(double t, const int* box_found) {
+    static const char* const kSides[] = {"p_min_ft", "p_max_ft", "q_min_ft", "q_max_ft"};
+    for (int i = 0; i < 4 && !done_; ++i) {
+      if (box_found[i] == 0) continue;
+      const Point pt = MakePoint(t);
+      Fail(Term::kLeftBox, Status::kOutOfDomain,
+           std::string("the trajectory left the (p, q) domain box through ") + kSides[i] + " at t = " +
+               std::to_string(t) + " s (p = " + std::to_string(pt.p_ft) + " ft, q = " + std::to_string(pt.q_ft) +
+               " ft)");
+    }
+  }
+
+ private:
+  void Restart(double t0) { cv_.Restart(t0, plan_.NextStop()); }
+  // The planned singular arc's transitions due at t; false when none is.
+  bool AdvancePlan(double t) {
+    auto enter = [&](double t_now) {
+      model_.EnterSingularArc(cv_.state());
+      AddEvent(Kind::kSingularArcEnter, MakePoint(t_now));
+    };
+    auto exit = [&](double t_now) {
+      model_.ExitSingularArc(cv_.state(), options_.singular_arc->exit_sign);
+      model_.pursuer_root_armed = false;
+      AddEvent(Kind::kSingularArcExit, MakePoint(t_now));
+    };
+    return plan_.AdvanceAndApply(t, enter, exit, [&](double t_now) { Restart(t_now); });
+  }
+
+  CvodeSession& cv_;
+  Model& model_;
+  const BackwardOptions& options_;
+  const RunContext& run_;
+  Traj& traj_;
+  const double t_end_;
+  SingularArcSchedule plan_;
+  double t_ = 0.0;
+  bool done_ = false;
+  int q_crossings_ = 0, lambda3_maxima_ = 0;
 };
 
 }  // namespace pkbarrier::detail

@@ -28,8 +28,6 @@ enum Root {
   kPursuerCorner, kEvaderCorner,
   kNumRoots
 };
-// A guard against chattering arcs: no optimal trajectory here has this many events.
-constexpr std::size_t kMaxEvents = 20000;
 
 }  // namespace
 
@@ -190,6 +188,33 @@ struct VvBackwardIntegrator::Impl {
     pt.evader_mach = MachNumber(game->evader.aircraft(), s[5]);
     return pt;
   }
+  void Record(const VvTrajectoryPoint& pt, VvTrajectory* traj) const {
+    traj->max_abs_hamiltonian = std::max(traj->max_abs_hamiltonian, std::abs(pt.hamiltonian));
+    traj->max_abs_rotation_invariant =
+        std::max(traj->max_abs_rotation_invariant, std::abs(VvRotationInvariant(pt.x, pt.lambda)));
+    traj->min_pursuer_speed_ft_s = std::min(traj->min_pursuer_speed_ft_s, pt.x[4]);
+    traj->max_pursuer_speed_ft_s = std::max(traj->max_pursuer_speed_ft_s, pt.x[4]);
+    traj->min_evader_speed_ft_s = std::min(traj->min_evader_speed_ft_s, pt.x[5]);
+    traj->max_evader_speed_ft_s = std::max(traj->max_evader_speed_ft_s, pt.x[5]);
+    const Controls hu = VvHamiltonianControlGradient(*game, pt.x, pt.lambda, pt.controls.pursuer, pt.controls.evader);
+    const double g = game->gravity_ft_s2;
+    if (pt.controls.pursuer_arc == VvControlArc::kInterior && pt.lambda[2] != 0.0) {
+      traj->max_interior_control_residual = std::max(
+          traj->max_interior_control_residual, std::abs(hu.pursuer) / (std::abs(pt.lambda[2]) * g / pt.x[4]));
+    }
+    if (pt.controls.evader_arc == VvControlArc::kInterior && pt.lambda[3] != 0.0) {
+      traj->max_interior_control_residual = std::max(
+          traj->max_interior_control_residual, std::abs(hu.evader) / (std::abs(pt.lambda[3]) * g / pt.x[5]));
+    }
+  }
+  void EnterSingularArc(realtype* s) {
+    s[6] = 0.0;  // project onto λ3 = 0 (5-8)
+    pursuer_arc = VvControlArc::kSingular;
+  }
+  void ExitSingularArc(realtype* s, int exit_sign) {
+    s[6] = 0.0;
+    pursuer_arc = exit_sign > 0 ? VvControlArc::kUpper : VvControlArc::kLower;
+  }
 
   // The arc after one of a player's margins crossed zero (`upper_fired`, `lower_fired`):
   // leaving a bound goes to the interior where the player's H is strictly concave
@@ -267,216 +292,78 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
   VvTrajectory traj;
   traj.min_pursuer_speed_ft_s = traj.max_pursuer_speed_ft_s = x_tf[4];
   traj.min_evader_speed_ft_s = traj.max_evader_speed_ft_s = x_tf[5];
-  auto record = [&](const VvTrajectoryPoint& pt) {
-    traj.max_abs_hamiltonian = std::max(traj.max_abs_hamiltonian, std::abs(pt.hamiltonian));
-    traj.max_abs_rotation_invariant =
-        std::max(traj.max_abs_rotation_invariant, std::abs(VvRotationInvariant(pt.x, pt.lambda)));
-    traj.min_pursuer_speed_ft_s = std::min(traj.min_pursuer_speed_ft_s, pt.x[4]);
-    traj.max_pursuer_speed_ft_s = std::max(traj.max_pursuer_speed_ft_s, pt.x[4]);
-    traj.min_evader_speed_ft_s = std::min(traj.min_evader_speed_ft_s, pt.x[5]);
-    traj.max_evader_speed_ft_s = std::max(traj.max_evader_speed_ft_s, pt.x[5]);
-    const Controls hu = VvHamiltonianControlGradient(game, pt.x, pt.lambda, pt.controls.pursuer, pt.controls.evader);
-    const double g = game.gravity_ft_s2;
-    if (pt.controls.pursuer_arc == VvControlArc::kInterior && pt.lambda[2] != 0.0) {
-      traj.max_interior_control_residual = std::max(
-          traj.max_interior_control_residual, std::abs(hu.pursuer) / (std::abs(pt.lambda[2]) * g / pt.x[4]));
-    }
-    if (pt.controls.evader_arc == VvControlArc::kInterior && pt.lambda[3] != 0.0) {
-      traj.max_interior_control_residual = std::max(
-          traj.max_interior_control_residual, std::abs(hu.evader) / (std::abs(pt.lambda[3]) * g / pt.x[5]));
-    }
-  };
-  auto add_sample = [&](const VvTrajectoryPoint& pt) {
-    record(pt);
-    traj.samples.push_back(pt);
-  };
-  auto add_event = [&](VvEventKind kind, const VvTrajectoryPoint& pt, int index = 0) {
-    record(pt);
-    traj.events.push_back({kind, pt, index});
-  };
-
-  const double t_end = -common.horizon_s;
-  detail::SingularArcSchedule plan(common.singular_arc, t_end);
-  m.pursuer_root_armed = !plan.planned();
-  auto restart = [&](double t0) { cv.Restart(t0, plan.NextStop()); };
-
-  cv.SetTolerances(common.rtol);
-  restart(0.0);
-
-  double t = 0.0;
-  const double spacing = common.sample_spacing_s;
-  if (spacing > 0.0) traj.samples.reserve(static_cast<std::size_t>(common.horizon_s / spacing) + 2);
-  add_sample(m.MakePoint(t, s));
+  detail::BackwardRun<VvTrajectory, Impl> out(cv, m, common, run, traj);
+  out.Start();
   // A speed outside the model's validity already at t_f.
   if (!(s[4] > m.pursuer_min_speed && s[4] <= m.pursuer_max_speed && s[5] > m.evader_min_speed &&
         s[5] <= m.evader_max_speed)) {
     std::ostringstream os;
     os << "x5(t_f) = " << s[4] << " ft/s or x6(t_f) = " << s[5]
        << " ft/s is outside the model's speed range (min speed, Mach max_mach]";
-    traj.status = Status::kOutOfDomain;
-    traj.termination = VvTermination::kSpeedOutOfRange;
-    traj.message = os.str();
+    out.Fail(VvTermination::kSpeedOutOfRange, Status::kOutOfDomain, os.str());
     return traj;
   }
 
-  double next_sample = spacing > 0.0 ? -spacing : t_end - 1.0;
-  int q_crossings = 0;
-  int lambda3_maxima = 0;
-  std::array<int, kNumRoots> roots_found{};
-  bool done = false;
-
-  auto enter_singular = [&](double t_now) {
-    s[6] = 0.0;  // project onto λ3 = 0 (5-8)
-    m.pursuer_arc = VvControlArc::kSingular;
-    add_event(VvEventKind::kSingularArcEnter, m.MakePoint(t_now, s));
-  };
-  auto exit_singular = [&](double t_now) {
-    s[6] = 0.0;
-    m.pursuer_arc = common.singular_arc->exit_sign > 0 ? VvControlArc::kUpper : VvControlArc::kLower;
-    m.pursuer_root_armed = false;
-    add_event(VvEventKind::kSingularArcExit, m.MakePoint(t_now, s));
-  };
-  // The transitions due at t: a planned singular arc entered and/or left.
-  auto advance_plan = [&](double t_now) { return plan.AdvanceAndApply(t_now, enter_singular, exit_singular, restart); };
-  advance_plan(0.0);
-  auto fail = [&](VvTermination termination, Status status, const std::string& message) {
-    traj.status = status;
-    traj.termination = termination;
-    traj.message = message;
-    done = true;
-  };
-
-  while (!done) {
-    if (run.Cancelled()) {
-      fail(VvTermination::kCancelled, Status::kCancelled, "cancelled");
-      break;
-    }
-    if (traj.steps >= common.max_steps) {
-      fail(VvTermination::kSolverFailure, Status::kSolverFailure,
-           "step limit max_steps = " + std::to_string(common.max_steps) + " reached at t = " +
-               std::to_string(t) + " s");
-      break;
-    }
-    realtype t_ret = t;
-    const int flag = CVode(cv.cvode(), t_end, cv.y(), &t_ret, CV_ONE_STEP);
-    ++traj.steps;
-    if (flag < 0) {
-      fail(VvTermination::kSolverFailure, Status::kSolverFailure,
-           std::string("CVODE failed at t = ") + std::to_string(t) + " s: " + CVodeGetReturnFlagName(flag) +
-               (cv.last_error().empty() ? "" : " — " + cv.last_error()));
-      break;
-    }
-    while (next_sample >= t_ret) {
-      CVodeGetDky(cv.cvode(), next_sample, 0, cv.y_dense());
-      add_sample(m.MakePoint(next_sample, N_VGetArrayPointer(cv.y_dense())));
-      next_sample -= spacing;
-    }
-    t = t_ret;
-    if (flag == CV_ROOT_RETURN) {
-      CVodeGetRootInfo(cv.cvode(), roots_found.data());
-      bool reinit = false;
-      if (traj.events.size() > kMaxEvents) {
-        fail(VvTermination::kSolverFailure, Status::kSolverFailure,
-             "more than " + std::to_string(kMaxEvents) + " events: the arcs chatter");
-        break;
-      }
-      const VvCostate l_now = m.L(s);
-      if (roots_found[kLambda3Rate] != 0) {
-        const VvTrajectoryPoint pt = m.MakePoint(t, s);
-        // d²λ3/dτ² = g u_p (λ1 cos x3 + λ2 sin x3) at λ̇3 = 0, as in backward.cc.
-        const double curvature = game.gravity_ft_s2 * pt.controls.pursuer *
-                                 (m.lambda1 * std::cos(s[2]) + m.lambda2 * std::sin(s[2]));
-        if (curvature < 0.0) {
-          ++lambda3_maxima;
-          add_event(VvEventKind::kLambda3Maximum, pt, lambda3_maxima);
-          if (common.stop_at_lambda3_maximum > 0 && lambda3_maxima >= common.stop_at_lambda3_maximum) {
-            traj.termination = VvTermination::kLambda3Maximum;
-            done = true;
-          }
-        } else {
-          add_event(VvEventKind::kLambda3Minimum, pt);
+  out.Loop(
+      [&](double t, const int* found) {
+        bool reinit = false;
+        const VvCostate l_now = m.L(s);
+        if (found[kLambda3Rate] != 0) {
+          const VvTrajectoryPoint pt = out.MakePoint(t);
+          // d²λ3/dτ² = g u_p (λ1 cos x3 + λ2 sin x3) at λ̇3 = 0, as in backward.cc.
+          reinit = out.Lambda3Extremum(pt, game.gravity_ft_s2 * pt.controls.pursuer *
+                                               (m.lambda1 * std::cos(s[2]) + m.lambda2 * std::sin(s[2])));
         }
-        if (!m.pursuer_root_armed && plan.after_arc()) {
-          m.pursuer_root_armed = true;
+        // Arc changes. The interior is reachable only where the player's H is strictly
+        // concave (P: convex) in its control: κ = s λ_V > 0 with convex drag.
+        struct PlayerArc {
+          VvControlArc* arc;
+          int upper, lower;
+          bool capable;
+          VvEventKind switch_kind, leave_kind, reach_kind;
+        } players[] = {
+            {&m.pursuer_arc, kPursuerUpper, kPursuerLower,
+             -l_now[4] > 0.0 && game.pursuer.DragConvexInControl(), VvEventKind::kPursuerSwitch,
+             VvEventKind::kPursuerLeavesBound, VvEventKind::kPursuerReachesBound},
+            {&m.evader_arc, kEvaderUpper, kEvaderLower, l_now[5] > 0.0 && game.evader.DragConvexInControl(),
+             VvEventKind::kEvaderSwitch, VvEventKind::kEvaderLeavesBound, VvEventKind::kEvaderReachesBound},
+        };
+        for (PlayerArc& p : players) {
+          const VvControlArc before = *p.arc;
+          const VvControlArc after = Impl::NextArc(before, found[p.upper] != 0, found[p.lower] != 0, p.capable);
+          if (after == before) continue;
+          *p.arc = after;
+          const VvEventKind kind = before == VvControlArc::kInterior ? p.reach_kind
+                                   : after == VvControlArc::kInterior ? p.leave_kind
+                                                                      : p.switch_kind;
+          out.AddEvent(kind, out.MakePoint(t));
           reinit = true;
         }
-      }
-      // Arc changes. The interior is reachable only where the player's H is strictly
-      // concave (P: convex) in its control: κ = s λ_V > 0 with convex drag.
-      struct PlayerArc {
-        VvControlArc* arc;
-        int upper, lower;
-        bool capable;
-        VvEventKind switch_kind, leave_kind, reach_kind;
-      } players[] = {
-          {&m.pursuer_arc, kPursuerUpper, kPursuerLower,
-           -l_now[4] > 0.0 && game.pursuer.DragConvexInControl(), VvEventKind::kPursuerSwitch,
-           VvEventKind::kPursuerLeavesBound, VvEventKind::kPursuerReachesBound},
-          {&m.evader_arc, kEvaderUpper, kEvaderLower, l_now[5] > 0.0 && game.evader.DragConvexInControl(),
-           VvEventKind::kEvaderSwitch, VvEventKind::kEvaderLeavesBound, VvEventKind::kEvaderReachesBound},
-      };
-      for (PlayerArc& p : players) {
-        const VvControlArc before = *p.arc;
-        const VvControlArc after =
-            Impl::NextArc(before, roots_found[p.upper] != 0, roots_found[p.lower] != 0, p.capable);
-        if (after == before) continue;
-        *p.arc = after;
-        const VvEventKind kind = before == VvControlArc::kInterior ? p.reach_kind
-                                 : after == VvControlArc::kInterior ? p.leave_kind
-                                                                    : p.switch_kind;
-        add_event(kind, m.MakePoint(t, s));
-        reinit = true;
-      }
-      if (roots_found[kQ] != 0) {
-        ++q_crossings;
-        add_event(VvEventKind::kQCrossing, m.MakePoint(t, s), q_crossings);
-        if (common.stop_at_q_crossing > 0 && q_crossings >= common.stop_at_q_crossing) {
-          traj.termination = VvTermination::kQCrossing;
-          done = true;
+        if (found[kQ] != 0) out.QCrossing(t);
+        if (found[kPursuerCorner] != 0) {
+          out.AddEvent(VvEventKind::kPursuerCornerSpeed, out.MakePoint(t));
+          reinit = true;  // u_max(V) and its slope jump: restart the multistep history
         }
-      }
-      if (roots_found[kPursuerCorner] != 0) {
-        add_event(VvEventKind::kPursuerCornerSpeed, m.MakePoint(t, s));
-        reinit = true;  // u_max(V) and its slope jump: restart the multistep history
-      }
-      if (roots_found[kEvaderCorner] != 0) {
-        add_event(VvEventKind::kEvaderCornerSpeed, m.MakePoint(t, s));
-        reinit = true;
-      }
-      for (int i = kBoxPMin; i <= kBoxQMax && !done; ++i) {
-        if (roots_found[i] == 0) continue;
-        static const char* const kSides[] = {"p_min_ft", "p_max_ft", "q_min_ft", "q_max_ft"};
-        const VvTrajectoryPoint pt = m.MakePoint(t, s);
-        fail(VvTermination::kLeftBox, Status::kOutOfDomain,
-             std::string("the trajectory left the (p, q) domain box through ") + kSides[i - kBoxPMin] +
-                 " at t = " + std::to_string(t) + " s (p = " + std::to_string(pt.p_ft) +
-                 " ft, q = " + std::to_string(pt.q_ft) + " ft)");
-      }
-      for (int i = kPursuerSlow; i <= kEvaderFast && !done; ++i) {
-        if (roots_found[i] == 0) continue;
-        // On the root the speed equals the limit to CVODE's root tolerance: report it.
-        const double limit[] = {m.pursuer_min_speed, m.pursuer_max_speed, m.evader_min_speed, m.evader_max_speed};
-        static const char* const kWhat[] = {
-            "the pursuer's speed x5 fell to the minimum speed", "the pursuer's speed x5 reached Mach max_mach",
-            "the evader's speed x6 fell to the minimum speed", "the evader's speed x6 reached Mach max_mach"};
-        std::ostringstream os;
-        os << kWhat[i - kPursuerSlow] << " (" << limit[i - kPursuerSlow] << " ft/s) at t = " << t
-           << " s: the model is valid only within (min speed, Mach max_mach]";
-        fail(VvTermination::kSpeedOutOfRange, Status::kOutOfDomain, os.str());
-      }
-      if (reinit && !done) restart(t);
-    } else if (flag == CV_TSTOP_RETURN) {
-      if (!advance_plan(t)) {
-        traj.termination = VvTermination::kHorizon;
-        done = true;
-      }
-    }
-    if (t <= t_end) {
-      done = true;
-    }
-    if (!done && common.horizon_s > 0.0) run.Progress(std::min(1.0, -t / common.horizon_s));
-  }
-  if (traj.samples.back().t_s != t) add_sample(m.MakePoint(t, s));
+        if (found[kEvaderCorner] != 0) {
+          out.AddEvent(VvEventKind::kEvaderCornerSpeed, out.MakePoint(t));
+          reinit = true;
+        }
+        out.LeftBox(t, found + kBoxPMin);
+        for (int i = kPursuerSlow; i <= kEvaderFast && !out.done(); ++i) {
+          if (found[i] == 0) continue;
+          // On the root the speed equals the limit to CVODE's root tolerance: report it.
+          const double limit[] = {m.pursuer_min_speed, m.pursuer_max_speed, m.evader_min_speed, m.evader_max_speed};
+          static const char* const kWhat[] = {
+              "the pursuer's speed x5 fell to the minimum speed", "the pursuer's speed x5 reached Mach max_mach",
+              "the evader's speed x6 fell to the minimum speed", "the evader's speed x6 reached Mach max_mach"};
+          std::ostringstream os;
+          os << kWhat[i - kPursuerSlow] << " (" << limit[i - kPursuerSlow] << " ft/s) at t = " << t
+             << " s: the model is valid only within (min speed, Mach max_mach]";
+          out.Fail(VvTermination::kSpeedOutOfRange, Status::kOutOfDomain, os.str());
+        }
+        return reinit;
+      },
+      "the arcs chatter");
   return traj;
 }
 
