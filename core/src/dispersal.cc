@@ -15,9 +15,6 @@ namespace pkbarrier {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// Two end points at neighbouring ν belong to the same branch when their contour angles
-// differ by less than this (the grid step moves a root by ≲ 0.05 rad).
-constexpr double kBranchContinuityRad = 0.3;
 // A sign change of the crossing heading larger than this is the ±π wrap, not a zero.
 constexpr double kWrapJumpRad = M_PI / 2.0;
 
@@ -136,14 +133,8 @@ DispersalResult FindDispersalPoint(const CvGame& game, const DispersalOptions& o
   }
   for (std::size_t i = 0; i + 1 < grid.size(); ++i) {
     for (const Sample& a : grid[i]) {
-      const Sample* b = nullptr;
-      for (const Sample& c : grid[i + 1]) {
-        if (std::abs(c.theta - a.theta) < kBranchContinuityRad &&
-            (!b || std::abs(c.theta - a.theta) < std::abs(b->theta - a.theta))) {
-          b = &c;
-        }
-      }
-      if (!b || !std::isfinite(a.g) || !std::isfinite(b->g) || (a.g > 0.0) == (b->g > 0.0)) continue;
+      const Sample* b = detail::NextOnBranch(grid[i + 1], a.theta);
+      if (!b || !detail::ChangesSign(a.g, b->g)) continue;
       double hint = a.theta;
       auto g = [&](double nu) {
         SingularArcCandidate c;

@@ -13,9 +13,6 @@ namespace pkbarrier {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// Neighbouring ν samples follow one branch when their contour angles differ by less
-// than this (as in dispersal.cc).
-constexpr double kBranchContinuityRad = 0.3;
 // A sign change of the crossing heading larger than this is the ±π wrap or a jump to
 // another crossing, not a zero.
 constexpr double kJumpRad = M_PI / 2.0;
@@ -197,13 +194,7 @@ VvDispersalResult FindVvDispersalPoint(const VvGame& game, const VvDispersalOpti
   std::vector<Root> roots;
   for (std::size_t i = 0; i + 1 < grid.size(); ++i) {
     for (const Sample& a : grid[i]) {
-      const Sample* b = nullptr;
-      for (const Sample& c : grid[i + 1]) {
-        if (std::abs(c.theta - a.theta) < kBranchContinuityRad &&
-            (!b || std::abs(c.theta - a.theta) < std::abs(b->theta - a.theta))) {
-          b = &c;
-        }
-      }
+      const Sample* b = detail::NextOnBranch(grid[i + 1], a.theta);
       if (!b || !detail::BracketsZero(a.psi, b->psi, kJumpRad)) continue;
       double hint = a.theta;
       std::vector<EndPoint> inner;
