@@ -7,6 +7,7 @@
 
 #include "pkbarrier/api/analysis.h"
 #include "pkbarrier/api/request.h"
+#include "api_test_util.h"
 #include "test_util.h"
 
 namespace pkbarrier::api {
@@ -34,31 +35,6 @@ json Air3d(const std::string& kind) {
     doc["capture_region"] = computation;
   }
   return doc;
-}
-
-std::vector<Violation> Violations(const json& doc) {
-  auto r = ParseAnalysisRequest(doc.dump(), Limits{});
-  EXPECT_FALSE(r.has_value()) << doc.dump();
-  return r.has_value() ? std::vector<Violation>{} : r.error();
-}
-
-::testing::AssertionResult HasViolation(const std::vector<Violation>& vs, const std::string& field,
-                                        const std::string& rule_part) {
-  for (const Violation& v : vs) {
-    if (v.field == field && v.rule.find(rule_part) != std::string::npos) return ::testing::AssertionSuccess();
-  }
-  auto failure = ::testing::AssertionFailure() << "no violation at '" << field << "' containing '" << rule_part << "':";
-  for (const Violation& v : vs) failure << "\n  " << FormatViolation(v);
-  return failure;
-}
-
-AnalysisRequest ParseOk(const json& doc) {
-  auto r = ParseAnalysisRequest(doc.dump(), Limits{});
-  if (!r.has_value()) {
-    for (const Violation& v : r.error()) ADD_FAILURE() << FormatViolation(v);
-    return {};
-  }
-  return r.value();
 }
 
 TEST(CaptureKinds, BadInputNamesTheFieldAndTheRule) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "pkbarrier/game.h"
+#include "api_test_util.h"
 #include "test_util.h"
 
 namespace pkbarrier::api {
@@ -22,48 +23,11 @@ json Minimal(const std::string& kind) {
           {"game", {{"pursuer", {{"speed_ft_s", 850}}}, {"evader", {{"speed_ft_s", 780}}}}}};
 }
 
-Expected<AnalysisRequest, std::vector<Violation>> Parse(const json& doc) {
-  return ParseAnalysisRequest(doc.dump(), Limits{});
-}
-
-AnalysisRequest ParseOk(const json& doc) {
-  auto r = Parse(doc);
-  if (!r.has_value()) {
-    for (const Violation& v : r.error()) ADD_FAILURE() << FormatViolation(v);
-    return {};
-  }
-  return r.value();
-}
-
-std::vector<Violation> Violations(const std::string& body) {
-  auto r = ParseAnalysisRequest(body, Limits{});
-  EXPECT_FALSE(r.has_value()) << body.substr(0, 200);
-  return r.has_value() ? std::vector<Violation>{} : r.error();
-}
-std::vector<Violation> Violations(const json& doc) { return Violations(doc.dump()); }
-
-// Expects a violation at `field` whose rule contains `rule_part`; returns it.
-::testing::AssertionResult HasViolation(const std::vector<Violation>& vs, const std::string& field,
-                                        const std::string& rule_part) {
-  for (const Violation& v : vs) {
-    if (v.field == field && v.rule.find(rule_part) != std::string::npos) return ::testing::AssertionSuccess();
-  }
-  auto failure = ::testing::AssertionFailure() << "no violation at '" << field << "' with rule containing '"
-                                               << rule_part << "'; got:";
-  for (const Violation& v : vs) failure << "\n  " << FormatViolation(v);
-  return failure;
-}
-
 const Violation* Find(const std::vector<Violation>& vs, const std::string& field) {
   for (const Violation& v : vs) {
     if (v.field == field) return &v;
   }
   return nullptr;
-}
-
-json With(json doc, const std::string& pointer, json value) {
-  doc[json::json_pointer(pointer)] = std::move(value);
-  return doc;
 }
 
 // ---- accepted requests ------------------------------------------------------------------

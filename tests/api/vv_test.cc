@@ -9,6 +9,7 @@
 #include "pkbarrier/api/analysis.h"
 #include "pkbarrier/api/request.h"
 #include "pkbarrier/vv_game.h"
+#include "api_test_util.h"
 #include "test_util.h"
 
 namespace pkbarrier::api {
@@ -61,37 +62,6 @@ json Reduced(const std::string& kind) {
   json doc = Vv(kind);
   doc["game"]["pursuer"]["aircraft"] = NoSpeedDynamics();
   doc["game"]["evader"]["aircraft"] = NoSpeedDynamics();
-  return doc;
-}
-
-AnalysisRequest ParseOk(const json& doc) {
-  auto r = ValidateAnalysisRequest(doc);
-  if (!r.has_value()) {
-    for (const Violation& v : r.error()) ADD_FAILURE() << FormatViolation(v);
-    return {};
-  }
-  return r.value();
-}
-
-std::vector<Violation> Violations(const json& doc) {
-  auto r = ValidateAnalysisRequest(doc);
-  EXPECT_FALSE(r.has_value()) << doc.dump();
-  return r.has_value() ? std::vector<Violation>{} : r.error();
-}
-
-::testing::AssertionResult HasViolation(const std::vector<Violation>& vs, const std::string& field,
-                                        const std::string& rule_part) {
-  for (const Violation& v : vs) {
-    if (v.field == field && v.rule.find(rule_part) != std::string::npos) return ::testing::AssertionSuccess();
-  }
-  auto failure = ::testing::AssertionFailure() << "no violation at '" << field << "' with rule containing '"
-                                               << rule_part << "'; got:";
-  for (const Violation& v : vs) failure << "\n  " << FormatViolation(v);
-  return failure;
-}
-
-json With(json doc, const std::string& pointer, json value) {
-  doc[json::json_pointer(pointer)] = std::move(value);
   return doc;
 }
 
