@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "pkbarrier/capture/capture_region.h"
+#include "air3d_fixture.h"
 #include "test_util.h"
 
 namespace pkbarrier::capture {
@@ -91,24 +92,11 @@ TEST(CaptureRegionTest, Air3dSolveIsSymmetricAndConverges) {
   // The game of two identical cars (circle R = 5): the region is mirror-symmetric,
   // V(X, Y, ψ) = V(X, −Y, −ψ), and stops growing (Merz: by t ≈ 2.8).
   levelset::CvGameParameters game;  // speeds 5, turn rates 1
-  CaptureTarget target;
-  target.shape = TargetShape::kCircle;
-  target.radius_ft = 5.0;
-  CaptureGridSpec spec;
-  spec.x_min_ft = -6.0;
-  spec.x_max_ft = 20.0;
-  spec.x_nodes = 27;
-  spec.y_min_ft = -10.0;
-  spec.y_max_ft = 10.0;
-  spec.y_nodes = 21;
-  spec.psi_nodes = 24;
-  levelset::LevelSetOptions solver;
-  solver.spatial = levelset::SpatialScheme::kEno2;
-  solver.time = levelset::TimeScheme::kRk2;
-  solver.horizon = 6.0;
+  const CaptureTarget target = Air3dTarget();
+  const CaptureGridSpec spec = Air3dGrid(27, 21, 24);
+  levelset::LevelSetOptions solver = Air3dSolver(6.0);
   solver.convergence = levelset::ConvergenceCriterion::kZeroLevelSet;
   solver.convergence_window = 0.5;
-  solver.threads = 2;
   const CaptureRegion r = ComputeCaptureRegion(game, target, spec, solver, RunContext{});
   ASSERT_EQ(r.summary.status, Status::kOk) << r.summary.message;
   EXPECT_TRUE(r.summary.converged);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "pkbarrier/capture/engagement.h"
+#include "air3d_fixture.h"
 #include "test_util.h"
 
 namespace pkbarrier::capture {
@@ -106,21 +107,9 @@ TEST(EngagementTest, OptimalFeedbackOnAir3d) {
   // feedback against every E strategy; one well outside escapes E's optimal feedback
   // against every P strategy.
   const levelset::CvGameParameters g = Game(5, 5, 1, 1);
-  const CaptureTarget target = Circle(5.0);
-  CaptureGridSpec spec;
-  spec.x_min_ft = -6.0;
-  spec.x_max_ft = 20.0;
-  spec.x_nodes = 53;
-  spec.y_min_ft = -10.0;
-  spec.y_max_ft = 10.0;
-  spec.y_nodes = 41;
-  spec.psi_nodes = 48;
-  levelset::LevelSetOptions solver;
-  solver.spatial = levelset::SpatialScheme::kEno2;
-  solver.time = levelset::TimeScheme::kRk2;
-  solver.horizon = 3.0;
-  solver.threads = 2;
-  const CaptureRegion region = ComputeCaptureRegion(g, target, spec, solver, RunContext{});
+  const CaptureTarget target = Air3dTarget();
+  const CaptureRegion region =
+      ComputeCaptureRegion(g, target, Air3dGrid(53, 41, 48), Air3dSolver(3.0), RunContext{});
   ASSERT_EQ(region.summary.status, Status::kOk);
   const EBodyState inside{9.0, 0.5, kPi};  // ahead of E, head-on: inside the barrier (Merz tip 17.8)
   const EBodyState outside{-2.0, 9.0, 0.0};   // abeam, same heading, at ~9 ft: outside
