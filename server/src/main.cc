@@ -45,6 +45,10 @@ int main(int argc, char** argv) {
     return pkbarrier::cli::kExitBadInput;
   }
   const std::string& command = args[0];
+  if (command == "analyze" && args.size() == 2 && (args[1] == "--help" || args[1] == "-h")) {
+    std::cout << kUsage;  // not a request file named --help
+    return pkbarrier::cli::kExitOk;
+  }
   if (command == "analyze") {
     return pkbarrier::cli::RunAnalyzeCommand({args.begin() + 1, args.end()}, std::cin, std::cout, std::cerr);
   }

@@ -221,6 +221,9 @@ TEST(Cli, Dispatcher) {
   EXPECT_NE(unknown.err.find("usage: pkbarrier"), std::string::npos);
   EXPECT_EQ(RunCli("").exit_code, 2);
   EXPECT_EQ(RunCli("analyze a.json b.json").exit_code, 2);
+  const CliRun analyze_help = RunCli("analyze --help");
+  EXPECT_EQ(analyze_help.exit_code, 0);
+  EXPECT_NE(analyze_help.out.find("analyze [FILE|-]"), std::string::npos);
 }
 
 }  // namespace
