@@ -34,7 +34,8 @@ bool ReadAxis(Object& grid, const std::string& key, bool required, double* min, 
   return ok;
 }
 
-void ReadGrid(Object& parent, const GameRequest& game, capture::CaptureGridSpec* g) {
+void ReadGrid(Object& parent, const GameRequest& game, CaptureComputationRequest* computation) {
+  capture::CaptureGridSpec* g = &computation->grid;
   const bool circle = game.target.shape == capture::TargetShape::kCircle;
   const json* v = GetObject(parent, "grid", circle);
   if (!v) {
@@ -54,6 +55,8 @@ void ReadGrid(Object& parent, const GameRequest& game, capture::CaptureGridSpec*
     p.RejectUnknown();
     if (lo_ok && hi_ok) {
       g->psi_periodic = false;
+      computation->psi_min_deg = lo;
+      computation->psi_max_deg = hi;
       g->psi_min_rad = lo * kPi / 180.0;
       g->psi_max_rad = hi * kPi / 180.0;
     }
@@ -87,7 +90,7 @@ void ReadScheme(Object& parent, CaptureSchemeRequest* s) {
 }
 
 void ReadComputation(Object& parent, const GameRequest& game, CaptureComputationRequest* c) {
-  ReadGrid(parent, game, &c->grid);
+  ReadGrid(parent, game, c);
   ReadScheme(parent, &c->scheme);
   const bool horizon_ok = ReadNumber(parent, "horizon_s", OpenClosed(0.0, kMaxHorizonS), &c->horizon_s);
   if (const json* v = GetObject(parent, "convergence")) {
@@ -242,7 +245,7 @@ json CanonicalCaptureComputation(const CaptureComputationRequest& c) {
   json grid = {{"x_ft", {{"min", g.x_min_ft}, {"max", g.x_max_ft}, {"nodes", g.x_nodes}}},
                {"y_ft", {{"min", g.y_min_ft}, {"max", g.y_max_ft}, {"nodes", g.y_nodes}}},
                {"psi_nodes", g.psi_nodes}};
-  if (!g.psi_periodic) grid["psi_deg"] = {{"min", g.psi_min_rad * 180.0 / kPi}, {"max", g.psi_max_rad * 180.0 / kPi}};
+  if (!g.psi_periodic) grid["psi_deg"] = {{"min", c.psi_min_deg}, {"max", c.psi_max_deg}};
   const CaptureSchemeRequest& s = c.scheme;
   return {{"grid", grid},
           {"scheme",

@@ -110,6 +110,12 @@ TEST(CaptureKinds, CanonicalFormReparsesToItself) {
     EXPECT_EQ(Canonicalize(ParseOk(canonical)), canonical) << kind;
     EXPECT_EQ(canonical["game"]["target"], json({{"type", "circle"}, {"radius_ft", 5.0}}));
   }
+  // A narrowed ψ range keeps its degrees exactly (deg → rad → deg would not round-trip).
+  json narrowed = Air3d("capture_region");
+  narrowed["grid"]["psi_deg"] = {{"min", -71.3}, {"max", 83.7}};
+  const json canonical_narrowed = Canonicalize(ParseOk(narrowed));
+  EXPECT_EQ(canonical_narrowed["grid"]["psi_deg"]["min"], -71.3);
+  EXPECT_EQ(Canonicalize(ParseOk(canonical_narrowed)), canonical_narrowed);
   // The pk target of the level-set kinds names its type and δ (default 2°).
   json pk = {{"kind", "capture_region"},
              {"game", {{"pursuer", {{"speed_ft_s", 850}}}, {"evader", {{"speed_ft_s", 780}}}, {"target", {{"pk", 0.5}}}}}};

@@ -166,6 +166,8 @@ struct CaptureSchemeRequest {
 
 struct CaptureComputationRequest {
   capture::CaptureGridSpec grid;  // psi_periodic unless grid.psi_deg was given
+  // grid.psi_deg as given (the canonical form keeps degrees: deg → rad → deg is inexact).
+  double psi_min_deg = 0.0, psi_max_deg = 0.0;
   CaptureSchemeRequest scheme;
   double horizon_s = 30.0;
   levelset::ConvergenceCriterion convergence = levelset::ConvergenceCriterion::kZeroLevelSet;
