@@ -651,12 +651,13 @@ AnalysisRequest BandEndPointsRequestFor(const AnalysisRequest& partition) {
   return r;
 }
 
-AnalysisRequest CaptureRegionRequestFor(const AnalysisRequest& simulate) {
-  AnalysisRequest r;
-  r.kind = AnalysisKind::kCaptureRegion;
-  r.game = simulate.game;
-  r.capture_region.computation = simulate.simulate.value_function;
-  return r;
+AnalysisRequest CaptureRegionRequestFor(const AnalysisRequest& r) {
+  AnalysisRequest out;
+  out.kind = AnalysisKind::kCaptureRegion;
+  out.game = r.game;
+  out.capture_region.computation =
+      r.kind == AnalysisKind::kSimulate ? r.simulate.value_function : r.capture_region.computation;
+  return out;
 }
 
 json RunAnalysis(const AnalysisRequest& request, const RunContext& run) {

@@ -263,6 +263,11 @@ std::vector<Dependency> DependenciesOf(const api::AnalysisRequest& r) {
     add(api::BandEndPointsRequestFor(r), Dependency::Member::kEndPoints);
   } else if (r.kind == api::AnalysisKind::kSimulate && r.simulate.UsesValueFunction()) {
     add(api::CaptureRegionRequestFor(r), Dependency::Member::kCaptureRegion);
+  } else if (r.kind == api::AnalysisKind::kCaptureRegion) {
+    // A capture_region with other outputs shares the value function of the default-output
+    // request of the same computation (unless it is that request: then it is its own).
+    api::AnalysisRequest computation = api::CaptureRegionRequestFor(r);
+    if (ResultHash(computation) != ResultHash(r)) add(std::move(computation), Dependency::Member::kCaptureRegion);
   }
   return out;
 }

@@ -664,6 +664,33 @@ TEST(Server, SimulateReusesTheCachedValueFunction) {
   const auto parsed = api::ParseAnalysisRequest(kSimulate, api::Limits{});
   ASSERT_TRUE(parsed.has_value());
   EXPECT_EQ(json::parse(sim->body), api::RunAnalysis(parsed.value(), RunContext{}));
+  // A capture_region of the same computation with other outputs renders from the cached
+  // value function too, and so does a simulate after it (one value function per computation).
+  const std::string other_outputs = R"({"kind":"capture_region",)" PKB_AIR3D_GAME "," PKB_AIR3D_COMPUTATION
+                                    R"(,"slices":{"psi_deg":[0,90]},"probe":[[0,0,0]]})";
+  const double hits_before_outputs = Metric(c, "pkbarrier_cache_hits");
+  auto outputs = PostJson(c, "/v1/analyses", other_outputs, {{"Prefer", "wait=30"}});
+  ASSERT_TRUE(outputs);
+  ASSERT_EQ(outputs->status, 200) << outputs->body;
+  EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits_before_outputs + 1.0);
+  const auto parsed_outputs = api::ParseAnalysisRequest(other_outputs, api::Limits{});
+  ASSERT_TRUE(parsed_outputs.has_value());
+  EXPECT_EQ(json::parse(outputs->body), api::RunAnalysis(parsed_outputs.value(), RunContext{}));
+  // The other way round, for a new computation: other outputs first, then a simulate.
+  const std::string computation2 =
+      R"("grid":{"x_ft":{"min":-6,"max":20,"nodes":27},"y_ft":{"min":-10,"max":10,"nodes":21},"psi_nodes":24},"horizon_s":2.5)";
+  auto first2 = PostJson(c, "/v1/analyses", R"({"kind":"capture_region",)" PKB_AIR3D_GAME "," + computation2 +
+                                                R"(,"slices":{"psi_deg":[45]}})",
+                         {{"Prefer", "wait=30"}});
+  ASSERT_TRUE(first2);
+  ASSERT_EQ(first2->status, 200) << first2->body;
+  const double hits_before_sim2 = Metric(c, "pkbarrier_cache_hits");
+  auto sim2 = PostJson(c, "/v1/analyses", R"({"kind":"simulate",)" PKB_AIR3D_GAME R"(,"capture_region":{)" + computation2 +
+                                              R"(},"start":{"x_ft":9,"y_ft":0.5,"psi_rad":3.14159},"horizon_s":10})",
+                       {{"Prefer", "wait=30"}});
+  ASSERT_TRUE(sim2);
+  ASSERT_EQ(sim2->status, 200) << sim2->body;
+  EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits_before_sim2 + 1.0);
   // Bodies go out as stored even to a client that takes brotli (response_body.h): no
   // quality-11 compression of a result per request.
   auto plain = c.Get(sim->get_header_value("Content-Location").c_str(), {{"Accept-Encoding", "br, gzip"}});

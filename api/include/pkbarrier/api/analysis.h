@@ -49,8 +49,9 @@ struct AnalysisIntermediates {
 AnalysisRequest DispersalRequestFor(const AnalysisRequest& partition);
 AnalysisRequest BandEndPointsRequestFor(const AnalysisRequest& partition);
 // The capture_region request (same game and computation, default outputs) whose value
-// function a simulate with an optimal strategy uses.
-AnalysisRequest CaptureRegionRequestFor(const AnalysisRequest& simulate);
+// function a simulate with an optimal strategy uses, or a capture_region with other outputs
+// (slices, probes, values) renders: one value function per computation.
+AnalysisRequest CaptureRegionRequestFor(const AnalysisRequest& simulate_or_capture_region);
 
 // RunAnalysis that takes the intermediates in `given` instead of computing them (they
 // must be the results of the requests above, or of `request` itself for kinds endpoints
