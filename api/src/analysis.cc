@@ -259,13 +259,6 @@ DispersalOptions ToDispersalOptions(const AnalysisRequest& r) {
   return o;
 }
 
-// A RunContext whose progress is mapped onto [lo, hi] of the caller's.
-RunContext SubContext(const RunContext& run, double lo, double hi) {
-  RunContext sub = run;
-  sub.on_progress = [&run, lo, hi](double f) { run.Progress(lo + (hi - lo) * f); };
-  return sub;
-}
-
 void SetStatus(json* out, Status status, const std::string& message) {
   (*out)["status"] = StatusToString(status);
   (*out)["message"] = message;
@@ -280,7 +273,7 @@ void RunEndpoints(const AnalysisRequest& r, const CvGame& game, const RunContext
   const std::vector<double> nus = r.endpoints.nu.Values();
   const double split = r.endpoints.has_loci ? 0.5 : 1.0;
   std::shared_ptr<const EndPointSet> shared = given.end_points;
-  if (!shared) shared = std::make_shared<const EndPointSet>(FindEndPoints(game, nus, options, SubContext(run, 0.0, split)));
+  if (!shared) shared = std::make_shared<const EndPointSet>(FindEndPoints(game, nus, options, run.Within(0.0, split)));
   if (produced && shared->status != Status::kCancelled) produced->end_points = shared;
   const EndPointSet& set = *shared;
   SetStatus(out, set.status, set.message);
@@ -305,7 +298,7 @@ void RunEndpoints(const AnalysisRequest& r, const CvGame& game, const RunContext
   if (r.endpoints.loci_by_pk) {
     for (double& c : contours) c = SemiMinorFromPk(game.target.model, c);
   }
-  const std::vector<EndPointLocus> loci = EndPointLoci(game, nus, contours, options, SubContext(run, split, 1.0));
+  const std::vector<EndPointLocus> loci = EndPointLoci(game, nus, contours, options, run.Within(split, 1.0));
   if (run.Cancelled()) {
     SetStatus(out, Status::kCancelled, "cancelled");
     return;
@@ -359,7 +352,7 @@ void RunTrajectories(const AnalysisRequest& r, const CvGame& game, const VvGame*
       items.push_back(item);
     }
   } else {
-    const EndPointSet set = FindEndPoints(game, t.nu.Values(), ep_options, SubContext(run, 0.0, 0.1));
+    const EndPointSet set = FindEndPoints(game, t.nu.Values(), ep_options, run.Within(0.0, 0.1));
     if (set.status != Status::kOk) {
       SetStatus(out, set.status, set.message);
       (*out)["trajectories"] = json::array();
@@ -406,7 +399,7 @@ void RunTrajectories(const AnalysisRequest& r, const CvGame& game, const VvGame*
       const EndPoint& ep = item.end_point;
       const double n = static_cast<double>(items.size());
       const RunContext sub =
-          SubContext(run, 0.1 + 0.9 * static_cast<double>(i) / n, 0.1 + 0.9 * static_cast<double>(i + 1) / n);
+          run.Within(0.1 + 0.9 * static_cast<double>(i) / n, 0.1 + 0.9 * static_cast<double>(i + 1) / n);
       if (vv) {
         const VvTrajectory tr = vv_integrator->Integrate(
             *vv, ToVvState(ep.x, vv->pursuer_speed_tf_ft_s, vv->evader_speed_tf_ft_s), ToVvCostate(ep.lambda),
@@ -573,19 +566,19 @@ void RunPartition(const AnalysisRequest& r, const CvGame& game, const RunContext
   std::shared_ptr<const DispersalResult> dispersal = given.dispersal;
   if (!dispersal) {
     dispersal = std::make_shared<const DispersalResult>(
-        FindDispersalPoint(game, options.dispersal, SubContext(run, 0.0, 0.4)));
+        FindDispersalPoint(game, options.dispersal, run.Within(0.0, 0.4)));
   }
   std::shared_ptr<const EndPointSet> end_points = given.end_points;
   if (!end_points && dispersal->status == Status::kOk) {
     end_points = std::make_shared<const EndPointSet>(
-        FindEndPoints(game, options.band_nus, options.dispersal.end_points, SubContext(run, 0.4, 0.45)));
+        FindEndPoints(game, options.band_nus, options.dispersal.end_points, run.Within(0.4, 0.45)));
   }
   if (produced) {
     if (dispersal->status != Status::kCancelled) produced->dispersal = dispersal;
     if (end_points && end_points->status != Status::kCancelled) produced->end_points = end_points;
   }
   const PartitionResult p =
-      ComputePartition(game, options, SubContext(run, 0.45, 1.0), dispersal.get(), end_points.get());
+      ComputePartition(game, options, run.Within(0.45, 1.0), dispersal.get(), end_points.get());
   SetStatus(out, p.status, p.message);
   const BupCircle& b = p.bup;
   (*out)["bup_circle"] = {{"center_x1_ft", N(b.center_x1_ft, "bup.center_x1_ft")},

@@ -96,12 +96,6 @@ std::shared_ptr<const capture::CaptureRegion> ObtainRegion(const GameRequest& ga
                                     ResolveLevelSetOptions(c), run));
 }
 
-RunContext Scaled(const RunContext& run, double lo, double hi) {
-  RunContext sub = run;
-  sub.on_progress = [&run, lo, hi](double f) { run.Progress(lo + (hi - lo) * f); };
-  return sub;
-}
-
 }  // namespace
 
 std::string Base64(const unsigned char* data, std::size_t size) {
@@ -149,7 +143,7 @@ json LevelSetGameJson(const GameRequest& g, double altitude_ft) {
 void RunCaptureRegion(const AnalysisRequest& r, const RunContext& run, const AnalysisIntermediates& given,
                       AnalysisIntermediates* produced, json* out) {
   const CaptureRegionRequest& q = r.capture_region;
-  const auto region = ObtainRegion(r.game, q.computation, Scaled(run, 0.0, 0.95), given);
+  const auto region = ObtainRegion(r.game, q.computation, run.Within(0.0, 0.95), given);
   if (produced) produced->capture_region = region;
   const levelset::LevelSetSummary& s = region->summary;
   const capture::PAxisCapture axis = capture::PAxisInterval(*region);
@@ -230,7 +224,7 @@ void RunSimulate(const AnalysisRequest& r, const RunContext& run, const Analysis
   const SimulateRequest& q = r.simulate;
   std::shared_ptr<const capture::CaptureRegion> region;
   if (q.UsesValueFunction()) {
-    region = ObtainRegion(r.game, q.value_function, Scaled(run, 0.0, 0.9), given);
+    region = ObtainRegion(r.game, q.value_function, run.Within(0.0, 0.9), given);
     if (produced) produced->capture_region = region;
     if (region->summary.status != Status::kOk) {
       (*out)["status"] = StatusToString(region->summary.status);
@@ -246,7 +240,7 @@ void RunSimulate(const AnalysisRequest& r, const RunContext& run, const Analysis
   options.sample_spacing_s = q.sample_spacing_s;
   const capture::CaptureTarget target = ResolveCaptureTarget(r.game, q.value_function.scheme);
   const capture::EngagementResult e = capture::SimulateEngagement(
-      ResolveLevelSetGame(r.game), target, region.get(), q.start, options, Scaled(run, q.UsesValueFunction() ? 0.9 : 0.0, 1.0));
+      ResolveLevelSetGame(r.game), target, region.get(), q.start, options, run.Within(q.UsesValueFunction() ? 0.9 : 0.0, 1.0));
   (*out)["status"] = StatusToString(e.status);
   (*out)["message"] = e.message;
   if (e.status != Status::kOk) return;

@@ -36,6 +36,14 @@ struct RunContext {
   void Diagnostic(const std::string& message) const {
     if (on_diagnostic) on_diagnostic(message);
   }
+  // The context of one part of this computation: its progress f ∈ [0, 1] is reported as
+  // lo + (hi − lo)·f here; cancellation and diagnostics are this context's. Borrows *this,
+  // so it must not outlive it.
+  RunContext Within(double lo, double hi) const {
+    RunContext part = *this;
+    part.on_progress = [this, lo, hi](double f) { Progress(lo + (hi - lo) * f); };
+    return part;
+  }
 };
 
 }  // namespace pkbarrier
