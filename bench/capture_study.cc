@@ -33,15 +33,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
 // The chapter V game as the level-set kinds resolve it (api ResolveLevelSetGame).
-levelset::CvGameParameters ChapterFive() {
-  const CvGame g = ChapterFiveGame();
-  levelset::CvGameParameters p;
-  p.pursuer_speed = g.pursuer_speed_ft_s;
-  p.evader_speed = g.evader_speed_ft_s;
-  p.pursuer_max_turn = g.gravity_ft_s2 * g.pursuer_u_max / g.pursuer_speed_ft_s;
-  p.evader_max_turn = g.gravity_ft_s2 * g.evader_u_max / g.evader_speed_ft_s;
-  return p;
-}
+levelset::CvGameParameters ChapterFive() { return LevelSetGame(ChapterFiveGame()); }
 
 struct Config {
   std::string label;

@@ -113,7 +113,8 @@ std::string Base64(const unsigned char* data, std::size_t size) {
 }
 
 json LevelSetGameJson(const GameRequest& g, double altitude_ft) {
-  const levelset::CvGameParameters p = ResolveLevelSetGame(g);
+  const CvGame cv = ResolveGame(g);
+  const levelset::CvGameParameters p = capture::LevelSetGame(cv);
   json target;
   if (g.target.shape == capture::TargetShape::kCircle) {
     target = {{"type", "circle"}, {"radius_ft", g.target.radius_ft}};
@@ -127,7 +128,6 @@ json LevelSetGameJson(const GameRequest& g, double altitude_ft) {
               {"zero_contour_semi_minor_ft", m.zero_contour_semi_minor_ft},
               {"boresight_tolerance_deg", g.target.boresight_tolerance_deg}};
   }
-  const CvGame cv = ResolveGame(g);
   auto player = [](double speed, double u_max, double turn_rate) {
     return json{{"speed_ft_s", speed},
                 {"u_max", u_max},

@@ -743,15 +743,7 @@ CvGame ResolveGame(const GameRequest& g) {
   }
 }
 
-levelset::CvGameParameters ResolveLevelSetGame(const GameRequest& g) {
-  const CvGame game = ResolveGame(g);
-  levelset::CvGameParameters p;
-  p.pursuer_speed = game.pursuer_speed_ft_s;
-  p.evader_speed = game.evader_speed_ft_s;
-  p.pursuer_max_turn = game.gravity_ft_s2 * game.pursuer_u_max / game.pursuer_speed_ft_s;
-  p.evader_max_turn = game.gravity_ft_s2 * game.evader_u_max / game.evader_speed_ft_s;
-  return p;
-}
+levelset::CvGameParameters ResolveLevelSetGame(const GameRequest& g) { return capture::LevelSetGame(ResolveGame(g)); }
 
 capture::CaptureTarget ResolveCaptureTarget(const GameRequest& g, const CaptureSchemeRequest& scheme) {
   constexpr double kDegree = 3.14159265358979323846 / 180.0;

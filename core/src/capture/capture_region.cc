@@ -20,6 +20,15 @@ double LinearRoot(double a, double fa, double b, double fb) {
 
 }  // namespace
 
+levelset::CvGameParameters LevelSetGame(const CvGame& game) {
+  levelset::CvGameParameters p;
+  p.pursuer_speed = game.pursuer_speed_ft_s;
+  p.evader_speed = game.evader_speed_ft_s;
+  p.pursuer_max_turn = game.PursuerMaxTurnRate();
+  p.evader_max_turn = game.EvaderMaxTurnRate();
+  return p;
+}
+
 bool CaptureGridSpec::IsValid(std::string* error) const {
   std::ostringstream os;
   auto finite = [](double v) { return std::isfinite(v); };

@@ -37,11 +37,7 @@ constexpr bool kSanitized = false;
 TEST(ChapterFiveRegionTest, RearBoundIsXdsAndEngagementsAgree) {
   if (kSanitized) GTEST_SKIP() << "minutes under ASan; the air3D tests cover the same code";
   const CvGame cv = ChapterFiveGame();
-  levelset::CvGameParameters game;
-  game.pursuer_speed = cv.pursuer_speed_ft_s;
-  game.evader_speed = cv.evader_speed_ft_s;
-  game.pursuer_max_turn = cv.gravity_ft_s2 * cv.pursuer_u_max / cv.pursuer_speed_ft_s;
-  game.evader_max_turn = cv.gravity_ft_s2 * cv.evader_u_max / cv.evader_speed_ft_s;
+  const levelset::CvGameParameters game = LevelSetGame(cv);
   CaptureTarget target;
   target.contour = cv.target;
   target.boresight_tolerance_rad = 2.0 * kPi / 180.0;

@@ -20,12 +20,16 @@
 #include <vector>
 
 #include "pkbarrier/capture/capture_target.h"
+#include "pkbarrier/game.h"
 #include "pkbarrier/levelset/cv_game_hamiltonian.h"
 #include "pkbarrier/levelset/grid.h"
 #include "pkbarrier/levelset/level_set_solver.h"
 #include "pkbarrier/run_context.h"
 
 namespace pkbarrier::capture {
+
+// The level-set form of a CV game: its speeds and maximum turn rates ω = g·u_max/V.
+levelset::CvGameParameters LevelSetGame(const CvGame& game);
 
 struct CaptureGridSpec {
   double x_min_ft = -9000.0, x_max_ft = -1000.0;  // X range (both ends are nodes)
