@@ -37,11 +37,8 @@ bool ReadAxis(Object& grid, const std::string& key, bool required, double* min, 
 void ReadGrid(Object& parent, const GameRequest& game, CaptureComputationRequest* computation) {
   capture::CaptureGridSpec* g = &computation->grid;
   const bool circle = game.target.shape == capture::TargetShape::kCircle;
-  const json* v = GetObject(parent, "grid", circle);
-  if (!v) {
-    if (circle && !parent.Has("grid")) return;  // reported as required
-    return;
-  }
+  const json* v = GetObject(parent, "grid", circle);  // required (no default) for a circle
+  if (!v) return;
   Checker& c = parent.checker();
   Object o(*v, parent.Ptr("grid"), &c);
   bool ok = ReadAxis(o, "x_ft", circle, &g->x_min_ft, &g->x_max_ft, &g->x_nodes);
