@@ -454,12 +454,14 @@ void HttpServer::Routes() {
   });
 }
 
-void HttpServer::SendResult(httplib::Response& res, const std::string& hash, const CachedResult& result) {
+void HttpServer::SendResult(httplib::Response& res, const std::string& hash,
+                            const std::shared_ptr<const CachedResult>& cached) {
+  const CachedResult& result = *cached;
   res.set_header("Content-Location", "/v1/results/" + hash);
   res.set_header("ETag", "\"" + hash + "\"");
   if (result.status == "ok") {
     res.status = 200;
-    SetBody(res, result.body, kJson);
+    SetBody(res, std::shared_ptr<const std::string>(cached, &cached->body), kJson);  // shared, not copied
     return;
   }
   nlohmann::json problem = ProblemJson(422, "unsolvable", "The analysis has no solution",
@@ -499,7 +501,7 @@ void HttpServer::Analyses(const httplib::Request& req, httplib::Response& res) {
   SubmitOutcome out = service_->Submit(request.value(), request_id);
   switch (out.kind) {
     case SubmitOutcome::Kind::kCached:
-      SendResult(res, out.hash, *out.cached);
+      SendResult(res, out.hash, out.cached);
       return;
     case SubmitOutcome::Kind::kQueueFull:
       res.set_header("Retry-After", "1");
@@ -525,11 +527,17 @@ void HttpServer::Analyses(const httplib::Request& req, httplib::Response& res) {
   if (wait > 0 && snap.done()) {
     if (!applied.empty()) res.set_header("Preference-Applied", applied);
     if (snap.state == OperationState::kSucceeded) {
-      CachedResult result;
-      result.body = *snap.response;
-      const auto parsed = nlohmann::json::parse(result.body, nullptr, false);
-      result.status = parsed.is_discarded() ? "" : parsed.value("status", "");
-      result.message = parsed.is_discarded() ? "" : parsed.value("message", "");
+      // The worker cached the result with its status (RunOne): answer from that entry. Only a
+      // result the cache did not keep (larger than the cache, or already evicted) is re-read.
+      std::shared_ptr<const CachedResult> result = service_->PeekResult(out.hash);
+      if (!result) {
+        auto reread = std::make_shared<CachedResult>();
+        reread->body = *snap.response;
+        const auto parsed = nlohmann::json::parse(reread->body, nullptr, false);
+        reread->status = parsed.is_discarded() ? "" : parsed.value("status", "");
+        reread->message = parsed.is_discarded() ? "" : parsed.value("message", "");
+        result = std::move(reread);
+      }
       SendResult(res, out.hash, result);
     } else {
       SendProblemJson(res, snap.error.value_or(api::InternalProblem("operation failed")));

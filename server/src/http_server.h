@@ -83,7 +83,7 @@ class HttpServer {
   void PostBatch(const httplib::Request& req, httplib::Response& res);
   void GetBatch(const httplib::Request& req, httplib::Response& res);
   void BatchResults(const httplib::Request& req, httplib::Response& res);
-  void SendResult(httplib::Response& res, const std::string& hash, const CachedResult& result);
+  void SendResult(httplib::Response& res, const std::string& hash, const std::shared_ptr<const CachedResult>& result);
   bool TryHold();
   // TryHold for a streaming response; when refused, answers 503 + Retry-After itself.
   bool HoldStream(httplib::Response& res, const char* what);
