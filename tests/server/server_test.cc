@@ -57,6 +57,8 @@ const char kTrajectories[] =
     R"({"kind":"trajectories","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},)"
     R"("target":{"pk":0.5555555555555556}},"end_points":[{"nu":-0.05,"half_plane":"upper","branch":0}],)"
     R"("stop":{"q_crossing":1},"integration":{"horizon_s":30,"sample_spacing_s":0.5}})";
+// One request of each kind, for the tests that run every kind.
+const char* const kEveryKind[] = {kEndpoints, kTrajectories, kDispersal, kPartition, kCaptureRegion, kSimulate};
 // ~1.4 s of real numerics: for cancellation of a running worker.
 const char kSlowPartition[] =
     R"({"kind":"partition","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},)"
@@ -182,7 +184,7 @@ double Metric(httplib::Client& c, const std::string& series) {
 TEST(Server, EachKindVia202AndPoll) {
   TestServer s;
   auto c = s.Client();
-  for (const char* body : {kEndpoints, kTrajectories, kDispersal, kPartition, kCaptureRegion, kSimulate}) {
+  for (const char* body : kEveryKind) {
     auto r = PostJson(c, "/v1/analyses", body);
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 202) << r->body;
@@ -204,7 +206,7 @@ TEST(Server, EachKindVia202AndPoll) {
 TEST(Server, EachKindViaPreferWait) {
   TestServer s;
   auto c = s.Client();
-  for (const char* body : {kEndpoints, kTrajectories, kDispersal, kPartition, kCaptureRegion, kSimulate}) {
+  for (const char* body : kEveryKind) {
     auto r = PostJson(c, "/v1/analyses", body, {{"Prefer", "wait=20"}});
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 200) << r->body;
@@ -218,7 +220,7 @@ TEST(Server, EachKindViaPreferWait) {
 TEST(Server, EachKindViaLongPoll) {
   TestServer s;
   auto c = s.Client();
-  for (const char* body : {kEndpoints, kTrajectories, kDispersal, kPartition, kCaptureRegion, kSimulate}) {
+  for (const char* body : kEveryKind) {
     auto r = PostJson(c, "/v1/analyses", body);
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 202);
@@ -235,7 +237,7 @@ TEST(Server, EachKindViaLongPoll) {
 TEST(Server, EachKindViaServerSentEvents) {
   TestServer s;
   auto c = s.Client();
-  for (const char* body : {kEndpoints, kTrajectories, kDispersal, kPartition, kCaptureRegion, kSimulate}) {
+  for (const char* body : kEveryKind) {
     auto r = PostJson(c, "/v1/analyses", body);
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 202);
