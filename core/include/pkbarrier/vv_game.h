@@ -183,6 +183,21 @@ double VvArcControl(const VvGame& game, const VvState& x, const VvCostate& lambd
 // arcs chosen from the signs of the margins. Where a margin is exactly zero the bound
 // wins (the arcs agree there). Used for checks; the integrator follows located events.
 VvControls VvOptimalControls(const VvGame& game, const VvState& x, const VvCostate& lambda);
+// One player's optimum from its own costates, the law VvOptimalControls applies to each
+// player (and the level-set Hamiltonian, levelset/vv_game_hamiltonian.h, at every node):
+// `at` holds what depends on the speed only (computed once per speed), minimiser = P.
+struct VvPlayerAtSpeed {
+  VvPlayerAtSpeed(const VvPlayer& player, double gravity_ft_s2, double v_ft_s);
+  const VvPlayer* player;
+  double v, gravity, u_max, drag_control_derivative_at_max;
+};
+struct VvPlayerControl {
+  double u = 0.0;
+  VvControlArc arc = VvControlArc::kUpper;
+};
+VvPlayerControl VvPlayerOptimalControl(const VvPlayerAtSpeed& at, bool minimiser, double lambda_heading,
+                                       double lambda_speed);
+
 // H* = H at VvOptimalControls.
 double VvOptimalHamiltonian(const VvGame& game, const VvState& x, const VvCostate& lambda);
 

@@ -35,9 +35,11 @@
 
 #include "pkbarrier/capture/capture_region.h"
 #include "pkbarrier/capture/capture_target.h"
+#include "pkbarrier/capture/vv_capture_region.h"
 #include "pkbarrier/levelset/cv_game_hamiltonian.h"
 #include "pkbarrier/run_context.h"
 #include "pkbarrier/status.h"
+#include "pkbarrier/vv_game.h"
 
 namespace pkbarrier::capture {
 
@@ -73,10 +75,15 @@ struct EngagementSample {
   // The turn rates held over the step that starts here (rad/s).
   double pursuer_turn_rate_rad_s = 0.0, evader_turn_rate_rad_s = 0.0;
   double target_function_ft = 0.0;  // l at the E-body state (≤ 0: in the terminal set)
+  // The speeds (ft/s): constant in the CV game, the state's V_p, V_e in the VV game.
+  double pursuer_speed_ft_s = 0.0, evader_speed_ft_s = 0.0;
 };
 
 struct EngagementResult {
-  Status status = Status::kOk;  // kOk (captured or escaped), kCancelled
+  // kOk (captured or escaped), kCancelled; kOutOfDomain (VV only) when a speed left the
+  // validity box (the value function's speed range, or MinSpeed … MaxSpeed without one): the
+  // run stops at the last state inside it and message names the speed.
+  Status status = Status::kOk;
   std::string message;
   bool captured = false;
   double capture_time_s = 0.0;  // when captured: l's zero crossing, interpolated within the step
@@ -89,6 +96,17 @@ struct EngagementResult {
 EngagementResult SimulateEngagement(const levelset::CvGameParameters& game, const CaptureTarget& target,
                                     const CaptureRegion* value_function, const EBodyState& start,
                                     const EngagementOptions& options, const RunContext& context);
+
+// The variable-velocity engagement (thesis ch. VI; levelset/vv_game_hamiltonian.h): the
+// state (X, Y, ψ, V_p, V_e) evolves by the VV dynamics with each player's control u held over
+// a step. Strategies as above, in terms of u: optimal = the VV saddle-point controls of the
+// 5-D value function's gradient; hard_left/right = ±u_max(V); straight u = 0; the pursuit laws
+// command a turn rate, saturated at ω_max(V) = g u_max(V)/V and flown as u = ω V / g.
+// Throws as SimulateEngagement (value_function may be null unless a strategy is optimal).
+EngagementResult SimulateVvEngagement(const VvGame& game, const CaptureTarget& target,
+                                      const VvCaptureRegion* value_function, const EBodyState& start,
+                                      double pursuer_speed_ft_s, double evader_speed_ft_s,
+                                      const EngagementOptions& options, const RunContext& context);
 
 }  // namespace pkbarrier::capture
 
