@@ -18,12 +18,14 @@ add_library(pkbarrier_core
   src/levelset/derivatives.cc
   src/levelset/hamiltonian.cc
   src/levelset/cv_game_hamiltonian.cc
+  src/levelset/vv_game_hamiltonian.cc
   src/levelset/numerical_hamiltonian.cc
   src/levelset/time_integration.cc
   src/levelset/slab_pool.cc
   src/levelset/level_set_solver.cc
   src/capture/capture_target.cc
   src/capture/capture_region.cc
+  src/capture/vv_capture_region.cc
   src/capture/isosurface.cc
   src/capture/engagement.cc
 )
@@ -34,7 +36,8 @@ target_compile_features(pkbarrier_core PUBLIC cxx_std_17)
 # (levelset/simd_clones.h); AVX-512 brings FMA, which GCC would contract a·b + c into. Off, so
 # that every clone rounds as the baseline does: the same results on every machine.
 set_source_files_properties(
-  src/levelset/derivatives.cc src/levelset/cv_game_hamiltonian.cc src/levelset/level_set_solver.cc
+  src/levelset/derivatives.cc src/levelset/cv_game_hamiltonian.cc src/levelset/vv_game_hamiltonian.cc
+  src/levelset/level_set_solver.cc
   PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(pkbarrier_core
   PUBLIC Eigen3::Eigen

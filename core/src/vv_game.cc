@@ -34,19 +34,17 @@ double ControlGradient(const PlayerView& p, double g, double u) {
          p.lambda_speed * g / p.player->WeightLb() * p.player->DragControlDerivative(p.v, u);
 }
 
-// κ = s λ_V > 0 and D strictly convex in u: s·h(u) is strictly concave, H_u = 0 has the
-// player's optimum when it lies inside the bounds.
-bool InteriorCapable(const PlayerView& p) {
-  return p.s * p.lambda_speed > 0.0 && p.player->DragConvexInControl();
+void MarginsAt(const VvPlayerAtSpeed& at, double s, double lambda_heading, double lambda_speed, double* upper,
+               double* lower) {
+  const double kappa_plus = std::max(s * lambda_speed, 0.0);
+  const double turn = s * lambda_heading * at.gravity / at.v;
+  const double drag = kappa_plus * at.gravity / at.player->WeightLb() * at.drag_control_derivative_at_max;
+  *upper = turn - drag;
+  *lower = -turn - drag;
 }
 
 void Margins(const PlayerView& p, double g, double* upper, double* lower) {
-  const double m = p.player->MaxTurnControl(p.v);
-  const double kappa_plus = std::max(p.s * p.lambda_speed, 0.0);
-  const double turn = p.s * p.lambda_heading * g / p.v;
-  const double drag = kappa_plus * g / p.player->WeightLb() * p.player->DragControlDerivative(p.v, m);
-  *upper = turn - drag;
-  *lower = -turn - drag;
+  MarginsAt(VvPlayerAtSpeed(*p.player, g, p.v), p.s, p.lambda_heading, p.lambda_speed, upper, lower);
 }
 
 double ArcControl(const PlayerView& p, VvControlArc arc) {
@@ -58,15 +56,6 @@ double ArcControl(const PlayerView& p, VvControlArc arc) {
     case VvControlArc::kSingular: return 0.0;
   }
   return 0.0;
-}
-
-VvControlArc OptimalArc(const PlayerView& p, double g) {
-  double upper = 0.0, lower = 0.0;
-  Margins(p, g, &upper, &lower);
-  if (upper >= 0.0 && upper >= lower) return VvControlArc::kUpper;
-  if (lower >= 0.0) return VvControlArc::kLower;
-  return InteriorCapable(p) ? VvControlArc::kInterior
-                            : (upper >= lower ? VvControlArc::kUpper : VvControlArc::kLower);
 }
 
 // The bound's contribution to −∂H*/∂V on a bound arc: −H_u · du/dV with u = ±u_max(V).
@@ -304,12 +293,47 @@ double VvArcControl(const VvGame& game, const VvState& x, const VvCostate& l, bo
 
 VvControls VvOptimalControls(const VvGame& game, const VvState& x, const VvCostate& l) {
   const PlayerView p = Pursuer(game, x, l), e = Evader(game, x, l);
+  const VvPlayerControl up = VvPlayerOptimalControl(VvPlayerAtSpeed(game.pursuer, game.gravity_ft_s2, p.v), true,
+                                                    p.lambda_heading, p.lambda_speed);
+  const VvPlayerControl ue = VvPlayerOptimalControl(VvPlayerAtSpeed(game.evader, game.gravity_ft_s2, e.v), false,
+                                                    e.lambda_heading, e.lambda_speed);
   VvControls u;
-  u.pursuer_arc = OptimalArc(p, game.gravity_ft_s2);
-  u.evader_arc = OptimalArc(e, game.gravity_ft_s2);
-  u.pursuer = ArcControl(p, u.pursuer_arc);
-  u.evader = ArcControl(e, u.evader_arc);
+  u.pursuer_arc = up.arc;
+  u.evader_arc = ue.arc;
+  u.pursuer = up.u;
+  u.evader = ue.u;
   return u;
+}
+
+VvPlayerAtSpeed::VvPlayerAtSpeed(const VvPlayer& player_in, double gravity_ft_s2, double v_ft_s)
+    : player(&player_in),
+      v(v_ft_s),
+      gravity(gravity_ft_s2),
+      u_max(player_in.MaxTurnControl(v_ft_s)),
+      drag_control_derivative_at_max(player_in.DragControlDerivative(v_ft_s, u_max)) {}
+
+VvPlayerControl VvPlayerOptimalControl(const VvPlayerAtSpeed& at, bool minimiser, double lambda_heading,
+                                       double lambda_speed) {
+  const double s = minimiser ? -1.0 : 1.0;
+  double upper = 0.0, lower = 0.0;
+  MarginsAt(at, s, lambda_heading, lambda_speed, &upper, &lower);
+  VvPlayerControl c;
+  if (upper >= 0.0 && upper >= lower) {
+    c.arc = VvControlArc::kUpper;
+  } else if (lower >= 0.0) {
+    c.arc = VvControlArc::kLower;
+  } else if (s * lambda_speed > 0.0 && at.player->DragConvexInControl()) {
+    c.arc = VvControlArc::kInterior;
+  } else {
+    c.arc = upper >= lower ? VvControlArc::kUpper : VvControlArc::kLower;
+  }
+  switch (c.arc) {
+    case VvControlArc::kUpper: c.u = at.u_max; break;
+    case VvControlArc::kLower: c.u = -at.u_max; break;
+    case VvControlArc::kInterior: c.u = at.player->InteriorControl(at.v, lambda_heading, lambda_speed); break;
+    case VvControlArc::kSingular: c.u = 0.0; break;
+  }
+  return c;
 }
 
 double VvOptimalHamiltonian(const VvGame& game, const VvState& x, const VvCostate& l) {

@@ -65,9 +65,7 @@ bool CaptureRegion::InGrid(double x_ft, double y_ft, double psi_rad) const {
   const levelset::GridAxis& ay = grid.axis(kY);
   const levelset::GridAxis& ap = grid.axis(kPsi);
   if (!(x_ft >= ax.min && x_ft <= ax.max && y_ft >= ay.min && y_ft <= ay.max)) return false;
-  if (ap.boundary == levelset::BoundaryKind::kPeriodic) return std::isfinite(psi_rad);
-  const double wrapped = WrapAngle(psi_rad);
-  return wrapped >= ap.min && wrapped <= ap.max;
+  return HeadingOnAxis(ap, psi_rad);
 }
 
 void CaptureRegion::GradientAt(double x_ft, double y_ft, double psi_rad, double gradient[3]) const {
@@ -86,36 +84,44 @@ double CaptureRegion::CaptureVolume() const {
 }
 
 bool CaptureRegion::NearBoundary(double x_ft, double y_ft, double psi_rad, int cells) const {
-  const bool inside = ValueAt(x_ft, y_ft, psi_rad) <= 0.0;
-  const double x[3] = {x_ft, y_ft, WrapAngle(psi_rad)};
-  int nearest[3];
-  for (int d = 0; d < 3; ++d) {
+  return OtherSignNear(grid, values, {x_ft, y_ft, WrapAngle(psi_rad)}, ValueAt(x_ft, y_ft, psi_rad) <= 0.0, cells);
+}
+
+bool OtherSignNear(const levelset::Grid& grid, const std::vector<double>& values, const levelset::Grid::Point& x,
+                   bool inside, int cells) {
+  const int dims = grid.dims();
+  levelset::Grid::Index nearest{}, offset{}, idx{};
+  for (int d = 0; d < dims; ++d) {
     const levelset::GridAxis& a = grid.axis(d);
     const int i = static_cast<int>(std::lround((x[d] - a.min) / grid.spacing(d)));
     nearest[d] = a.boundary == levelset::BoundaryKind::kPeriodic ? ((i % a.nodes) + a.nodes) % a.nodes
                                                                   : std::clamp(i, 0, a.nodes - 1);
+    offset[d] = -cells;
   }
-  levelset::Grid::Index idx{};
-  for (int di = -cells; di <= cells; ++di) {
-    for (int dj = -cells; dj <= cells; ++dj) {
-      for (int dk = -cells; dk <= cells; ++dk) {
-        const int offsets[3] = {di, dj, dk};
-        bool on_grid = true;
-        for (int d = 0; d < 3; ++d) {
-          const levelset::GridAxis& a = grid.axis(d);
-          int i = nearest[d] + offsets[d];
-          if (a.boundary == levelset::BoundaryKind::kPeriodic) {
-            i = ((i % a.nodes) + a.nodes) % a.nodes;
-          } else if (i < 0 || i >= a.nodes) {
-            on_grid = false;
-          }
-          idx[static_cast<std::size_t>(d)] = i;
-        }
-        if (on_grid && (values[grid.FlatIndex(idx)] <= 0.0) != inside) return true;
+  while (true) {
+    bool on_grid = true;
+    for (int d = 0; d < dims; ++d) {
+      const levelset::GridAxis& a = grid.axis(d);
+      int i = nearest[d] + offset[d];
+      if (a.boundary == levelset::BoundaryKind::kPeriodic) {
+        i = ((i % a.nodes) + a.nodes) % a.nodes;
+      } else if (i < 0 || i >= a.nodes) {
+        on_grid = false;
       }
+      idx[d] = i;
     }
+    if (on_grid && (values[grid.FlatIndex(idx)] <= 0.0) != inside) return true;
+    int d = dims - 1;  // next offset, odometer order
+    while (d >= 0 && offset[d] == cells) offset[d--] = -cells;
+    if (d < 0) return false;
+    ++offset[d];
   }
-  return false;
+}
+
+bool HeadingOnAxis(const levelset::GridAxis& axis, double psi_rad) {
+  if (axis.boundary == levelset::BoundaryKind::kPeriodic) return std::isfinite(psi_rad);
+  const double wrapped = WrapAngle(psi_rad);
+  return wrapped >= axis.min && wrapped <= axis.max;
 }
 
 CaptureRegion ComputeCaptureRegion(const levelset::CvGameParameters& game, const CaptureTarget& target,

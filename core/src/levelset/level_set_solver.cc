@@ -66,6 +66,8 @@ bool LevelSetOptions::IsValid(std::string* error) const {
     os << "threads must be >= 0 (threads = " << threads << ")";
   } else if (max_steps < 1) {
     os << "max_steps must be >= 1 (max_steps = " << max_steps << ")";
+  } else if (!(std::isfinite(max_step) && max_step >= 0.0)) {
+    os << "max_step must be finite and >= 0 (max_step = " << max_step << ")";
   } else {
     return true;
   }
@@ -517,7 +519,8 @@ LevelSetSummary SolveReachableTube(const Grid& grid, const Hamiltonian& hamilton
   const TvdRungeKutta::StepSize step_size = [&](double rate) {
     if (!std::isfinite(rate)) return std::numeric_limits<double>::quiet_NaN();
     const double left = horizon - t;
-    const double dt = rate > 0.0 ? options.cfl / rate : left;
+    double dt = rate > 0.0 ? options.cfl / rate : left;
+    if (options.max_step > 0.0) dt = std::min(dt, options.max_step);
     last = dt >= left;
     return last ? left : dt;
   };

@@ -65,6 +65,15 @@ struct CaptureRegion {
   bool NearBoundary(double x_ft, double y_ft, double psi_rad, int cells) const;
 };
 
+// True if a node within `cells` nodes (per dimension, wrapping on periodic axes) of the node
+// nearest to x (grid coordinates, angles already wrapped to (−π, π]) has V ≤ 0 different from `inside`: the shared test behind
+// CaptureRegion::NearBoundary and VvCaptureRegion::NearBoundary.
+bool OtherSignNear(const levelset::Grid& grid, const std::vector<double>& values, const levelset::Grid::Point& x,
+                   bool inside, int cells);
+// True if the angle (any real, taken modulo 2π) lies on the axis: always for a periodic
+// axis, within [min, max] after wrapping to (−π, π] otherwise.
+bool HeadingOnAxis(const levelset::GridAxis& axis, double psi_rad);
+
 // Samples l on the grid and evolves V_τ = min(0, H) (level_set_solver.h) to
 // solver.horizon or convergence. Throws std::invalid_argument for an invalid spec,
 // target or solver options (callers validate first).

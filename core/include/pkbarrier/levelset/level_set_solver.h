@@ -96,6 +96,10 @@ struct LevelSetOptions {
   int threads = 0;
   // Limit on time steps, ≥ 1; exhausting it before the horizon is a kCflFailure.
   long max_steps = 1000000;
+  // Cap on Δτ, ≥ 0 (time units); 0 = none. A cap below the CFL step makes the step fixed:
+  // two runs whose CFL steps differ (e.g. a 5-D solve and the 3-D solve of one of its
+  // slices) then take the same steps, which is what an exact reduction check needs.
+  double max_step = 0.0;
 
   // Names the field, its value and the violated rule.
   bool IsValid(std::string* error) const;
