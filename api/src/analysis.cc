@@ -650,6 +650,11 @@ AnalysisRequest CaptureRegionRequestFor(const AnalysisRequest& r) {
   out.game = r.game;
   out.capture_region.computation =
       r.kind == AnalysisKind::kSimulate ? r.simulate.value_function : r.capture_region.computation;
+  const CaptureComputationRequest& c = out.capture_region.computation;
+  if (c.variable_velocity) {
+    out.game.pursuer.speed_ft_s = 0.5 * (c.pursuer_speed.min_ft_s + c.pursuer_speed.max_ft_s);
+    out.game.evader.speed_ft_s = 0.5 * (c.evader_speed.min_ft_s + c.evader_speed.max_ft_s);
+  }
   return out;
 }
 
@@ -668,14 +673,15 @@ json RunAnalysisWith(const AnalysisRequest& request, const RunContext& run,
   const bool level_set = request.kind == AnalysisKind::kCaptureRegion || request.kind == AnalysisKind::kSimulate;
   std::optional<VvGame> vv;
   if (request.game.IsVariableVelocity()) {
-    // Validation admits only endpoints, trajectories and dispersal with this model.
-    if (level_set || request.kind == AnalysisKind::kPartition) {
-      throw InternalError(std::string("kind ") + AnalysisKindToString(request.kind) +
-                          " has no variable-velocity method (a validation bug)");
+    // Validation admits every kind but partition with this model.
+    if (request.kind == AnalysisKind::kPartition) {
+      throw InternalError("kind partition has no variable-velocity method (a validation bug)");
     }
     vv.emplace(ResolveVvGame(request.game));
     out["model"] = request.game.model;  // the CV documents of v1 carry no such key
-    out["game"] = VvGameJson(*vv, request.game.altitude_ft);
+    // The level-set kinds: the speeds, turn limits and target at the start speeds.
+    out["game"] = level_set ? LevelSetGameJson(request.game, request.game.altitude_ft)
+                            : VvGameJson(*vv, request.game.altitude_ft);
   } else {
     out["game"] = level_set ? LevelSetGameJson(request.game, request.game.altitude_ft)
                             : GameJson(game, request.game.altitude_ft);

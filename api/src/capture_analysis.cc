@@ -11,6 +11,7 @@
 #include "pkbarrier/capture/capture_region.h"
 #include "pkbarrier/capture/engagement.h"
 #include "pkbarrier/capture/isosurface.h"
+#include "pkbarrier/capture/vv_capture_region.h"
 #include "pkbarrier/status.h"
 
 namespace pkbarrier::api {
@@ -88,12 +89,36 @@ json CaptureGridJson(const capture::CaptureRegion& region) {
           {"layout", "value[(i_x * y_nodes + i_y) * psi_nodes + i_psi]"}};
 }
 
-std::shared_ptr<const capture::CaptureRegion> ObtainRegion(const GameRequest& game, const CaptureComputationRequest& c,
-                                                           const RunContext& run, const AnalysisIntermediates& given) {
-  if (given.capture_region) return given.capture_region;
-  return std::make_shared<const capture::CaptureRegion>(
-      capture::ComputeCaptureRegion(ResolveLevelSetGame(game), ResolveCaptureTarget(game, c.scheme), c.grid,
-                                    ResolveLevelSetOptions(c), run));
+// The value function of a computation: the CV region, or the VV 5-D one with its 3-D slice
+// at the start speeds (game.*.speed_ft_s). `region` is what the 3-D outputs read.
+struct ValueFunction {
+  std::shared_ptr<const capture::VvCaptureRegion> vv;  // variable_velocity only
+  std::shared_ptr<const capture::CaptureRegion> region;
+  const levelset::LevelSetSummary& summary() const { return vv ? vv->summary : region->summary; }
+};
+
+ValueFunction ObtainValueFunction(const GameRequest& game, const CaptureComputationRequest& c, const RunContext& run,
+                                  const AnalysisIntermediates& given, AnalysisIntermediates* produced) {
+  ValueFunction f;
+  if (c.variable_velocity) {
+    f.vv = given.vv_capture_region;
+    if (!f.vv) {
+      f.vv = std::make_shared<const capture::VvCaptureRegion>(capture::ComputeVvCaptureRegion(
+          ResolveVvGame(game), ResolveCaptureTarget(game, c.scheme), ResolveVvCaptureGrid(c), ResolveLevelSetOptions(c), run));
+    }
+    if (produced) produced->vv_capture_region = f.vv;
+    if (f.vv->summary.status == Status::kOk) {
+      f.region = std::make_shared<const capture::CaptureRegion>(f.vv->SliceAtSpeeds(game.pursuer.speed_ft_s, game.evader.speed_ft_s));
+    }
+    return f;
+  }
+  f.region = given.capture_region;
+  if (!f.region) {
+    f.region = std::make_shared<const capture::CaptureRegion>(capture::ComputeCaptureRegion(
+        ResolveLevelSetGame(game), ResolveCaptureTarget(game, c.scheme), c.grid, ResolveLevelSetOptions(c), run));
+  }
+  if (produced) produced->capture_region = f.region;
+  return f;
 }
 
 }  // namespace
@@ -143,20 +168,35 @@ json LevelSetGameJson(const GameRequest& g, double altitude_ft) {
 void RunCaptureRegion(const AnalysisRequest& r, const RunContext& run, const AnalysisIntermediates& given,
                       AnalysisIntermediates* produced, json* out) {
   const CaptureRegionRequest& q = r.capture_region;
-  const auto region = ObtainRegion(r.game, q.computation, run.Within(0.0, 0.95), given);
-  if (produced) produced->capture_region = region;
-  const levelset::LevelSetSummary& s = region->summary;
-  const capture::PAxisCapture axis = capture::PAxisInterval(*region);
+  const ValueFunction f = ObtainValueFunction(r.game, q.computation, run.Within(0.0, 0.95), given, produced);
+  const levelset::LevelSetSummary& s = f.summary();
   (*out)["status"] = StatusToString(s.status);
-  (*out)["message"] = CaptureMessage(*region, axis);
-  (*out)["grid"] = CaptureGridJson(*region);
   (*out)["time"] = {{"horizon_s", q.computation.horizon_s},
                     {"t_reached_s", s.t_reached},
                     {"converged", s.converged},
                     {"steps", s.steps},
                     {"termination", levelset::TerminationToString(s.termination)}};
   if (s.converged) (*out)["time"]["converged_at_s"] = s.converged_at;
-  if (s.status != Status::kOk) return;  // a cancelled or failed solve has no region to read
+  if (f.region) (*out)["grid"] = CaptureGridJson(*f.region);
+  if (s.status != Status::kOk) {  // a cancelled or failed solve has no region to read
+    (*out)["message"] = s.message;
+    return;
+  }
+  const std::shared_ptr<const capture::CaptureRegion>& region = f.region;
+  const capture::PAxisCapture axis = capture::PAxisInterval(*region);
+  (*out)["message"] = CaptureMessage(*region, axis);
+  if (f.vv) {
+    // The 5-D grid's speed axes (grid order V_p, V_e, X, Y, ψ) and the slice's speeds.
+    (*out)["grid"]["pursuer_speed_ft_s"] = AxisJson(f.vv->grid, 0, kFtQuantum);
+    (*out)["grid"]["evader_speed_ft_s"] = AxisJson(f.vv->grid, 1, kFtQuantum);
+    (*out)["grid"]["layout"] =
+        "value[(((i_pursuer_speed * evader_speed_nodes + i_evader_speed) * x_nodes + i_x) * y_nodes + i_y) * psi_nodes + i_psi]";
+    (*out)["slice_speeds"] = {{"pursuer_ft_s", r.game.pursuer.speed_ft_s},
+                              {"evader_ft_s", r.game.evader.speed_ft_s},
+                              {"note", "p_axis, slices, isosurface, probe_values and capture_volume_ft2_rad are read on the 3-D "
+                                       "slice of the 5-D value function at these start speeds"}};
+    (*out)["capture_volume_5d"] = f.vv->CaptureVolume();
+  }
   (*out)["capture_volume_ft2_rad"] = region->CaptureVolume();
   if (axis.found) {
     json band = json::array();
@@ -202,14 +242,15 @@ void RunCaptureRegion(const AnalysisRequest& r, const RunContext& run, const Ana
                             {"stride", q.isosurface_stride}};
   }
   if (q.values_base64) {
-    std::vector<unsigned char> bytes(region->values.size() * 4);
-    for (std::size_t i = 0; i < region->values.size(); ++i) {
-      const float f = static_cast<float>(region->values[i]);
+    const std::vector<double>& values = f.vv ? f.vv->values : region->values;  // the whole grid, in its layout
+    std::vector<unsigned char> bytes(values.size() * 4);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      const float v = static_cast<float>(values[i]);
       std::uint32_t u = 0;
-      std::memcpy(&u, &f, 4);
+      std::memcpy(&u, &v, 4);
       for (int b = 0; b < 4; ++b) bytes[i * 4 + static_cast<std::size_t>(b)] = static_cast<unsigned char>(u >> (8 * b));
     }
-    (*out)["values"] = {{"encoding", "base64_float32_le"}, {"count", region->values.size()}, {"data", Base64(bytes.data(), bytes.size())}};
+    (*out)["values"] = {{"encoding", "base64_float32_le"}, {"count", values.size()}, {"data", Base64(bytes.data(), bytes.size())}};
   }
   if (!q.probe.empty()) {
     json probe = json::array();
@@ -222,13 +263,13 @@ void RunCaptureRegion(const AnalysisRequest& r, const RunContext& run, const Ana
 void RunSimulate(const AnalysisRequest& r, const RunContext& run, const AnalysisIntermediates& given,
                  AnalysisIntermediates* produced, json* out) {
   const SimulateRequest& q = r.simulate;
-  std::shared_ptr<const capture::CaptureRegion> region;
+  const bool vv = r.game.IsVariableVelocity();
+  ValueFunction f;
   if (q.UsesValueFunction()) {
-    region = ObtainRegion(r.game, q.value_function, run.Within(0.0, 0.9), given);
-    if (produced) produced->capture_region = region;
-    if (region->summary.status != Status::kOk) {
-      (*out)["status"] = StatusToString(region->summary.status);
-      (*out)["message"] = "the value function for the optimal strategy: " + region->summary.message;
+    f = ObtainValueFunction(r.game, q.value_function, run.Within(0.0, 0.9), given, produced);
+    if (f.summary().status != Status::kOk) {
+      (*out)["status"] = StatusToString(f.summary().status);
+      (*out)["message"] = "the value function for the optimal strategy: " + f.summary().message;
       return;
     }
   }
@@ -239,18 +280,22 @@ void RunSimulate(const AnalysisRequest& r, const RunContext& run, const Analysis
   options.step_s = q.step_s;
   options.sample_spacing_s = q.sample_spacing_s;
   const capture::CaptureTarget target = ResolveCaptureTarget(r.game, q.value_function.scheme);
-  const capture::EngagementResult e = capture::SimulateEngagement(
-      ResolveLevelSetGame(r.game), target, region.get(), q.start, options, run.Within(q.UsesValueFunction() ? 0.9 : 0.0, 1.0));
+  const RunContext engagement_run = run.Within(q.UsesValueFunction() ? 0.9 : 0.0, 1.0);
+  const capture::EngagementResult e =
+      vv ? capture::SimulateVvEngagement(ResolveVvGame(r.game), target, f.vv.get(), q.start, r.game.pursuer.speed_ft_s,
+                                         r.game.evader.speed_ft_s, options, engagement_run)
+         : capture::SimulateEngagement(ResolveLevelSetGame(r.game), target, f.region.get(), q.start, options, engagement_run);
   (*out)["status"] = StatusToString(e.status);
   (*out)["message"] = e.message;
-  if (e.status != Status::kOk) return;
-  (*out)["outcome"] = e.captured ? "captured" : "escaped";
+  // out_of_domain (a speed left the VV model's validity) still has the engagement up to then.
+  if (e.status != Status::kOk && e.status != Status::kOutOfDomain) return;
+  if (e.status == Status::kOk) (*out)["outcome"] = e.captured ? "captured" : "escaped";
   if (e.captured) (*out)["capture_time_s"] = e.capture_time_s;
   (*out)["steps"] = e.steps;
-  if (region) {
-    (*out)["value_function"] = {{"start_value", region->ValueAt(q.start.x_ft, q.start.y_ft, q.start.psi_rad)},
-                                {"converged", region->summary.converged},
-                                {"t_reached_s", region->summary.t_reached}};
+  if (f.region) {
+    (*out)["value_function"] = {{"start_value", f.region->ValueAt(q.start.x_ft, q.start.y_ft, q.start.psi_rad)},
+                                {"converged", f.summary().converged},
+                                {"t_reached_s", f.summary().t_reached}};
   }
   json t = json::array(), x = json::array(), y = json::array(), psi = json::array();
   json px = json::array(), py = json::array(), ph = json::array(), ex = json::array(), ey = json::array(), eh = json::array();
@@ -277,6 +322,14 @@ void RunSimulate(const AnalysisRequest& r, const RunContext& run, const Analysis
                             {"evader", {{"x_ft", ex}, {"y_ft", ey}, {"heading_rad", eh}}}}},
                           {"controls", {{"pursuer_turn_rate_rad_s", wp}, {"evader_turn_rate_rad_s", we}}},
                           {"target_function_ft", l}};
+  if (vv) {
+    json vp = json::array(), ve = json::array();
+    for (const capture::EngagementSample& s : e.samples) {
+      vp.push_back(Round(s.pursuer_speed_ft_s, kFtQuantum));
+      ve.push_back(Round(s.evader_speed_ft_s, kFtQuantum));
+    }
+    (*out)["trajectory"]["speeds"] = {{"pursuer_ft_s", vp}, {"evader_ft_s", ve}};
+  }
 }
 
 }  // namespace pkbarrier::api

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "pkbarrier/aircraft.h"
 #include "pkbarrier/api/json_output.h"
 
 namespace pkbarrier::api {
@@ -16,6 +17,60 @@ using namespace request_reader;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kMaxCoordinateFt = 1e6;
 constexpr double kMaxHorizonS = 600.0;
+// Nodes of a speed axis: as for every axis, the widest scheme's stencil (VvCaptureGridSpec).
+constexpr int kMinSpeedNodes = 5;
+
+// Each aircraft's speed domain (MinSpeed, MaxSpeed] at the altitude, ft/s; known = false when
+// the game's aircraft or altitude is invalid (reported under /game).
+struct SpeedDomain {
+  bool known = false;
+  double pursuer_min = 0.0, pursuer_max = 0.0, evader_min = 0.0, evader_max = 0.0;
+};
+SpeedDomain SpeedDomainOf(const GameRequest& game) {
+  SpeedDomain d;
+  try {
+    const AircraftModel p(game.pursuer.aircraft, game.altitude_ft), e(game.evader.aircraft, game.altitude_ft);
+    d = {true, p.MinSpeed(), p.MaxSpeed(), e.MinSpeed(), e.MaxSpeed()};
+  } catch (const std::invalid_argument&) {
+    d.known = false;
+  }
+  return d;
+}
+
+// The defaults of a computation for the game's model: variable_velocity uses the 5-D
+// budget of VvCaptureGridSpec (coarser X, Y, ψ; speed axes over each aircraft's domain).
+void InitComputation(const GameRequest& game, CaptureComputationRequest* c) {
+  if (!game.IsVariableVelocity()) return;
+  const capture::VvCaptureGridSpec defaults;
+  c->variable_velocity = true;
+  c->grid = defaults.position_heading;
+  if (!c->grid.psi_periodic) {  // the canonical form keeps ψ in degrees
+    c->psi_min_deg = std::round(c->grid.psi_min_rad * 180.0 / kPi * 1e9) / 1e9;
+    c->psi_max_deg = std::round(c->grid.psi_max_rad * 180.0 / kPi * 1e9) / 1e9;
+  }
+  const SpeedDomain d = SpeedDomainOf(game);
+  c->pursuer_speed = {d.pursuer_min, d.pursuer_max, defaults.pursuer_speed_nodes};
+  c->evader_speed = {d.evader_min, d.evader_max, defaults.evader_speed_nodes};
+}
+
+// variable_velocity: the start speeds (game.*.speed_ft_s) must lie on the speed axes, where
+// the value function is known.
+void CheckStartSpeeds(Checker& c, const GameRequest& game, const CaptureComputationRequest& comp, const std::string& grid_ptr) {
+  if (!comp.variable_velocity) return;
+  const struct {
+    const char* player;
+    double speed;
+    const SpeedAxisRequest& axis;
+  } rows[] = {{"pursuer", game.pursuer.speed_ft_s, comp.pursuer_speed}, {"evader", game.evader.speed_ft_s, comp.evader_speed}};
+  for (const auto& r : rows) {
+    if (r.speed >= r.axis.min_ft_s && r.speed <= r.axis.max_ft_s) continue;
+    c.Add(std::string("/game/") + r.player + "/speed_ft_s",
+          "must lie within " + grid_ptr + "/" + r.player + "_speed_ft_s [" + Num(r.axis.min_ft_s) + ", " +
+              Num(r.axis.max_ft_s) + "] ft/s: with variable_velocity it is the start speed, and the value function is known on "
+              "its speed axes only",
+          r.speed);
+  }
+}
 
 // One grid axis {min, max, nodes}.
 bool ReadAxis(Object& grid, const std::string& key, bool required, double* min, double* max, int* nodes) {
@@ -34,6 +89,27 @@ bool ReadAxis(Object& grid, const std::string& key, bool required, double* min, 
   return ok;
 }
 
+// variable_velocity: one player's speed axis {min, max, nodes} within its aircraft's speed
+// domain [domain_min, domain_max] (ft/s); *axis holds the resolved default on entry.
+bool ReadSpeedAxis(Object& grid, const std::string& key, double domain_min, double domain_max, SpeedAxisRequest* axis) {
+  const json* v = GetObject(grid, key);
+  if (!v) return !grid.Has(key);
+  Object o(*v, grid.Ptr(key), &grid.checker());
+  const std::string domain = "[" + Num(domain_min) + ", " + Num(domain_max) + "] ft/s";
+  const NumberRule rule{"must be a finite number within the aircraft model's speed domain " + domain +
+                            " (MinSpeed: the slowest level turn; MaxSpeed: the Mach limit)",
+                        [=](double d) { return d >= domain_min && d <= domain_max; }};
+  bool ok = ReadNumber(o, "min", rule, &axis->min_ft_s);
+  ok = ReadNumber(o, "max", rule, &axis->max_ft_s) && ok;
+  ok = ReadInteger(o, "nodes", kMinSpeedNodes, kMaxGridNodesPerDim, &axis->nodes) && ok;
+  o.RejectUnknown();
+  if (ok && !(axis->min_ft_s < axis->max_ft_s)) {
+    grid.checker().Add(o.Ptr("min"), "min must be < max (" + Num(axis->max_ft_s) + " ft/s)", axis->min_ft_s);
+    ok = false;
+  }
+  return ok;
+}
+
 void ReadGrid(Object& parent, const GameRequest& game, CaptureComputationRequest* computation) {
   capture::CaptureGridSpec* g = &computation->grid;
   const bool circle = game.target.shape == capture::TargetShape::kCircle;
@@ -41,6 +117,17 @@ void ReadGrid(Object& parent, const GameRequest& game, CaptureComputationRequest
   if (!v) return;
   Checker& c = parent.checker();
   Object o(*v, parent.Ptr("grid"), &c);
+  const bool vv = computation->variable_velocity;
+  if (vv) {
+    const SpeedDomain d = SpeedDomainOf(game);
+    if (d.known) {
+      ReadSpeedAxis(o, "pursuer_speed_ft_s", d.pursuer_min, d.pursuer_max, &computation->pursuer_speed);
+      ReadSpeedAxis(o, "evader_speed_ft_s", d.evader_min, d.evader_max, &computation->evader_speed);
+    } else {
+      o.Skip("pursuer_speed_ft_s");  // the aircraft is invalid: reported under /game
+      o.Skip("evader_speed_ft_s");
+    }
+  }
   bool ok = ReadAxis(o, "x_ft", circle, &g->x_min_ft, &g->x_max_ft, &g->x_nodes);
   ok = ReadAxis(o, "y_ft", circle, &g->y_min_ft, &g->y_max_ft, &g->y_nodes) && ok;
   ok = ReadInteger(o, "psi_nodes", 8, 3600, &g->psi_nodes) && ok;
@@ -61,11 +148,17 @@ void ReadGrid(Object& parent, const GameRequest& game, CaptureComputationRequest
   } else if (o.Has("psi_deg")) {
     ok = false;
   }
-  o.RejectUnknown();
+  o.RejectUnknown("only the variable_velocity model has speed axes (its speeds are state variables)",
+                  {"pursuer_speed_ft_s", "evader_speed_ft_s"});
   if (ok) {
-    const long total = static_cast<long>(g->x_nodes) * g->y_nodes * g->psi_nodes;
+    long total = static_cast<long>(g->x_nodes) * g->y_nodes * g->psi_nodes;
+    std::string product = "x_ft.nodes * y_ft.nodes * psi_nodes";
+    if (vv) {
+      total *= static_cast<long>(computation->pursuer_speed.nodes) * computation->evader_speed.nodes;
+      product += " * pursuer_speed_ft_s.nodes * evader_speed_ft_s.nodes";
+    }
     if (total > kMaxGridNodes) {
-      c.Add(o.pointer(), "must have at most " + std::to_string(kMaxGridNodes) + " nodes in all (x_ft.nodes * y_ft.nodes * psi_nodes = " +
+      c.Add(o.pointer(), "must have at most " + std::to_string(kMaxGridNodes) + " nodes in all (" + product + " = " +
                              std::to_string(total) + ")");
     }
   }
@@ -109,9 +202,12 @@ void ReadComputation(Object& parent, const GameRequest& game, CaptureComputation
 
 }  // namespace
 
-void ReadCaptureRegion(Object& top, const GameRequest& game, bool /*game_ok*/, CaptureRegionRequest* r) {
+void ReadCaptureRegion(Object& top, const GameRequest& game, bool game_ok, CaptureRegionRequest* r) {
   Checker& c = top.checker();
+  InitComputation(game, &r->computation);
+  const std::size_t before = c.total();
   ReadComputation(top, game, &r->computation);
+  if (game_ok && c.total() == before) CheckStartSpeeds(c, game, r->computation, "/grid");
   if (const json* pv = top.Get("probe")) {
     if (!pv->is_array() || pv->size() > static_cast<std::size_t>(kMaxProbePoints)) {
       c.Add("/probe", "must be an array of at most " + std::to_string(kMaxProbePoints) + " states [x_ft, y_ft, psi_rad]",
@@ -169,8 +265,9 @@ void ReadCaptureRegion(Object& top, const GameRequest& game, bool /*game_ok*/, C
   }
 }
 
-void ReadSimulate(Object& top, const GameRequest& game, bool /*game_ok*/, SimulateRequest* r) {
+void ReadSimulate(Object& top, const GameRequest& game, bool game_ok, SimulateRequest* r) {
   Checker& c = top.checker();
+  InitComputation(game, &r->value_function);
   bool start_ok = false;
   if (const json* sv = GetObject(top, "start", true)) {
     Object o(*sv, "/start", &c);
@@ -222,6 +319,7 @@ void ReadSimulate(Object& top, const GameRequest& game, bool /*game_ok*/, Simula
     }
   }
   // The optimal strategies read the value function's gradient: it exists only on its grid.
+  if (game_ok && region_ok && r->UsesValueFunction()) CheckStartSpeeds(c, game, r->value_function, "/capture_region/grid");
   if (start_ok && region_ok && r->UsesValueFunction()) {
     const capture::CaptureGridSpec& g = r->value_function.grid;
     const bool inside = r->start.x_ft >= g.x_min_ft && r->start.x_ft <= g.x_max_ft && r->start.y_ft >= g.y_min_ft &&
@@ -243,6 +341,12 @@ json CanonicalCaptureComputation(const CaptureComputationRequest& c) {
                {"y_ft", {{"min", g.y_min_ft}, {"max", g.y_max_ft}, {"nodes", g.y_nodes}}},
                {"psi_nodes", g.psi_nodes}};
   if (!g.psi_periodic) grid["psi_deg"] = {{"min", c.psi_min_deg}, {"max", c.psi_max_deg}};
+  if (c.variable_velocity) {
+    for (const auto& [key, axis] : {std::pair<const char*, const SpeedAxisRequest&>{"pursuer_speed_ft_s", c.pursuer_speed},
+                                    std::pair<const char*, const SpeedAxisRequest&>{"evader_speed_ft_s", c.evader_speed}}) {
+      grid[key] = {{"min", axis.min_ft_s}, {"max", axis.max_ft_s}, {"nodes", axis.nodes}};
+    }
+  }
   const CaptureSchemeRequest& s = c.scheme;
   return {{"grid", grid},
           {"scheme",

@@ -156,9 +156,10 @@ bool ReadAircraft(Object& a, bool vv, double altitude_ft, bool altitude_ok, Airc
   return ok;
 }
 
-// vv: the model is variable_velocity. speed_ft_s is then the end speed V(t_f), the
-// aircraft is always used (thrust and drag) and may be given with a turn-limit override.
-void ReadPlayer(Object& game_obj, const std::string& key, bool vv, bool altitude_ok, double altitude_ft,
+// vv: the model is variable_velocity. speed_ft_s is then the end speed V(t_f) (the start
+// speed for the level-set kinds, level_set), the aircraft is always used (thrust and drag)
+// and may be given with a turn-limit override.
+void ReadPlayer(Object& game_obj, const std::string& key, bool vv, bool level_set, bool altitude_ok, double altitude_ft,
                 PlayerRequest* player) {
   const json* pv = GetObject(game_obj, key, true);
   if (!pv) return;
@@ -213,7 +214,8 @@ void ReadPlayer(Object& game_obj, const std::string& key, bool vv, bool altitude
                 Num(model.MinSpeed()) + " < speed_ft_s <= " + Num(model.MaxSpeed()) +
                 " ft/s (above the slowest speed with a level turn, n_lift > 1, and at most Mach " +
                 Num(player->aircraft.max_mach) + ")" +
-                (vv ? "; with variable_velocity it is the end speed V(t_f)" : ""),
+                (vv ? (level_set ? "; with variable_velocity it is the start speed" : "; with variable_velocity it is the end speed V(t_f)")
+                    : ""),
             pv->at("speed_ft_s"));
     }
   } else if (load_ok && rate_ok && player->speed_ft_s > kMaxSpeedOverrideFtS) {
@@ -309,13 +311,7 @@ void ReadGame(Object& top, AnalysisKind kind, bool kind_known, GameRequest* game
       }
     }
     const bool vv = game->IsVariableVelocity();
-    if (vv && level_set) {
-      c.Add("/game/model",
-            std::string("must be \"constant_velocity\" for kind ") + AnalysisKindToString(kind) +
-                ": the level-set kinds solve the 3-D constant-velocity game (SPEC §6); the "
-                "variable-velocity game is 5-D in the E-body frame",
-            *o.Get("model"));
-    } else if (vv && kind_known && kind == AnalysisKind::kPartition) {
+    if (vv && kind_known && kind == AnalysisKind::kPartition) {
       c.Add("/game/model",
             "must be \"constant_velocity\" for kind partition: the partition is built on the "
             "singular-arc dispersal point and the heading band of ch. V, and the variable-velocity "
@@ -324,8 +320,8 @@ void ReadGame(Object& top, AnalysisKind kind, bool kind_known, GameRequest* game
     }
     const bool altitude_ok =
         ReadNumber(o, "altitude_ft", Closed(kMinAltitudeFt, kMaxAltitudeFt), &game->altitude_ft);
-    ReadPlayer(o, "pursuer", vv, altitude_ok, game->altitude_ft, &game->pursuer);
-    ReadPlayer(o, "evader", vv, altitude_ok, game->altitude_ft, &game->evader);
+    ReadPlayer(o, "pursuer", vv, level_set, altitude_ok, game->altitude_ft, &game->pursuer);
+    ReadPlayer(o, "evader", vv, level_set, altitude_ok, game->altitude_ft, &game->evader);
     ReadTarget(o, level_set, &game->target);
     o.RejectUnknown();
   }
@@ -769,6 +765,20 @@ levelset::LevelSetOptions ResolveLevelSetOptions(const CaptureComputationRequest
   o.convergence = c.convergence;
   o.convergence_window = c.convergence_window_s;
   return o;
+}
+
+capture::VvCaptureGridSpec ResolveVvCaptureGrid(const CaptureComputationRequest& c) {
+  capture::VvCaptureGridSpec g;
+  g.position_heading = c.grid;
+  g.pursuer_speed_min_ft_s = c.pursuer_speed.min_ft_s;
+  g.pursuer_speed_max_ft_s = c.pursuer_speed.max_ft_s;
+  g.pursuer_speed_nodes = c.pursuer_speed.nodes;
+  g.evader_speed_min_ft_s = c.evader_speed.min_ft_s;
+  g.evader_speed_max_ft_s = c.evader_speed.max_ft_s;
+  g.evader_speed_nodes = c.evader_speed.nodes;
+  std::string error;
+  if (!g.IsValid(&error)) throw InternalError("resolved variable-velocity grid is invalid: " + error);
+  return g;
 }
 
 }  // namespace pkbarrier::api

@@ -246,7 +246,10 @@ struct Dependency {
     switch (member) {
       case Member::kDispersal: one.dispersal = all.dispersal; break;
       case Member::kEndPoints: one.end_points = all.end_points; break;
-      case Member::kCaptureRegion: one.capture_region = all.capture_region; break;
+      case Member::kCaptureRegion:  // the value function, of either model
+        one.capture_region = all.capture_region;
+        one.vv_capture_region = all.vv_capture_region;
+        break;
     }
     return one;
   }
@@ -276,6 +279,7 @@ void MergeInto(api::AnalysisIntermediates* into, const api::AnalysisIntermediate
   if (from.dispersal) into->dispersal = from.dispersal;
   if (from.end_points) into->end_points = from.end_points;
   if (from.capture_region) into->capture_region = from.capture_region;
+  if (from.vv_capture_region) into->vv_capture_region = from.vv_capture_region;
 }
 
 }  // namespace

@@ -25,6 +25,9 @@ std::size_t CachedResult::Bytes() const {
   if (const auto& c = intermediates.capture_region) {
     bytes += sizeof(capture::CaptureRegion) + c->values.size() * sizeof(double);
   }
+  if (const auto& c = intermediates.vv_capture_region) {
+    bytes += sizeof(capture::VvCaptureRegion) + c->values.size() * sizeof(double);
+  }
   if (const auto& e = intermediates.end_points) {
     bytes += sizeof(EndPointSet) + e->points.size() * sizeof(EndPoint) + e->nus_without_root.size() * sizeof(double);
   }

@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include "pkbarrier/api/analysis.h"
+#include "pkbarrier/aircraft.h"
 #include "pkbarrier/api/request.h"
+#include "pkbarrier/capture/vv_capture_region.h"
 #include "api_test_util.h"
 #include "test_util.h"
 
@@ -195,6 +197,147 @@ TEST(CaptureKinds, SimulateResultDocumentAndSharedValueFunction) {
   AnalysisIntermediates given;
   given.capture_region = region_produced.capture_region;
   EXPECT_EQ(RunAnalysisWith(r, RunContext{}, given, nullptr), out);
+}
+
+
+// The chapter VI aircraft (both F-4E, thrust and drag) on a coarse 5-D grid: seconds, not minutes.
+json VvLevelSet(const std::string& kind) {
+  json doc = {{"kind", kind},
+              {"game",
+               {{"model", "variable_velocity"},
+                {"pursuer", {{"speed_ft_s", 850}}},
+                {"evader", {{"speed_ft_s", 780}}},
+                {"target", {{"pk", 0.5555555555555556}, {"boresight_tolerance_deg", 10}}}}}};
+  const json computation = {{"grid",
+                             {{"x_ft", {{"min", -9000}, {"max", -1000}, {"nodes", 11}}},
+                              {"y_ft", {{"min", -6000}, {"max", 6000}, {"nodes", 13}}},
+                              {"psi_nodes", 19},
+                              {"pursuer_speed_ft_s", {{"min", 700}, {"max", 930}, {"nodes", 5}}},
+                              {"evader_speed_ft_s", {{"min", 650}, {"max", 900}, {"nodes", 5}}}}},
+                            {"horizon_s", 4}};
+  if (kind == "capture_region") {
+    doc.update(computation);
+    doc["output"] = {{"isosurface", false}};
+  } else {
+    doc["capture_region"] = computation;
+  }
+  return doc;
+}
+
+TEST(CaptureKinds, VariableVelocityValidation) {
+  // Speed axes belong to the variable-velocity model only.
+  json cv = Air3d("capture_region");
+  cv["grid"]["pursuer_speed_ft_s"] = {{"min", 4}, {"max", 6}, {"nodes", 5}};
+  EXPECT_TRUE(HasViolation(Violations(cv), "/grid/pursuer_speed_ft_s", "only the variable_velocity model has speed axes"));
+  json d = VvLevelSet("capture_region");
+  d["grid"]["pursuer_speed_ft_s"] = {{"min", 200}, {"max", 1000}, {"nodes", 3}};
+  d["grid"]["evader_speed_ft_s"]["min"] = 950;
+  auto vs = Violations(d);
+  EXPECT_TRUE(HasViolation(vs, "/grid/pursuer_speed_ft_s/min", "within the aircraft model's speed domain"));
+  EXPECT_TRUE(HasViolation(vs, "/grid/pursuer_speed_ft_s/max", "within the aircraft model's speed domain"));
+  EXPECT_TRUE(HasViolation(vs, "/grid/pursuer_speed_ft_s/nodes", "integer within [5, 1001]"));
+  EXPECT_TRUE(HasViolation(vs, "/grid/evader_speed_ft_s/min", "within the aircraft model's speed domain"));
+  // min < max.
+  json inverted = VvLevelSet("capture_region");
+  inverted["grid"]["evader_speed_ft_s"] = {{"min", 800}, {"max", 700}, {"nodes", 5}};
+  EXPECT_TRUE(HasViolation(Violations(inverted), "/grid/evader_speed_ft_s/min", "min must be < max"));
+  // The start speed must lie on the speed axis, for both kinds.
+  json outside = With(VvLevelSet("capture_region"), "/game/evader/speed_ft_s", 640);
+  EXPECT_TRUE(HasViolation(Violations(outside), "/game/evader/speed_ft_s",
+                           "must lie within /grid/evader_speed_ft_s [650, 900] ft/s: with variable_velocity it is the start speed"));
+  json sim = With(VvLevelSet("simulate"), "/game/pursuer/speed_ft_s", 690);
+  sim["start"] = {{"x_ft", -6000}, {"y_ft", 0}, {"psi_rad", 0}};
+  EXPECT_TRUE(HasViolation(Violations(sim), "/game/pursuer/speed_ft_s", "/capture_region/grid/pursuer_speed_ft_s [700, 930]"));
+  // Without an optimal strategy there is no value function, and any valid speed is a start.
+  sim["strategies"] = {{"pursuer", "pure_pursuit"}, {"evader", "hard_left"}};
+  EXPECT_TRUE(Parse(sim).has_value());
+  // The node budget counts the speed axes.
+  json big = VvLevelSet("capture_region");
+  big["grid"]["x_ft"]["nodes"] = 101;
+  big["grid"]["y_ft"]["nodes"] = 101;
+  big["grid"]["pursuer_speed_ft_s"]["nodes"] = 21;
+  EXPECT_TRUE(HasViolation(Violations(big), "/grid", "pursuer_speed_ft_s.nodes * evader_speed_ft_s.nodes = 20350995"));
+}
+
+TEST(CaptureKinds, VariableVelocityDefaultsAndCanonicalForm) {
+  json d = VvLevelSet("capture_region");
+  d.erase("grid");
+  const AnalysisRequest r = ParseOk(d);
+  const capture::VvCaptureGridSpec defaults;
+  const CaptureComputationRequest& c = r.capture_region.computation;
+  EXPECT_TRUE(c.variable_velocity);
+  EXPECT_EQ(c.grid.x_nodes, defaults.position_heading.x_nodes);
+  EXPECT_EQ(c.pursuer_speed.nodes, defaults.pursuer_speed_nodes);
+  // The default speed axes are the aircraft's speed domain at the altitude.
+  const AircraftModel f4(AircraftParameters{}, 20000.0);
+  EXPECT_EQ(c.pursuer_speed.min_ft_s, f4.MinSpeed());
+  EXPECT_EQ(c.evader_speed.max_ft_s, f4.MaxSpeed());
+  const json canonical = Canonicalize(r);
+  EXPECT_EQ(canonical["grid"]["pursuer_speed_ft_s"]["min"], f4.MinSpeed());
+  EXPECT_EQ(canonical["grid"]["evader_speed_ft_s"]["nodes"], defaults.evader_speed_nodes);
+  EXPECT_EQ(Canonicalize(ParseOk(canonical)), canonical);
+  const json sim_canonical = Canonicalize(ParseOk(With(VvLevelSet("simulate"), "/start", {{"x_ft", -6000}, {"y_ft", 0}, {"psi_rad", 0}})));
+  EXPECT_EQ(Canonicalize(ParseOk(sim_canonical)), sim_canonical);
+  // The CV canonical form has no speed axes.
+  EXPECT_FALSE(Canonicalize(ParseOk(Air3d("capture_region")))["grid"].contains("pursuer_speed_ft_s"));
+}
+
+TEST(CaptureKinds, VariableVelocityDocumentsShareOneValueFunction) {
+  json d = VvLevelSet("capture_region");
+  d["probe"] = json::array({json::array({-6000, 0, 0}), json::array({-3000, 500, 0.1})});
+  d["output"]["values"] = "base64_float32";
+  const AnalysisRequest r = ParseOk(d);
+  AnalysisIntermediates produced;
+  const json out = RunAnalysisWith(r, RunContext{}, AnalysisIntermediates{}, &produced);
+  ASSERT_EQ(out["status"], "ok") << out["message"];
+  EXPECT_EQ(out["model"], "variable_velocity");
+  ASSERT_TRUE(produced.vv_capture_region);
+  EXPECT_FALSE(produced.capture_region);
+  const capture::VvCaptureRegion& vv = *produced.vv_capture_region;
+  EXPECT_EQ(out["grid"]["pursuer_speed_ft_s"]["nodes"], 5);
+  EXPECT_EQ(out["grid"]["evader_speed_ft_s"]["min"], 650.0);
+  EXPECT_EQ(out["values"]["count"], vv.values.size());
+  EXPECT_EQ(vv.values.size(), 5u * 5u * 11u * 13u * 19u);
+  EXPECT_EQ(out["slice_speeds"]["pursuer_ft_s"], 850.0);
+  // The probes are the 5-D value function at the start speeds.
+  for (std::size_t i = 0; i < 2; ++i) {
+    const json& x = d["probe"][i];
+    EXPECT_DOUBLE_EQ(out["probe_values"][i].get<double>(),
+                     vv.ValueAt(x[0].get<double>(), x[1].get<double>(), x[2].get<double>(), 850.0, 780.0));
+  }
+  ASSERT_TRUE(out.contains("p_axis"));
+  EXPECT_LT(out["p_axis"]["rear_p_ft"].get<double>(), out["p_axis"]["front_p_ft"].get<double>());
+  // The game block is read at the start speeds: P's turn limit at 850 ft/s is the pilot's 5 g.
+  EXPECT_NEAR(out["game"]["pursuer"]["load_factor_max"].get<double>(), 5.0, 1e-12);
+
+  // A simulate from other start speeds on the same grid depends on the same value function.
+  json s = VvLevelSet("simulate");
+  s["game"]["pursuer"]["speed_ft_s"] = 800;
+  s["start"] = {{"x_ft", -6000}, {"y_ft", 800}, {"psi_rad", 0.2}};
+  s["strategies"] = {{"pursuer", "optimal"}, {"evader", "hard_left"}};
+  s["horizon_s"] = 3;
+  const AnalysisRequest sr = ParseOk(s);
+  EXPECT_EQ(Canonicalize(CaptureRegionRequestFor(sr)), Canonicalize(CaptureRegionRequestFor(r)));
+  AnalysisIntermediates sim_produced;
+  const json sim = RunAnalysisWith(sr, RunContext{}, AnalysisIntermediates{}, &sim_produced);
+  ASSERT_TRUE(sim_produced.vv_capture_region);
+  EXPECT_EQ(sim_produced.vv_capture_region->values, vv.values);
+  EXPECT_EQ(RunAnalysisWith(sr, RunContext{}, produced, nullptr), sim);
+  ASSERT_TRUE(sim["status"] == "ok" || sim["status"] == "out_of_domain") << sim["message"];
+  const json& traj = sim["trajectory"];
+  const std::size_t n = traj["t_s"].size();
+  ASSERT_GT(n, 2u);
+  ASSERT_EQ(traj["speeds"]["pursuer_ft_s"].size(), n);
+  EXPECT_EQ(traj["speeds"]["pursuer_ft_s"][0], 800.0);
+  EXPECT_EQ(traj["speeds"]["evader_ft_s"][0], 780.0);
+  // E in a 4.4 g turn at full thrust bleeds speed: its drag exceeds its thrust.
+  EXPECT_LT(traj["speeds"]["evader_ft_s"][n - 1].get<double>(), 780.0 - 10.0);
+  EXPECT_NEAR(sim["value_function"]["start_value"].get<double>(), vv.ValueAt(-6000, 800, 0.2, 800, 780), 1e-9);
+  // The CV documents carry no speeds.
+  json cv = Air3d("simulate");
+  cv["start"] = {{"x_ft", 9.0}, {"y_ft", 0.5}, {"psi_rad", kPi}};
+  cv["strategies"] = {{"pursuer", "hard_left"}, {"evader", "straight"}};
+  EXPECT_FALSE(RunAnalysis(ParseOk(cv), RunContext{})["trajectory"].contains("speeds"));
 }
 
 }  // namespace

@@ -310,7 +310,7 @@ TEST(Validation, MalformedJson) {
 }
 
 TEST(Validation, UnsupportedModel) {
-  // variable_velocity is accepted (tests/api/vv_test.cc), except by the partition.
+  // variable_velocity is accepted (tests/api/vv_test.cc, capture_kinds_test.cc), except by the partition.
   EXPECT_TRUE(HasViolation(Violations(With(Minimal("partition"), "/game/model", "variable_velocity")), "/game/model",
                            "must be \"constant_velocity\" for kind partition"));
   EXPECT_TRUE(HasViolation(Violations(With(Minimal("dispersal"), "/game/model", "cv")), "/game/model",

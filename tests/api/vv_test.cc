@@ -74,10 +74,9 @@ TEST(VvRequest, EndpointsTrajectoriesAndDispersalAcceptTheModel) {
   }
 }
 
-TEST(VvRequest, PartitionAndTheLevelSetKindsRejectTheModelAtGameModel) {
+// The level-set kinds accept the model: tests/api/capture_kinds_test.cc (VariableVelocity*).
+TEST(VvRequest, PartitionRejectsTheModelAtGameModel) {
   EXPECT_TRUE(HasViolation(Violations(Vv("partition")), "/game/model", "no singular arc"));
-  EXPECT_TRUE(HasViolation(Violations(Vv("capture_region")), "/game/model", "3-D constant-velocity game"));
-  EXPECT_TRUE(HasViolation(Violations(Vv("simulate")), "/game/model", "3-D constant-velocity game"));
   EXPECT_TRUE(HasViolation(Violations(With(Vv("endpoints"), "/game/model", "supersonic")), "/game/model",
                            "must be \"constant_velocity\" or \"variable_velocity\""));
 }

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pkbarrier/capture/capture_region.h"
+#include "pkbarrier/capture/vv_capture_region.h"
 #include "pkbarrier/dispersal.h"
 #include "pkbarrier/endpoints.h"
 
@@ -39,8 +40,10 @@ struct AnalysisIntermediates {
   std::shared_ptr<const EndPointSet> end_points;     // of kind endpoints, or a partition's band
   // The value function of kind capture_region, or the one a simulate's optimal strategy uses.
   std::shared_ptr<const capture::CaptureRegion> capture_region;
+  // The same for the variable_velocity model: the 5-D value function.
+  std::shared_ptr<const capture::VvCaptureRegion> vv_capture_region;
 
-  bool Empty() const { return !dispersal && !end_points && !capture_region; }
+  bool Empty() const { return !dispersal && !end_points && !capture_region && !vv_capture_region; }
 };
 
 // The requests whose results a partition depends on: its dispersal (same game, search
@@ -50,7 +53,10 @@ AnalysisRequest DispersalRequestFor(const AnalysisRequest& partition);
 AnalysisRequest BandEndPointsRequestFor(const AnalysisRequest& partition);
 // The capture_region request (same game and computation, default outputs) whose value
 // function a simulate with an optimal strategy uses, or a capture_region with other outputs
-// (slices, probes, values) renders: one value function per computation.
+// (slices, probes, values) renders: one value function per computation. With
+// variable_velocity the value function does not depend on the start speeds (they are
+// coordinates of its grid), so the request's speeds are set to the middle of its speed axes:
+// every start speed on the same grid shares it.
 AnalysisRequest CaptureRegionRequestFor(const AnalysisRequest& simulate_or_capture_region);
 
 // RunAnalysis that takes the intermediates in `given` instead of computing them (they

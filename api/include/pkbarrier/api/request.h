@@ -19,6 +19,7 @@
 #include "pkbarrier/aircraft.h"
 #include "pkbarrier/capture/capture_region.h"
 #include "pkbarrier/capture/engagement.h"
+#include "pkbarrier/capture/vv_capture_region.h"
 #include "pkbarrier/backward.h"
 #include "pkbarrier/dispersal.h"
 #include "pkbarrier/endpoints.h"
@@ -83,8 +84,11 @@ struct TargetRequest {
 };
 
 struct GameRequest {
-  // "constant_velocity" (ch. II–V) or "variable_velocity" (ch. VI; kinds endpoints,
-  // trajectories and dispersal only).
+  // "constant_velocity" (ch. II–V) or "variable_velocity" (ch. VI). With
+  // variable_velocity each player's speed_ft_s is its end speed V(t_f) for the
+  // trajectory kinds, and its start speed (the speeds are state variables of the 5-D value
+  // function; the outputs are read on the 3-D slice at these speeds) for the level-set
+  // kinds capture_region and simulate.
   std::string model = "constant_velocity";
   bool IsVariableVelocity() const { return model == "variable_velocity"; }
   double altitude_ft = 20000.0;
@@ -164,7 +168,15 @@ struct CaptureSchemeRequest {
   double angle_scale_ft_per_rad = capture::CaptureTarget{}.angle_scale_ft;
 };
 
+// One speed axis of the variable-velocity 5-D grid (grid.pursuer_speed_ft_s,
+// grid.evader_speed_ft_s): both ends are nodes, ft/s.
+struct SpeedAxisRequest {
+  double min_ft_s = 0.0, max_ft_s = 0.0;
+  int nodes = 0;
+};
+
 struct CaptureComputationRequest {
+  // X, Y, ψ; for variable_velocity the defaults are VvCaptureGridSpec's coarser 5-D budget.
   capture::CaptureGridSpec grid;  // psi_periodic unless grid.psi_deg was given
   // grid.psi_deg as given (the canonical form keeps degrees: deg → rad → deg is inexact).
   double psi_min_deg = 0.0, psi_max_deg = 0.0;
@@ -174,6 +186,10 @@ struct CaptureComputationRequest {
   // The late rear front creeps at under a cell per second: a 1 s window stopped some
   // chapter V runs early, 2 s did not.
   double convergence_window_s = 2.0;
+  // variable_velocity only: the speed axes, resolved at validation (the defaults are
+  // VvCaptureGridSpec's node counts over each aircraft's speed domain, MinSpeed … MaxSpeed).
+  bool variable_velocity = false;
+  SpeedAxisRequest pursuer_speed, evader_speed;
 };
 
 struct CaptureRegionRequest {
@@ -257,6 +273,8 @@ VvGame ResolveVvGame(const GameRequest& game);
 levelset::CvGameParameters ResolveLevelSetGame(const GameRequest& game);
 capture::CaptureTarget ResolveCaptureTarget(const GameRequest& game, const CaptureSchemeRequest& scheme);
 levelset::LevelSetOptions ResolveLevelSetOptions(const CaptureComputationRequest& computation);
+// The 5-D grid of a variable_velocity computation (computation.variable_velocity).
+capture::VvCaptureGridSpec ResolveVvCaptureGrid(const CaptureComputationRequest& computation);
 
 }  // namespace pkbarrier::api
 
