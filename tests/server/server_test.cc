@@ -707,5 +707,36 @@ TEST(Server, SimulateReusesTheCachedValueFunction) {
   EXPECT_NE(bad->body.find("/scheme/spatial"), std::string::npos);
 }
 
+
+// The variable-velocity value function (5-D) is shared the same way, and across start speeds:
+// it does not depend on them (CaptureRegionRequestFor).
+TEST(Server, VariableVelocitySimulateFromOtherStartSpeedsReusesTheValueFunction) {
+  TestServer s;
+  auto c = s.Client();
+  const std::string game_at = R"("game":{"model":"variable_velocity","pursuer":{"speed_ft_s":)";
+  const std::string rest = R"(},"evader":{"speed_ft_s":780},"target":{"pk":0.5555555555555556,"boresight_tolerance_deg":10}})";
+  const std::string computation =
+      R"("grid":{"x_ft":{"min":-9000,"max":-1000,"nodes":11},"y_ft":{"min":-6000,"max":6000,"nodes":13},"psi_nodes":19,)"
+      R"("pursuer_speed_ft_s":{"min":700,"max":930,"nodes":5},"evader_speed_ft_s":{"min":650,"max":900,"nodes":5}},"horizon_s":3)";
+  const std::string region_body = R"({"kind":"capture_region",)" + game_at + "850" + rest + "," + computation +
+                                  R"(,"output":{"isosurface":false}})";
+  auto region = PostJson(c, "/v1/analyses", region_body, {{"Prefer", "wait=60"}});
+  ASSERT_TRUE(region);
+  ASSERT_EQ(region->status, 200) << region->body;
+  EXPECT_EQ(json::parse(region->body)["model"], "variable_velocity");
+  const double hits = Metric(c, "pkbarrier_cache_hits");
+  const std::string sim_body = R"({"kind":"simulate",)" + game_at + "800" + rest + R"(,"capture_region":{)" + computation +
+                               R"(},"start":{"x_ft":-6000,"y_ft":800,"psi_rad":0.2},"horizon_s":2})";
+  auto sim = PostJson(c, "/v1/analyses", sim_body, {{"Prefer", "wait=60"}});
+  ASSERT_TRUE(sim);
+  ASSERT_EQ(sim->status, 200) << sim->body;
+  EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits + 1.0);  // the 5-D value function, computed for 850 ft/s
+  const auto parsed = api::ParseAnalysisRequest(sim_body, api::Limits{});
+  ASSERT_TRUE(parsed.has_value());
+  const json direct = api::RunAnalysis(parsed.value(), RunContext{});
+  EXPECT_EQ(json::parse(sim->body), direct);
+  EXPECT_EQ(direct["trajectory"]["speeds"]["pursuer_ft_s"][0], 800.0);
+}
+
 }  // namespace
 }  // namespace pkbarrier::server
