@@ -118,6 +118,24 @@ TEST(Cli, Air3dCaptureRegion) {
   EXPECT_GT(r["isosurface"]["triangle_count"].get<int>(), 1000);
 }
 
+TEST(Cli, Chapter6CaptureRegionOnTheFiveDimensionalGrid) {
+  // The variable-velocity game (both F-4E, thrust and drag) on a coarse 5-D grid; the outputs
+  // are the slice at the start speeds 850 / 780 ft/s.
+  const CliRun run = RunCli("analyze " + Quote(DataFile("chapter6_capture_region.request.json")));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json r = run.Json();
+  EXPECT_EQ(r["model"], "variable_velocity");
+  EXPECT_EQ(r["status"], "ok") << r["message"];
+  EXPECT_EQ(r["slice_speeds"]["pursuer_ft_s"], 850.0);
+  EXPECT_EQ(r["grid"]["evader_speed_ft_s"]["nodes"], 5);
+  // 1000 ft behind the contour's front vertex, same heading: inside the terminal set, captured;
+  // far off to the side with P heading away: not.
+  EXPECT_LT(r["probe_values"][0].get<double>(), 0.0);
+  EXPECT_GT(r["probe_values"][1].get<double>(), 0.0);
+  EXPECT_LT(r["p_axis"]["rear_p_ft"].get<double>(), 1000.0);
+  EXPECT_GT(r["isosurface"]["triangle_count"].get<int>(), 100);
+}
+
 TEST(Cli, StdinIsReadForDashAndForNoArgument) {
   const std::string file = DataFile("chapter5_dispersal.request.json");
   const CliRun dash = RunCli("analyze -", file);
