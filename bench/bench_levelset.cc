@@ -5,6 +5,10 @@
 //   51×40×50 on 2 threads    ≤ 2 s
 //   101×78×100 on 2 threads  ≤ 20 s
 // Arguments: nx, ny, nψ, threads. Counter point_updates_per_s = nodes × RK stages × steps / wall s.
+// BM_VvChapterSix: the 5-D variable-velocity game (levelset/vv_game_hamiltonian.h), the
+// chapter VI F-4E pair, X [−9000, −1000] × Y ±6000 × ψ ±90° (extrapolated) × V_p × V_e over
+// the validity boxes, δ = 2°, WENO5 + RK3, global LF, to τ = 2 (arguments nx, ny, nψ, nVp, nVe,
+// threads).
 // Run: build/bench/bench_levelset --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //      (add --benchmark_filter=BM_Air3d/51 to leave out the 60 s fine grid)
 #include <cmath>
@@ -12,6 +16,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "pkbarrier/capture/vv_capture_region.h"
 #include "pkbarrier/levelset/cv_game_hamiltonian.h"
 #include "pkbarrier/levelset/level_set_solver.h"
 
@@ -55,6 +60,33 @@ BENCHMARK(BM_Air3d)
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(1);
+
+void BM_VvChapterSix(benchmark::State& state) {
+  const VvGame game = ChapterSixGame();
+  capture::CaptureTarget target;
+  target.contour = game.target;
+  capture::VvCaptureGridSpec spec;
+  spec.position_heading.x_nodes = static_cast<int>(state.range(0));
+  spec.position_heading.y_nodes = static_cast<int>(state.range(1));
+  spec.position_heading.psi_nodes = static_cast<int>(state.range(2));
+  spec.pursuer_speed_nodes = static_cast<int>(state.range(3));
+  spec.evader_speed_nodes = static_cast<int>(state.range(4));
+  LevelSetOptions options;
+  options.horizon = 2.0;
+  options.threads = static_cast<int>(state.range(5));
+  long steps = 0;
+  std::size_t nodes = 0;
+  for (auto _ : state) {
+    const capture::VvCaptureRegion r = capture::ComputeVvCaptureRegion(game, target, spec, options, RunContext{});
+    steps = r.summary.steps;
+    nodes = r.grid.size();
+    benchmark::DoNotOptimize(r.values.data());
+  }
+  state.counters["steps"] = static_cast<double>(steps);
+  state.counters["point_updates_per_s"] = benchmark::Counter(
+      static_cast<double>(nodes) * 3.0 * static_cast<double>(steps), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_VvChapterSix)->Args({21, 31, 36, 5, 5, 2})->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 }  // namespace pkbarrier::levelset

@@ -7,6 +7,9 @@
 //   capture_study band OUT.csv                  level-set band vs core ComputePartition
 //   capture_study validate OUT.csv [N]          N sampled states (default 100), simulate
 //   capture_study disputed OUT.csv              states between the two bands' edges, simulate
+//   capture_study vv OUT.csv [nx ny npsi nvp nve]  the chapter VI game in 5-D (default grid:
+//                                                VvCaptureGridSpec{}): time, memory, the slice at
+//                                                (850, 780) ft/s vs the CV region at those speeds
 //
 // Everything is deterministic (fixed seeds; the solver is bit-identical for any thread count).
 #include <chrono>
@@ -21,8 +24,10 @@
 
 #include "pkbarrier/capture/capture_region.h"
 #include "pkbarrier/capture/engagement.h"
+#include "pkbarrier/capture/vv_capture_region.h"
 #include "pkbarrier/game.h"
 #include "pkbarrier/partition.h"
+#include "pkbarrier/vv_game.h"
 
 namespace {
 
@@ -330,6 +335,55 @@ int Disputed(const std::string& path) {
 
 }  // namespace
 
+// The chapter VI game on a VvCaptureGridSpec (the default, or nx ny npsi nvp nve on the
+// default ranges): solve time, peak RSS, and the (850, 780) ft/s slice against the CV region
+// at those speeds on the same (X, Y, ψ) grid. One CSV row per region.
+int VvStudy(const std::string& path, int argc, char** argv) {
+  const VvGame game = ChapterSixGame();
+  CaptureTarget target;
+  target.contour = game.target;
+  VvCaptureGridSpec spec;
+  if (argc >= 8) {
+    spec.position_heading.x_nodes = std::atoi(argv[3]);
+    spec.position_heading.y_nodes = std::atoi(argv[4]);
+    spec.position_heading.psi_nodes = std::atoi(argv[5]);
+    spec.pursuer_speed_nodes = std::atoi(argv[6]);
+    spec.evader_speed_nodes = std::atoi(argv[7]);
+  }
+  levelset::LevelSetOptions solver;
+  solver.horizon = 40.0;
+  solver.convergence = levelset::ConvergenceCriterion::kZeroLevelSet;
+  solver.convergence_window = 2.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const VvCaptureRegion vv = ComputeVvCaptureRegion(game, target, spec, solver, RunContext{});
+  const double vv_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const CaptureRegion slice = vv.SliceAtSpeeds(game.pursuer_speed_tf_ft_s, game.evader_speed_tf_ft_s);
+  const auto t1 = std::chrono::steady_clock::now();
+  const CaptureRegion cv =
+      ComputeCaptureRegion(LevelSetGame(TerminalCvGame(game)), target, spec.position_heading, solver, RunContext{});
+  const double cv_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  std::ofstream out(path);
+  out << "region,nodes,seconds,steps,converged,t_reached,rear_p_ft,front_p_ft,volume_ft2_rad,peak_rss_mib\n";
+  auto row = [&](const char* name, const CaptureRegion& r, std::size_t nodes, double seconds) {
+    const PAxisCapture a = PAxisInterval(r);
+    out << name << "," << nodes << "," << seconds << "," << r.summary.steps << "," << r.summary.converged << ","
+        << r.summary.t_reached << "," << (a.found ? a.rear_p_ft : NAN) << "," << (a.found ? a.front_p_ft : NAN)
+        << "," << r.CaptureVolume() << "," << static_cast<double>(usage.ru_maxrss) / 1024.0 << "\n";
+    std::printf("%-9s nodes %zu  %.1f s  steps %ld  converged %d at %.2f  rear p %.1f ft  front p %.1f ft  "
+                "volume %.4g ft^2 rad\n",
+                name, nodes, seconds, r.summary.steps, r.summary.converged ? 1 : 0, r.summary.t_reached,
+                a.found ? a.rear_p_ft : NAN, a.found ? a.front_p_ft : NAN, r.CaptureVolume());
+  };
+  row("vv_slice", slice, vv.grid.size(), vv_s);
+  row("cv", cv, cv.grid.size(), cv_s);
+  std::printf("peak RSS %.0f MiB; VV speed box Vp [%.1f, %.1f] x %d, Ve [%.1f, %.1f] x %d ft/s\n",
+              static_cast<double>(usage.ru_maxrss) / 1024.0, vv.grid.axis(0).min, vv.grid.axis(0).max, vv.grid.nodes(0),
+              vv.grid.axis(1).min, vv.grid.axis(1).max, vv.grid.nodes(1));
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr, "usage: %s convergence|band|validate OUT.csv [quick|N]\n", argv[0]);
@@ -339,6 +393,7 @@ int main(int argc, char** argv) {
   if (mode == "convergence") return Convergence(path, argc > 3 ? argv[3] : "main");
   if (mode == "band") return Band(path);
   if (mode == "disputed") return Disputed(path);
+  if (mode == "vv") return VvStudy(path, argc, argv);
   if (mode == "validate") return Validate(path, argc > 3 ? std::atoi(argv[3]) : 100);
   std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
   return 2;

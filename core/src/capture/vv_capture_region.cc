@@ -30,7 +30,7 @@ void CheckSpeedRange(const char* who, const AircraftModel& aircraft, double lo, 
   std::ostringstream os;
   if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi)) {
     os << who << " speed range [" << lo << ", " << hi << "] ft/s must be finite with min < max";
-  } else if (!(aircraft.IsSpeedValid(lo) && aircraft.IsSpeedValid(hi))) {
+  } else if (!(lo >= aircraft.MinSpeed() && hi <= aircraft.MaxSpeed())) {
     os << who << " speed range [" << lo << ", " << hi << "] ft/s must lie in the aircraft's validity box ["
        << aircraft.MinSpeed() << ", " << aircraft.MaxSpeed() << "] (MinSpeed … Mach limit)";
   } else {

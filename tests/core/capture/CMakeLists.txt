@@ -4,3 +4,5 @@ pkb_add_test(core_capture_isosurface_test SOURCES isosurface_test.cc LIBS pkbarr
 pkb_add_test(core_capture_region_test SOURCES capture_region_test.cc LIBS pkbarrier::core LABELS core)
 pkb_add_test(core_capture_engagement_test SOURCES engagement_test.cc LIBS pkbarrier::core LABELS core)
 pkb_add_test(core_capture_chapter5_test SOURCES chapter5_region_test.cc LIBS pkbarrier::core LABELS core)
+pkb_add_test(core_capture_vv_region_test SOURCES vv_capture_region_test.cc LIBS pkbarrier::core LABELS core)
+pkb_add_test(core_capture_vv_engagement_test SOURCES vv_engagement_test.cc LIBS pkbarrier::core LABELS core)
