@@ -22,20 +22,9 @@ constexpr double kXdsFt = -2323.256;
 // (the study's spread over grids, δ and angle scales was 1–24 ft behind it).
 constexpr double kRearToleranceFt = 50.0;
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-#else
-constexpr bool kSanitized = false;
-#endif
 
 TEST(ChapterFiveRegionTest, RearBoundIsXdsAndEngagementsAgree) {
-  if (kSanitized) GTEST_SKIP() << "minutes under ASan; the air3D tests cover the same code";
+  if (testing::kSanitized) GTEST_SKIP() << "minutes under ASan; the air3D tests cover the same code";
   const CvGame cv = ChapterFiveGame();
   const levelset::CvGameParameters game = LevelSetGame(cv);
   CaptureTarget target;

@@ -21,22 +21,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-#else
-constexpr bool kSanitized = false;
-#endif
-#ifdef NDEBUG
-constexpr bool kOptimised = true;
-#else
-constexpr bool kOptimised = false;
-#endif
 
 CaptureTarget TargetOf(const VvGame& game) {
   CaptureTarget target;
@@ -183,19 +167,23 @@ TEST(VvCaptureRegionTest, RejectsInvalidSpecs) {
 }
 
 // The chapter VI game on a coarse 5-D grid (500 ft, 10°, 5 × 5 speeds over the validity
-// boxes): the slice at the end speeds against the CV region at the same speeds, and forward
-// checks of states well inside / outside the VV slice. About 15 s in Release on two cores.
+// boxes, to τ = 24 s): the slice at the end speeds against the CV region at the same speeds,
+// and forward checks of states well inside / outside the VV slice. The boresight tolerance
+// is δ = 10°, one ψ cell: with the thesis's 2° the terminal set is thinner than a cell and
+// the simulated (exact) target is much harder to hit than the grid's. About 15–30 s in
+// Release on two shared cores.
 TEST(VvCaptureRegionTest, ChapterSixSliceAgainstCvAndEngagements) {
-  if (kSanitized || !kOptimised) GTEST_SKIP() << "minutes without optimisation; Release only";
+  if (testing::kSanitized || !testing::kOptimised) GTEST_SKIP() << "minutes without optimisation; Release only";
   const VvGame game = ChapterSixGame();
-  const CaptureTarget target = TargetOf(game);
+  CaptureTarget target = TargetOf(game);
+  target.boresight_tolerance_rad = 10.0 * kPi / 180.0;
   VvCaptureGridSpec spec;
   spec.position_heading.x_nodes = 17;
   spec.position_heading.y_nodes = 25;
   spec.position_heading.psi_nodes = 19;
   spec.pursuer_speed_nodes = spec.evader_speed_nodes = 5;
   levelset::LevelSetOptions solver;
-  solver.horizon = 40.0;
+  solver.horizon = 24.0;  // the CV region has converged by τ ≈ 18 s on this grid
   solver.convergence = levelset::ConvergenceCriterion::kZeroLevelSet;
   solver.convergence_window = 2.0;
   const VvCaptureRegion vv = ComputeVvCaptureRegion(game, target, spec, solver, RunContext{});
@@ -215,38 +203,50 @@ TEST(VvCaptureRegionTest, ChapterSixSliceAgainstCvAndEngagements) {
               cv.summary.t_reached);
   // Both contain the target's stretch of the p axis, and the regions are of one size.
   EXPECT_LT(a_vv.rear_p_ft, 0.0);
-  EXPECT_GT(slice.CaptureVolume(), 0.3 * cv.CaptureVolume());
-  EXPECT_LT(slice.CaptureVolume(), 3.0 * cv.CaptureVolume());
+  EXPECT_GT(slice.CaptureVolume(), 0.5 * cv.CaptureVolume());
+  EXPECT_LT(slice.CaptureVolume(), 2.0 * cv.CaptureVolume());
 
-  // Forward checks: P's optimal VV feedback captures from well inside against every E
-  // strategy; E's escapes from well outside against every P strategy (a run stopped by a
-  // speed leaving the validity box is reported as such and is no capture).
+  // Forward checks over the level set's horizon (the region is the τ = 24 s capture set): P's
+  // optimal VV feedback captures from well inside against every E strategy; E's escapes from
+  // well outside against every P strategy. A run that stops because a speed leaves the
+  // validity box (P flying straight reaches Mach 0.9 in 6 s) has no outcome in the model:
+  // counted, printed, and allowed for at most half of the runs.
   std::mt19937_64 rng(6);
   std::uniform_real_distribution<double> ux(-8500, -1500), uy(-5500, 5500), upsi(-80 * kPi / 180, 80 * kPi / 180);
   EngagementOptions options;
+  options.horizon_s = solver.horizon;
   options.sample_spacing_s = options.horizon_s;
   options.step_s = 0.02;
-  int inside = 0, outside = 0, tries = 0, out_of_domain = 0;
+  int inside = 0, outside = 0, tries = 0, runs = 0, out_of_domain = 0;
   while ((inside < 3 || outside < 3) && ++tries < 5000) {
     const EBodyState s{ux(rng), uy(rng), upsi(rng)};
-    if (vv.NearBoundary(s.x_ft, s.y_ft, s.psi_rad, vp, ve, 2)) continue;
     const bool captured_set = vv.ValueAt(s.x_ft, s.y_ft, s.psi_rad, vp, ve) <= 0.0;
     if (captured_set ? inside >= 3 : outside >= 3) continue;
+    // Two (X, Y, ψ) cells from the slice's boundary (the 5-D test would span most of the
+    // speed box on 5 speed nodes).
+    if (slice.NearBoundary(s.x_ft, s.y_ft, s.psi_rad, 2)) continue;
     ++(captured_set ? inside : outside);
     for (Strategy other : kAllStrategies) {
       options.pursuer = captured_set ? Strategy::kOptimal : other;
       options.evader = captured_set ? other : Strategy::kOptimal;
       const EngagementResult r = SimulateVvEngagement(game, target, &vv, s, vp, ve, options, RunContext{});
-      if (r.status == Status::kOutOfDomain) ++out_of_domain;
-      EXPECT_EQ(r.captured, captured_set) << "(" << s.x_ft << ", " << s.y_ft << ", " << s.psi_rad << ") P "
-                                          << StrategyToString(options.pursuer) << " E "
-                                          << StrategyToString(options.evader) << ": " << r.message;
+      ++runs;
+      const std::string what = "(" + std::to_string(s.x_ft) + ", " + std::to_string(s.y_ft) + ", " +
+                               std::to_string(s.psi_rad) + ") P " + StrategyToString(options.pursuer) + " E " +
+                               StrategyToString(options.evader) + ": " + r.message;
+      if (r.status == Status::kOutOfDomain) {
+        ++out_of_domain;
+        std::printf("no outcome: %s\n", what.c_str());
+        continue;
+      }
+      EXPECT_EQ(r.captured, captured_set) << what;
     }
   }
   EXPECT_EQ(inside, 3);
   EXPECT_EQ(outside, 3);
-  std::printf("engagements: %d inside, %d outside, %d runs stopped at the speed box\n", inside, outside,
-              out_of_domain);
+  EXPECT_LE(2 * out_of_domain, runs);
+  std::printf("engagements: %d inside, %d outside, %d of %d runs stopped at the speed box\n", inside, outside,
+              out_of_domain, runs);
 }
 
 }  // namespace

@@ -31,9 +31,9 @@ struct VvCaptureGridSpec {
   CaptureGridSpec position_heading = DefaultPositionHeading();
   // Speed ranges, ft/s; 0 = the aircraft's MinSpeed() (min) / its Mach-limit speed (max).
   double pursuer_speed_min_ft_s = 0.0, pursuer_speed_max_ft_s = 0.0;
-  int pursuer_speed_nodes = 7;
+  int pursuer_speed_nodes = 5;  // ≥ 5; 145 ft/s on the F-4E box
   double evader_speed_min_ft_s = 0.0, evader_speed_max_ft_s = 0.0;
-  int evader_speed_nodes = 7;
+  int evader_speed_nodes = 5;
 
   static CaptureGridSpec DefaultPositionHeading();
   // Names the field, its value and the rule (the speed ranges are checked against the game
