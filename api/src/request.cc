@@ -322,6 +322,9 @@ void ReadGame(Object& top, AnalysisKind kind, bool kind_known, GameRequest* game
         ReadNumber(o, "altitude_ft", Closed(kMinAltitudeFt, kMaxAltitudeFt), &game->altitude_ft);
     ReadPlayer(o, "pursuer", vv, level_set, altitude_ok, game->altitude_ft, &game->pursuer);
     ReadPlayer(o, "evader", vv, level_set, altitude_ok, game->altitude_ft, &game->evader);
+    // The boresight tolerance must span two ψ cells of the grid (capture_analysis.cc notes
+    // less): the VV default grid has 5° cells, so its default δ is 10°.
+    if (vv && level_set) game->target.boresight_tolerance_deg = kVvDefaultBoresightToleranceDeg;
     ReadTarget(o, level_set, &game->target);
     o.RejectUnknown();
   }

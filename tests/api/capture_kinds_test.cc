@@ -262,12 +262,21 @@ TEST(CaptureKinds, VariableVelocityValidation) {
 TEST(CaptureKinds, VariableVelocityDefaultsAndCanonicalForm) {
   json d = VvLevelSet("capture_region");
   d.erase("grid");
+  d["game"]["target"].erase("boresight_tolerance_deg");
   const AnalysisRequest r = ParseOk(d);
   const capture::VvCaptureGridSpec defaults;
   const CaptureComputationRequest& c = r.capture_region.computation;
   EXPECT_TRUE(c.variable_velocity);
   EXPECT_EQ(c.grid.x_nodes, defaults.position_heading.x_nodes);
   EXPECT_EQ(c.pursuer_speed.nodes, defaults.pursuer_speed_nodes);
+  // δ defaults to two ψ cells of the default 5° grid (the CV 2° would leak on it); given, it is kept.
+  EXPECT_EQ(r.game.target.boresight_tolerance_deg, kVvDefaultBoresightToleranceDeg);
+  EXPECT_NEAR(2.0 * (c.grid.psi_max_rad - c.grid.psi_min_rad) / (c.grid.psi_nodes - 1), kVvDefaultBoresightToleranceDeg * kPi / 180.0, 1e-12);
+  EXPECT_EQ(ParseOk(VvLevelSet("capture_region")).game.target.boresight_tolerance_deg, 10.0);
+  json with_delta = VvLevelSet("capture_region");
+  with_delta["game"]["target"]["boresight_tolerance_deg"] = 12.5;
+  EXPECT_EQ(ParseOk(with_delta).game.target.boresight_tolerance_deg, 12.5);
+  EXPECT_EQ(ParseOk(Air3d("capture_region")).game.target.boresight_tolerance_deg, 2.0);
   // The default speed axes are the aircraft's speed domain at the altitude.
   const AircraftModel f4(AircraftParameters{}, 20000.0);
   EXPECT_EQ(c.pursuer_speed.min_ft_s, f4.MinSpeed());

@@ -73,7 +73,7 @@ struct TargetRequest {
   double radius_ft = 0.0;  // when shape is kCircle
   // δ of the level-set terminal set |ε| ≤ δ (capture_region and simulate only; the other
   // kinds use the exact boresight, δ → 0).
-  double boresight_tolerance_deg = 2.0;
+  double boresight_tolerance_deg = 2.0;  // kVvDefaultBoresightToleranceDeg with variable_velocity
   // Exactly one of pk / contour_semi_minor_ft was given (the canonical form keeps the
   // one given: converting is not exact in floating point).
   bool given_as_pk = false;
@@ -226,6 +226,10 @@ struct AnalysisRequest {
   CaptureRegionRequest capture_region;
   SimulateRequest simulate;
 };
+
+// δ's default for the variable-velocity level-set kinds: two ψ cells of their default grid
+// (5°); the CV default, 2°, would leak on it.
+inline constexpr double kVvDefaultBoresightToleranceDeg = 10.0;
 
 // Upper bounds of the contract (also stated in the rules of the violations).
 inline constexpr int kMaxNuValues = 10000;
