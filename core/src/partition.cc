@@ -4,21 +4,12 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "partition_geometry.h"
+
 namespace pkbarrier {
 namespace {
 
 bool PositiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
-
-// Twice the signed area of a polygon (positive for counter-clockwise).
-double SignedArea2(const std::vector<PqPoint>& poly) {
-  double a = 0.0;
-  for (std::size_t i = 0; i < poly.size(); ++i) {
-    const PqPoint& u = poly[i];
-    const PqPoint& v = poly[(i + 1) % poly.size()];
-    a += u.p_ft * v.q_ft - v.p_ft * u.q_ft;
-  }
-  return a;
-}
 
 }  // namespace
 
@@ -171,21 +162,8 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
   }
 
   // The band: extremes of the crossing headings per p bin over [rear, front].
-  const int bins = options.band_bins;
-  const double width = (result.front_p_ft - result.rear_p_ft) / bins;
-  for (int b = 0; b < bins; ++b) {
-    HeadingBandBin bin;
-    bin.p_min_ft = result.rear_p_ft + width * b;
-    bin.p_max_ft = b + 1 == bins ? result.front_p_ft : bin.p_min_ft + width;
-    for (const CrossingPoint& c : result.crossings) {
-      if (c.p_ft < bin.p_min_ft || c.p_ft > bin.p_max_ft) continue;
-      if (bin.count == 0) bin.heading_min_rad = bin.heading_max_rad = c.relative_heading_rad;
-      bin.heading_min_rad = std::min(bin.heading_min_rad, c.relative_heading_rad);
-      bin.heading_max_rad = std::max(bin.heading_max_rad, c.relative_heading_rad);
-      ++bin.count;
-    }
-    if (bin.count > 0) result.band.push_back(bin);
-  }
+  result.band = detail::BandBins<HeadingBandBin>(result.crossings, result.rear_p_ft, result.front_p_ft,
+                                                 options.band_bins, [](HeadingBandBin&, const CrossingPoint&, bool) {});
 
   // The p–q projection (Fig 10): trajectory 1 from its end point to x_DS, the mirror
   // back to its end point, and the contour arc through the front vertex.
@@ -193,18 +171,7 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
   for (auto it = ds.mirror.samples.rbegin(); it != ds.mirror.samples.rend(); ++it) {
     result.projection.push_back({it->p_ft, it->q_ft});
   }
-  const double a = game.target.semi_minor_ft, kk = game.target.model.eccentricity_k;
-  const double theta0 = ds.end_point.theta_rad;
-  constexpr int kArcPoints = 64;
-  for (int i = 1; i < kArcPoints; ++i) {  // lower half: θ0 → π
-    const double th = theta0 + (M_PI - theta0) * i / kArcPoints;
-    result.projection.push_back({-a * std::cos(th), -kk * a * std::sin(th)});
-  }
-  for (int i = 0; i < kArcPoints; ++i) {  // upper half: π → θ0 (θ0 itself is the start)
-    const double th = M_PI - (M_PI - theta0) * i / kArcPoints;
-    result.projection.push_back({-a * std::cos(th), kk * a * std::sin(th)});
-  }
-  if (SignedArea2(result.projection) < 0.0) std::reverse(result.projection.begin(), result.projection.end());
+  detail::CloseProjectionOnContour(game.target, ds.end_point.theta_rad, &result.projection);
   run.Progress(1.0);
   return result;
 }

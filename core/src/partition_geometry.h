@@ -1,0 +1,69 @@
+// What the CV (partition.cc) and VV (vv_partition.cc) partitions build alike: the heading
+// band binned in p and the p–q projection closed along the contour. Internal to core.
+#ifndef PKBARRIER_CORE_SRC_PARTITION_GEOMETRY_H_
+#define PKBARRIER_CORE_SRC_PARTITION_GEOMETRY_H_
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "pkbarrier/partition.h"
+
+namespace pkbarrier::detail {
+
+// The band: `bins` equal bins in p over [lo, hi] (the last one ends exactly at hi); each
+// bin holds the extremes of the headings of the crossings with p in it (ends included),
+// and `extend(bin, crossing, first)` adds a model's own extremes. Empty bins are dropped.
+template <class Bin, class Crossing, class Extend>
+std::vector<Bin> BandBins(const std::vector<Crossing>& crossings, double lo, double hi, int bins, Extend extend) {
+  std::vector<Bin> band;
+  const double width = (hi - lo) / bins;
+  for (int b = 0; b < bins; ++b) {
+    Bin bin;
+    bin.p_min_ft = lo + width * b;
+    bin.p_max_ft = b + 1 == bins ? hi : bin.p_min_ft + width;
+    for (const Crossing& c : crossings) {
+      if (c.p_ft < bin.p_min_ft || c.p_ft > bin.p_max_ft) continue;
+      const bool first = bin.count == 0;
+      if (first) bin.heading_min_rad = bin.heading_max_rad = c.relative_heading_rad;
+      bin.heading_min_rad = std::min(bin.heading_min_rad, c.relative_heading_rad);
+      bin.heading_max_rad = std::max(bin.heading_max_rad, c.relative_heading_rad);
+      extend(bin, c, first);
+      ++bin.count;
+    }
+    if (bin.count > 0) band.push_back(bin);
+  }
+  return band;
+}
+
+// Twice the signed area of a polygon (positive for counter-clockwise).
+inline double SignedArea2(const std::vector<PqPoint>& poly) {
+  double a = 0.0;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const PqPoint& u = poly[i];
+    const PqPoint& v = poly[(i + 1) % poly.size()];
+    a += u.p_ft * v.q_ft - v.p_ft * u.q_ft;
+  }
+  return a;
+}
+
+// Closes the projection (Fig 10) — trajectory 1 from its end point at contour angle θ0
+// to x_DS, then the mirror back to its end point — by the contour arc through the front
+// vertex, and orients it counter-clockwise.
+inline void CloseProjectionOnContour(const TerminalContour& target, double theta0, std::vector<PqPoint>* polygon) {
+  const double a = target.semi_minor_ft, kk = target.model.eccentricity_k;
+  constexpr int kArcPoints = 64;
+  for (int i = 1; i < kArcPoints; ++i) {  // lower half: θ0 → π
+    const double th = theta0 + (M_PI - theta0) * i / kArcPoints;
+    polygon->push_back({-a * std::cos(th), -kk * a * std::sin(th)});
+  }
+  for (int i = 0; i < kArcPoints; ++i) {  // upper half: π → θ0 (θ0 itself is the start)
+    const double th = M_PI - (M_PI - theta0) * i / kArcPoints;
+    polygon->push_back({-a * std::cos(th), kk * a * std::sin(th)});
+  }
+  if (SignedArea2(*polygon) < 0.0) std::reverse(polygon->begin(), polygon->end());
+}
+
+}  // namespace pkbarrier::detail
+
+#endif  // PKBARRIER_CORE_SRC_PARTITION_GEOMETRY_H_
