@@ -14,6 +14,7 @@ add_library(pkbarrier_core
   src/vv_game.cc
   src/vv_backward.cc
   src/vv_dispersal.cc
+  src/vv_partition.cc
   src/levelset/grid.cc
   src/levelset/derivatives.cc
   src/levelset/hamiltonian.cc
