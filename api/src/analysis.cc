@@ -15,6 +15,7 @@
 #include "pkbarrier/status.h"
 #include "pkbarrier/vv_backward.h"
 #include "pkbarrier/vv_dispersal.h"
+#include "pkbarrier/vv_partition.h"
 #include "pkbarrier/api/errors.h"
 #include "pkbarrier/api/json_output.h"
 #include "pkbarrier/api/version.h"
@@ -507,11 +508,23 @@ json VvEBodyJson(const VvEBodyCostate& c) {
   return j;
 }
 
-// The VV x_DS (vv_dispersal.h). Not an intermediate of the service's cache: its core
-// result is a VvDispersalResult, and no VV kind depends on it.
+json VvXdsJson(const VvGame& vv, const VvDispersalResult& d) {
+  return {{"p_ft", N(d.p_ft, "x_ds.p_ft")},
+          {"q_ft", N(d.q_ft, "x_ds.q_ft")},
+          {"relative_heading_rad", N(d.relative_heading_rad, "x_ds.relative_heading_rad")},
+          {"t0_s", N(d.t0_s, "x_ds.t0_s")},
+          {"state", FiniteArray(d.x_ds, "x_ds.state")},
+          {"pursuer_mach", N(MachNumber(vv.pursuer.aircraft(), d.x_ds[4]), "x_ds.pursuer_mach")},
+          {"evader_mach", N(MachNumber(vv.evader.aircraft(), d.x_ds[5]), "x_ds.evader_mach")}};
+}
+
+// The VV x_DS (vv_dispersal.h); an intermediate of a VV partition.
 void RunVvDispersal(const AnalysisRequest& r, const VvGame& vv, const CvGame& game, const RunContext& run,
-                    json* out) {
-  const VvDispersalResult d = FindVvDispersalPoint(vv, ToVvDispersalOptions(r), run);
+                    const AnalysisIntermediates& given, AnalysisIntermediates* produced, json* out) {
+  std::shared_ptr<const VvDispersalResult> shared = given.vv_dispersal;
+  if (!shared) shared = std::make_shared<const VvDispersalResult>(FindVvDispersalPoint(vv, ToVvDispersalOptions(r), run));
+  if (produced && shared->status != Status::kCancelled) produced->vv_dispersal = shared;
+  const VvDispersalResult& d = *shared;
   SetStatus(out, d.status, d.message);
   (*out)["method"] = VvDispersalMethodToString(d.method);
   (*out)["trajectories_integrated"] = d.trajectories_integrated;
@@ -539,18 +552,52 @@ void RunVvDispersal(const AnalysisRequest& r, const VvGame& vv, const CvGame& ga
   if (d.status != Status::kOk) return;  // x_DS and its trajectories exist only when ok
   (*out)["nu_star"] = N(d.nu, "nu_star");
   (*out)["end_point"] = EndPointJson(game, d.end_point);
-  (*out)["x_ds"] = {{"p_ft", N(d.p_ft, "x_ds.p_ft")},
-                    {"q_ft", N(d.q_ft, "x_ds.q_ft")},
-                    {"relative_heading_rad", N(d.relative_heading_rad, "x_ds.relative_heading_rad")},
-                    {"t0_s", N(d.t0_s, "x_ds.t0_s")},
-                    {"state", FiniteArray(d.x_ds, "x_ds.state")},
-                    {"pursuer_mach", N(MachNumber(vv.pursuer.aircraft(), d.x_ds[4]), "x_ds.pursuer_mach")},
-                    {"evader_mach", N(MachNumber(vv.evader.aircraft(), d.x_ds[5]), "x_ds.evader_mach")}};
+  (*out)["x_ds"] = VvXdsJson(vv, d);
   (*out)["lambda_t0"] = FiniteArray(d.lambda_t0, "lambda_t0");
   (*out)["lambda_t0_mirror"] = FiniteArray(d.lambda_t0_mirror, "lambda_t0_mirror");
   (*out)["lambda_t0_ebody"] = VvEBodyJson(d.lambda_t0_ebody);
   (*out)["lambda_t0_ebody_mirror"] = VvEBodyJson(d.lambda_t0_ebody_mirror);
   (*out)["trajectories"] = XdsTrajectoriesJson(game, d.end_point, d.trajectory, d.mirror);
+}
+
+json BandBinJson(const HeadingBandBin& bin) {
+  return {{"p_min_ft", N(bin.p_min_ft, "band.p_min_ft")},
+          {"p_max_ft", N(bin.p_max_ft, "band.p_max_ft")},
+          {"count", bin.count},
+          {"heading_min_rad", N(bin.heading_min_rad, "band.heading_min_rad")},
+          {"heading_max_rad", N(bin.heading_max_rad, "band.heading_max_rad")}};
+}
+
+json ProjectionJson(const std::vector<PqPoint>& polygon) {
+  json projection = json::array();
+  for (const PqPoint& q : polygon) {
+    projection.push_back({{"p_ft", N(q.p_ft, "pq_projection.p_ft")}, {"q_ft", N(q.q_ft, "pq_projection.q_ft")}});
+  }
+  return projection;
+}
+
+// The DAG made explicit: the dispersal result (*dispersal, from `given`'s `member` or
+// find()), then the band's end points (returned; only when there is an x_DS), each taken
+// from `given` when the cache had it; what was used goes to `produced`. The partition
+// itself then runs in run.Within(0.45, 1.0).
+template <class Dispersal, class Find>
+std::shared_ptr<const EndPointSet> PartitionInputs(std::shared_ptr<const Dispersal> AnalysisIntermediates::*member,
+                                                   const AnalysisIntermediates& given, AnalysisIntermediates* produced,
+                                                   Find find, const CvGame& game, const std::vector<double>& band_nus,
+                                                   const EndPointOptions& end_point_options, const RunContext& run,
+                                                   std::shared_ptr<const Dispersal>* dispersal) {
+  *dispersal = given.*member;
+  if (!*dispersal) *dispersal = std::make_shared<const Dispersal>(find());
+  std::shared_ptr<const EndPointSet> end_points = given.end_points;
+  if (!end_points && (*dispersal)->status == Status::kOk) {
+    end_points = std::make_shared<const EndPointSet>(
+        FindEndPoints(game, band_nus, end_point_options, run.Within(0.4, 0.45)));
+  }
+  if (produced) {
+    if ((*dispersal)->status != Status::kCancelled) produced->*member = *dispersal;
+    if (end_points && end_points->status != Status::kCancelled) produced->end_points = end_points;
+  }
+  return end_points;
 }
 
 void RunPartition(const AnalysisRequest& r, const CvGame& game, const RunContext& run,
@@ -561,22 +608,11 @@ void RunPartition(const AnalysisRequest& r, const CvGame& game, const RunContext
   options.singular_family_samples = r.band.singular_family_samples;
   options.band_bins = r.band.bins;
   options.band_horizon_s = r.band.horizon_s;
-  // The DAG made explicit: dispersal, then the band's end points, then the partition,
-  // each taken from `given` when the cache had it.
-  std::shared_ptr<const DispersalResult> dispersal = given.dispersal;
-  if (!dispersal) {
-    dispersal = std::make_shared<const DispersalResult>(
-        FindDispersalPoint(game, options.dispersal, run.Within(0.0, 0.4)));
-  }
-  std::shared_ptr<const EndPointSet> end_points = given.end_points;
-  if (!end_points && dispersal->status == Status::kOk) {
-    end_points = std::make_shared<const EndPointSet>(
-        FindEndPoints(game, options.band_nus, options.dispersal.end_points, run.Within(0.4, 0.45)));
-  }
-  if (produced) {
-    if (dispersal->status != Status::kCancelled) produced->dispersal = dispersal;
-    if (end_points && end_points->status != Status::kCancelled) produced->end_points = end_points;
-  }
+  std::shared_ptr<const DispersalResult> dispersal;
+  const std::shared_ptr<const EndPointSet> end_points = PartitionInputs(
+      &AnalysisIntermediates::dispersal, given, produced,
+      [&] { return FindDispersalPoint(game, options.dispersal, run.Within(0.0, 0.4)); }, game, options.band_nus,
+      options.dispersal.end_points, run, &dispersal);
   const PartitionResult p =
       ComputePartition(game, options, run.Within(0.45, 1.0), dispersal.get(), end_points.get());
   SetStatus(out, p.status, p.message);
@@ -594,14 +630,8 @@ void RunPartition(const AnalysisRequest& r, const CvGame& game, const RunContext
   }
   (*out)["dispersal"] = dj;
   if (p.status != Status::kOk) return;  // the band and projection are incomplete or absent
-  json band = json::array(), crossings = json::array(), projection = json::array();
-  for (const HeadingBandBin& bin : p.band) {
-    band.push_back({{"p_min_ft", N(bin.p_min_ft, "band.p_min_ft")},
-                    {"p_max_ft", N(bin.p_max_ft, "band.p_max_ft")},
-                    {"count", bin.count},
-                    {"heading_min_rad", N(bin.heading_min_rad, "band.heading_min_rad")},
-                    {"heading_max_rad", N(bin.heading_max_rad, "band.heading_max_rad")}});
-  }
+  json band = json::array(), crossings = json::array();
+  for (const HeadingBandBin& bin : p.band) band.push_back(BandBinJson(bin));
   for (const CrossingPoint& c : p.crossings) {
     crossings.push_back({{"p_ft", N(c.p_ft, "crossing.p_ft")},
                          {"relative_heading_rad", N(c.relative_heading_rad, "crossing.relative_heading_rad")},
@@ -613,15 +643,88 @@ void RunPartition(const AnalysisRequest& r, const CvGame& game, const RunContext
                          {"mirrored", c.mirrored},
                          {"within_interval", c.within_interval}});
   }
-  for (const PqPoint& q : p.projection) {
-    projection.push_back({{"p_ft", N(q.p_ft, "pq_projection.p_ft")}, {"q_ft", N(q.q_ft, "pq_projection.q_ft")}});
-  }
+  (*out)["pq_projection"] = ProjectionJson(p.projection);
   (*out)["p_axis"] = {{"rear_p_ft", N(p.rear_p_ft, "p_axis.rear_p_ft")},
                       {"front_p_ft", N(p.front_p_ft, "p_axis.front_p_ft")},
                       {"heading_band", band},
                       {"crossings", crossings},
                       {"crossings_outside_interval", p.crossings_outside_interval}};
-  (*out)["pq_projection"] = projection;
+}
+
+// Kind partition with variable_velocity (vv_partition.h): the CV document's layout with
+// the VV fields; no BUP circle (a CV construction) and a projection only when x_DS bounds
+// the p-axis interval.
+void RunVvPartition(const AnalysisRequest& r, const VvGame& vv, const CvGame& game, const RunContext& run,
+                    const AnalysisIntermediates& given, AnalysisIntermediates* produced, json* out) {
+  VvPartitionOptions options;
+  options.dispersal = ToVvDispersalOptions(r);
+  options.band_nus = r.band.nu.Values();
+  options.end_speeds = r.band.end_speeds;
+  options.band_bins = r.band.bins;
+  options.band_horizon_s = r.band.horizon_s;
+  std::shared_ptr<const VvDispersalResult> dispersal;
+  const std::shared_ptr<const EndPointSet> end_points = PartitionInputs(
+      &AnalysisIntermediates::vv_dispersal, given, produced,
+      [&] { return FindVvDispersalPoint(vv, options.dispersal, run.Within(0.0, 0.4)); }, game, options.band_nus,
+      options.dispersal.end_points, run, &dispersal);
+  const VvPartitionResult p =
+      ComputeVvPartition(vv, options, run.Within(0.45, 1.0), dispersal.get(), end_points.get());
+  SetStatus(out, p.status, p.message);
+  (*out)["method"] = "nu_family";
+  (*out)["trajectories_integrated"] = p.trajectories_integrated;
+  const VvDispersalResult& d = p.dispersal;
+  json dj = {{"status", StatusToString(d.status)}, {"message", d.message}, {"method", VvDispersalMethodToString(d.method)}};
+  if (d.status == Status::kOk) {
+    dj["nu_star"] = N(d.nu, "dispersal.nu_star");
+    dj["x_ds"] = VvXdsJson(vv, d);
+    dj["lambda_t0"] = FiniteArray(d.lambda_t0, "dispersal.lambda_t0");
+  }
+  (*out)["dispersal"] = dj;
+  if (p.status != Status::kOk) return;  // the band is incomplete or absent
+  json band = json::array(), crossings = json::array();
+  for (const VvHeadingBandBin& bin : p.band) {
+    json j = BandBinJson(bin);
+    j["pursuer_speed_min_ft_s"] = N(bin.pursuer_speed_min_ft_s, "band.pursuer_speed_min_ft_s");
+    j["pursuer_speed_max_ft_s"] = N(bin.pursuer_speed_max_ft_s, "band.pursuer_speed_max_ft_s");
+    j["evader_speed_min_ft_s"] = N(bin.evader_speed_min_ft_s, "band.evader_speed_min_ft_s");
+    j["evader_speed_max_ft_s"] = N(bin.evader_speed_max_ft_s, "band.evader_speed_max_ft_s");
+    band.push_back(std::move(j));
+  }
+  for (const VvCrossingPoint& c : p.crossings) {
+    crossings.push_back({{"p_ft", N(c.p_ft, "crossing.p_ft")},
+                         {"relative_heading_rad", N(c.relative_heading_rad, "crossing.relative_heading_rad")},
+                         {"pursuer_speed_ft_s", N(c.pursuer_speed_ft_s, "crossing.pursuer_speed_ft_s")},
+                         {"evader_speed_ft_s", N(c.evader_speed_ft_s, "crossing.evader_speed_ft_s")},
+                         {"t_s", N(c.t_s, "crossing.t_s")},
+                         {"nu", N(c.nu, "crossing.nu")},
+                         {"branch", c.branch},
+                         {"pursuer_speed_tf_ft_s", N(c.end_speeds.pursuer_ft_s, "crossing.pursuer_speed_tf_ft_s")},
+                         {"evader_speed_tf_ft_s", N(c.end_speeds.evader_ft_s, "crossing.evader_speed_tf_ft_s")},
+                         {"hamiltonian", N(c.hamiltonian, "crossing.hamiltonian")},
+                         {"max_abs_hamiltonian", N(c.max_abs_hamiltonian, "crossing.max_abs_hamiltonian")},
+                         {"mirrored", c.mirrored},
+                         {"ahead_of_x_ds", c.ahead_of_x_ds},
+                         {"within_interval", c.within_interval}});
+  }
+  json axis = {{"interval_bounded_by_x_ds", p.interval_bounded_by_x_ds},
+               {"x_ds_p_ft", N(p.x_ds_p_ft, "p_axis.x_ds_p_ft")},
+               {"front_p_ft", N(p.front_p_ft, "p_axis.front_p_ft")},
+               {"band_p_min_ft", N(p.band_p_min_ft, "p_axis.band_p_min_ft")},
+               {"band_p_max_ft", N(p.band_p_max_ft, "p_axis.band_p_max_ft")},
+               {"heading_band", band},
+               {"crossings", crossings},
+               {"crossings_behind_x_ds", p.crossings_behind_x_ds},
+               {"crossings_ahead_of_x_ds", p.crossings_ahead_of_x_ds},
+               {"trajectories_out_of_domain", p.trajectories_out_of_domain},
+               {"trajectories_without_crossing", p.trajectories_without_crossing},
+               {"trajectories_failed", p.trajectories_failed}};
+  if (p.interval_bounded_by_x_ds) {
+    // The ch. V interval [x_DS, x_PB] and its projection exist only then.
+    axis["rear_p_ft"] = N(p.x_ds_p_ft, "p_axis.rear_p_ft");
+    axis["crossings_outside_interval"] = p.crossings_outside_interval;
+    (*out)["pq_projection"] = ProjectionJson(p.projection);
+  }
+  (*out)["p_axis"] = axis;
 }
 
 }  // namespace
@@ -668,8 +771,8 @@ json RunAnalysisWith(const AnalysisRequest& request, const RunContext& run,
   const bool level_set = request.kind == AnalysisKind::kCaptureRegion || request.kind == AnalysisKind::kSimulate;
   std::optional<VvGame> vv;
   if (request.game.IsVariableVelocity()) {
-    // Validation admits only endpoints, trajectories and dispersal with this model.
-    if (level_set || request.kind == AnalysisKind::kPartition) {
+    // Validation admits every kind but the level-set ones with this model.
+    if (level_set) {
       throw InternalError(std::string("kind ") + AnalysisKindToString(request.kind) +
                           " has no variable-velocity method (a validation bug)");
     }
@@ -695,12 +798,18 @@ json RunAnalysisWith(const AnalysisRequest& request, const RunContext& run,
       case AnalysisKind::kTrajectories: RunTrajectories(request, game, vv ? &*vv : nullptr, monotone, &out); break;
       case AnalysisKind::kDispersal:
         if (vv) {
-          RunVvDispersal(request, *vv, game, monotone, &out);
+          RunVvDispersal(request, *vv, game, monotone, given, produced, &out);
         } else {
           RunDispersal(request, game, monotone, given, produced, &out);
         }
         break;
-      case AnalysisKind::kPartition: RunPartition(request, game, monotone, given, produced, &out); break;
+      case AnalysisKind::kPartition:
+        if (vv) {
+          RunVvPartition(request, *vv, game, monotone, given, produced, &out);
+        } else {
+          RunPartition(request, game, monotone, given, produced, &out);
+        }
+        break;
       case AnalysisKind::kCaptureRegion: RunCaptureRegion(request, monotone, given, produced, &out); break;
       case AnalysisKind::kSimulate: RunSimulate(request, monotone, given, produced, &out); break;
     }

@@ -135,9 +135,18 @@ json Canonicalize(const AnalysisRequest& r) {
       out["integration"] = integration;
       out["search"] = search();
       out["band"] = {{"nu", ValueListJson(r.band.nu, "/band/nu")},
-                     {"singular_family_samples", r.band.singular_family_samples},
                      {"bins", r.band.bins},
                      {"horizon_s", r.band.horizon_s}};
+      if (g.IsVariableVelocity()) {
+        // No singular-arc family; the end-speed pairs (the game's own by default).
+        json speeds = json::array();
+        for (const VvEndSpeeds& s : r.band.end_speeds) {
+          speeds.push_back({{"pursuer_ft_s", s.pursuer_ft_s}, {"evader_ft_s", s.evader_ft_s}});
+        }
+        out["band"]["end_speeds"] = speeds;
+      } else {
+        out["band"]["singular_family_samples"] = r.band.singular_family_samples;
+      }
       break;
     case AnalysisKind::kCaptureRegion:
       out.update(CanonicalCaptureRegion(r.capture_region));

@@ -2,6 +2,7 @@
 // the violation it produces; api/README.md lists them.
 #include "pkbarrier/api/request.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -26,7 +27,7 @@ constexpr double kMaxLengthFt = 1e6;
 constexpr double kMaxSamplesPerTrajectory = 100000.0;
 // ~250 bytes per sample compact, ~600 pretty: this caps a result at ~150 MB.
 constexpr double kMaxTotalSamples = 250000;
-constexpr int kMaxBandNuValues = 2000;
+constexpr int kMaxBandNuValues = 2000;  // also band ν values × end-speed pairs (variable_velocity)
 constexpr int kMaxSearchSamples = 2000;
 
 // --- value lists (ν lists, contour lists) ----------------------------------------------
@@ -315,12 +316,6 @@ void ReadGame(Object& top, AnalysisKind kind, bool kind_known, GameRequest* game
                 ": the level-set kinds solve the 3-D constant-velocity game (SPEC §6); the "
                 "variable-velocity game is 5-D in the E-body frame",
             *o.Get("model"));
-    } else if (vv && kind_known && kind == AnalysisKind::kPartition) {
-      c.Add("/game/model",
-            "must be \"constant_velocity\" for kind partition: the partition is built on the "
-            "singular-arc dispersal point and the heading band of ch. V, and the variable-velocity "
-            "game has no singular arc (docs/VARIABLE_VELOCITY.md §5); use kind dispersal",
-            *o.Get("model"));
     }
     const bool altitude_ok =
         ReadNumber(o, "altitude_ft", Closed(kMinAltitudeFt, kMaxAltitudeFt), &game->altitude_ft);
@@ -569,17 +564,74 @@ void ReadSearch(Object& top, bool vv, SearchRequest* s) {
   o.RejectUnknown();
 }
 
-void ReadBand(Object& top, BandRequest* b) {
+// The end speeds of a variable-velocity band: each must be a valid end speed of its
+// player (the rule of game.pursuer/evader.speed_ft_s).
+void ReadEndSpeeds(Object& band, const GameRequest& game, bool game_ok, std::vector<VvEndSpeeds>* out) {
+  const json* v = band.Get("end_speeds");
+  if (!v) return;
+  Checker& c = band.checker();
+  const std::string ptr = band.Ptr("end_speeds");
+  if (!v->is_array() || v->empty() || v->size() > static_cast<std::size_t>(kMaxEndSpeedPairs)) {
+    c.Add(ptr,
+          "must be an array of 1 to " + std::to_string(kMaxEndSpeedPairs) +
+              " objects {\"pursuer_ft_s\", \"evader_ft_s\"} (end speeds V(t_f))" +
+              (v->is_array() ? " (this one holds " + std::to_string(v->size()) + ")" : ""),
+          v->is_array() ? json(nullptr) : *v);
+    return;
+  }
+  auto rule = [&](const PlayerRequest& player) {
+    if (!game_ok) return Positive();
+    const AircraftModel model(player.aircraft, game.altitude_ft);
+    const double lo = model.MinSpeed(), hi = model.MaxSpeed();
+    return NumberRule{"must lie in the aircraft model's speed domain at " + Num(game.altitude_ft) + " ft: " +
+                          Num(lo) + " < end speed <= " + Num(hi) +
+                          " ft/s (as game.pursuer/evader.speed_ft_s, the end speed V(t_f))",
+                      [lo, hi](double s) { return s > lo && s <= hi; }};
+  };
+  const NumberRule pursuer_rule = rule(game.pursuer), evader_rule = rule(game.evader);
+  for (std::size_t i = 0; i < v->size(); ++i) {
+    const std::string item = AppendPointer(ptr, std::to_string(i));
+    if (!(*v)[i].is_object()) {
+      c.Add(item, "must be an object {\"pursuer_ft_s\", \"evader_ft_s\"}", (*v)[i]);
+      continue;
+    }
+    Object o((*v)[i], item, &c);
+    VvEndSpeeds s;
+    ReadNumber(o, "pursuer_ft_s", pursuer_rule, &s.pursuer_ft_s, true);
+    ReadNumber(o, "evader_ft_s", evader_rule, &s.evader_ft_s, true);
+    o.RejectUnknown();
+    out->push_back(s);
+  }
+}
+
+void ReadBand(Object& top, const GameRequest& game, bool game_ok, BandRequest* b) {
+  const bool vv = game.IsVariableVelocity();
   b->nu = DefaultNuRange();
-  const json* bv = GetObject(top, "band");
-  if (!bv) return;
-  Checker& c = top.checker();
-  Object o(*bv, "/band", &c);
-  if (const json* v = o.Get("nu")) ReadValueList(c, *v, "/band/nu", {kMaxBandNuValues, NuRule()}, &b->nu);
-  ReadInteger(o, "singular_family_samples", 0, 2000, &b->singular_family_samples);
-  ReadInteger(o, "bins", 1, 1000, &b->bins);
-  ReadNumber(o, "horizon_s", OpenClosed(0.0, 3600.0), &b->horizon_s);
-  o.RejectUnknown();
+  if (const json* bv = GetObject(top, "band")) {
+    Checker& c = top.checker();
+    Object o(*bv, "/band", &c);
+    bool nu_ok = true;
+    if (const json* v = o.Get("nu")) nu_ok = ReadValueList(c, *v, "/band/nu", {kMaxBandNuValues, NuRule()}, &b->nu);
+    if (vv) {
+      ReadEndSpeeds(o, game, game_ok, &b->end_speeds);
+    } else {
+      ReadInteger(o, "singular_family_samples", 0, 2000, &b->singular_family_samples);
+    }
+    ReadInteger(o, "bins", 1, 1000, &b->bins);
+    ReadNumber(o, "horizon_s", OpenClosed(0.0, 3600.0), &b->horizon_s);
+    o.RejectUnknown(vv ? "the variable_velocity model has no singular-arc family: its band is traced by the nu "
+                         "family alone (docs/VARIABLE_VELOCITY.md §5b)"
+                       : "only the variable_velocity model sweeps end speeds",
+                    {vv ? "singular_family_samples" : "end_speeds"});
+    const std::size_t work = b->nu.size() * std::max<std::size_t>(b->end_speeds.size(), 1);
+    if (vv && nu_ok && work > static_cast<std::size_t>(kMaxBandNuValues)) {
+      c.Add("/band/end_speeds", "band.nu values x end_speeds pairs must be <= " + std::to_string(kMaxBandNuValues) +
+                                    " (this request: " + std::to_string(b->nu.size()) + " x " +
+                                    std::to_string(b->end_speeds.size()) + ")",
+            o.Has("end_speeds") ? bv->at("end_speeds") : json(nullptr));
+    }
+  }
+  if (vv && b->end_speeds.empty()) b->end_speeds.push_back({game.pursuer.speed_ft_s, game.evader.speed_ft_s});
 }
 
 }  // namespace
@@ -657,7 +709,7 @@ Expected<AnalysisRequest, std::vector<Violation>> ValidateAnalysisRequest(const 
       case AnalysisKind::kDispersal:
       case AnalysisKind::kPartition: {
         ReadSearch(top, r.game.IsVariableVelocity(), &r.search);
-        if (r.kind == AnalysisKind::kPartition) ReadBand(top, &r.band);
+        if (r.kind == AnalysisKind::kPartition) ReadBand(top, r.game, game_ok, &r.band);
         // The reported x_DS trajectories run for up to 2·search.horizon_s + max_dwell_s.
         CheckSampleSpacing(c, doc, in.sample_spacing_s, 2.0 * r.search.horizon_s + r.search.max_dwell_s,
                            "2 * search.horizon_s + search.max_dwell_s");

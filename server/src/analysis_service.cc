@@ -239,12 +239,13 @@ namespace {
 struct Dependency {
   api::AnalysisRequest request;
   std::string hash;
-  enum class Member { kDispersal, kEndPoints, kCaptureRegion } member;
+  enum class Member { kDispersal, kVvDispersal, kEndPoints, kCaptureRegion } member;
 
   api::AnalysisIntermediates Pick(const api::AnalysisIntermediates& all) const {
     api::AnalysisIntermediates one;
     switch (member) {
       case Member::kDispersal: one.dispersal = all.dispersal; break;
+      case Member::kVvDispersal: one.vv_dispersal = all.vv_dispersal; break;
       case Member::kEndPoints: one.end_points = all.end_points; break;
       case Member::kCaptureRegion: one.capture_region = all.capture_region; break;
     }
@@ -259,7 +260,9 @@ std::vector<Dependency> DependenciesOf(const api::AnalysisRequest& r) {
     out.push_back({std::move(request), std::move(hash), member});
   };
   if (r.kind == api::AnalysisKind::kPartition) {
-    add(api::DispersalRequestFor(r), Dependency::Member::kDispersal);
+    // The dispersal request keeps the model (so does its hash); the VV one is another type.
+    add(api::DispersalRequestFor(r),
+        r.game.IsVariableVelocity() ? Dependency::Member::kVvDispersal : Dependency::Member::kDispersal);
     add(api::BandEndPointsRequestFor(r), Dependency::Member::kEndPoints);
   } else if (r.kind == api::AnalysisKind::kSimulate && r.simulate.UsesValueFunction()) {
     add(api::CaptureRegionRequestFor(r), Dependency::Member::kCaptureRegion);
@@ -274,6 +277,7 @@ std::vector<Dependency> DependenciesOf(const api::AnalysisRequest& r) {
 
 void MergeInto(api::AnalysisIntermediates* into, const api::AnalysisIntermediates& from) {
   if (from.dispersal) into->dispersal = from.dispersal;
+  if (from.vv_dispersal) into->vv_dispersal = from.vv_dispersal;
   if (from.end_points) into->end_points = from.end_points;
   if (from.capture_region) into->capture_region = from.capture_region;
 }

@@ -22,6 +22,13 @@ std::size_t CachedResult::Bytes() const {
       bytes += t->samples.size() * sizeof(TrajectoryPoint) + t->events.size() * sizeof(TrajectoryEvent);
     }
   }
+  if (const auto& d = intermediates.vv_dispersal) {
+    bytes += sizeof(VvDispersalResult) + d->candidates.size() * sizeof(VvDispersalCandidate) +
+             d->singular_arc.candidates.size() * sizeof(SingularArcCandidate);
+    for (const VvTrajectory* t : {&d->trajectory, &d->mirror}) {
+      bytes += t->samples.size() * sizeof(VvTrajectoryPoint) + t->events.size() * sizeof(VvTrajectoryEvent);
+    }
+  }
   if (const auto& c = intermediates.capture_region) {
     bytes += sizeof(capture::CaptureRegion) + c->values.size() * sizeof(double);
   }

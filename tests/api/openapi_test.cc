@@ -158,6 +158,7 @@ TEST(OpenApiTest, ListLimitsMatchTheParser) {
   EXPECT_EQ(list_max(Schema("EndpointsRequest").at("properties").at("nu")), kMaxNuValues);
   EXPECT_EQ(list_max(Schema("TrajectoriesRequest").at("properties").at("nu")), kMaxTrajectoryNuValues);
   EXPECT_EQ(Schema("TrajectoriesRequest").at("properties").at("end_points").at("maxItems"), kMaxTrajectories);
+  EXPECT_EQ(Schema("Band").at("properties").at("end_speeds").at("maxItems"), kMaxEndSpeedPairs);
   EXPECT_EQ(list_max(Schema("Loci").at("properties").at("pk")), kMaxLociContours);
   EXPECT_EQ(list_max(Schema("Loci").at("properties").at("contour_semi_minor_ft")), kMaxLociContours);
   EXPECT_EQ(Schema("EndpointsRequest").at("properties").at("nu").at("oneOf").at(0).at("items").at("maximum"),

@@ -310,9 +310,7 @@ TEST(Validation, MalformedJson) {
 }
 
 TEST(Validation, UnsupportedModel) {
-  // variable_velocity is accepted (tests/api/vv_test.cc), except by the partition.
-  EXPECT_TRUE(HasViolation(Violations(With(Minimal("partition"), "/game/model", "variable_velocity")), "/game/model",
-                           "must be \"constant_velocity\" for kind partition"));
+  // variable_velocity is accepted (tests/api/vv_test.cc), except by the level-set kinds.
   EXPECT_TRUE(HasViolation(Violations(With(Minimal("dispersal"), "/game/model", "cv")), "/game/model",
                            "must be \"constant_velocity\""));
 }

@@ -1,6 +1,7 @@
 // game.model "variable_velocity" (thesis ch. VI; docs/VARIABLE_VELOCITY.md): validation
 // of the aircraft fields and the kinds, the canonical form, and RunAnalysis of the three
 // VV kinds, including the reduction (thrust and drag zero: V̇ ≡ 0) to the CV documents.
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -67,15 +68,14 @@ json Reduced(const std::string& kind) {
 
 // ---- validation ---------------------------------------------------------------------------
 
-TEST(VvRequest, EndpointsTrajectoriesAndDispersalAcceptTheModel) {
-  for (const char* kind : {"endpoints", "trajectories", "dispersal"}) {
+TEST(VvRequest, EveryKindButTheLevelSetOnesAcceptsTheModel) {
+  for (const char* kind : {"endpoints", "trajectories", "dispersal", "partition"}) {
     const AnalysisRequest r = ParseOk(Vv(kind));
     EXPECT_TRUE(r.game.IsVariableVelocity()) << kind;
   }
 }
 
-TEST(VvRequest, PartitionAndTheLevelSetKindsRejectTheModelAtGameModel) {
-  EXPECT_TRUE(HasViolation(Violations(Vv("partition")), "/game/model", "no singular arc"));
+TEST(VvRequest, TheLevelSetKindsRejectTheModelAtGameModel) {
   EXPECT_TRUE(HasViolation(Violations(Vv("capture_region")), "/game/model", "3-D constant-velocity game"));
   EXPECT_TRUE(HasViolation(Violations(Vv("simulate")), "/game/model", "3-D constant-velocity game"));
   EXPECT_TRUE(HasViolation(Violations(With(Vv("endpoints"), "/game/model", "supersonic")), "/game/model",
@@ -176,10 +176,50 @@ TEST(VvRequest, DispersalSearchHasTheVvDefaultsAndAcceptsPositiveNu) {
                            "/search/nu_max", "within [-1000, 0)"));
 }
 
+TEST(VvRequest, PartitionEndSpeedsDefaultToTheGamesPairAndAreValidated) {
+  const AnalysisRequest r = ParseOk(Vv("partition"));
+  ASSERT_EQ(r.band.end_speeds.size(), 1u);
+  EXPECT_EQ(r.band.end_speeds[0].pursuer_ft_s, 850.0);
+  EXPECT_EQ(r.band.end_speeds[0].evader_ft_s, 780.0);
+  const json two = json::array({{{"pursuer_ft_s", 850}, {"evader_ft_s", 780}}, {{"pursuer_ft_s", 800}, {"evader_ft_s", 820}}});
+  const AnalysisRequest swept = ParseOk(With(Vv("partition"), "/band/end_speeds", two));
+  ASSERT_EQ(swept.band.end_speeds.size(), 2u);
+  EXPECT_EQ(swept.band.end_speeds[1].evader_ft_s, 820.0);
+
+  // Each speed against its aircraft's domain at the altitude (Mach 0.9 = 933.2 ft/s at 20,000 ft).
+  EXPECT_TRUE(HasViolation(Violations(With(Vv("partition"), "/band/end_speeds",
+                                           json::array({{{"pursuer_ft_s", 1000}, {"evader_ft_s", 780}}}))),
+                           "/band/end_speeds/0/pursuer_ft_s", "speed domain"));
+  EXPECT_TRUE(HasViolation(Violations(With(Vv("partition"), "/band/end_speeds",
+                                           json::array({{{"pursuer_ft_s", 850}, {"evader_ft_s", 300}}}))),
+                           "/band/end_speeds/0/evader_ft_s", "speed domain"));
+  EXPECT_TRUE(HasViolation(Violations(With(Vv("partition"), "/band/end_speeds", json::array({{{"pursuer_ft_s", 850}}}))),
+                           "/band/end_speeds/0/evader_ft_s", "is required"));
+  EXPECT_TRUE(HasViolation(
+      Violations(With(Vv("partition"), "/band/end_speeds",
+                      json::array({{{"pursuer_ft_s", 850}, {"evader_ft_s", 780}, {"speed", 1}}}))),
+      "/band/end_speeds/0/speed", "unknown field"));
+  EXPECT_TRUE(HasViolation(Violations(With(Vv("partition"), "/band/end_speeds", json::array({850}))),
+                           "/band/end_speeds/0", "must be an object"));
+  EXPECT_TRUE(HasViolation(Violations(With(Vv("partition"), "/band/end_speeds", json::array())), "/band/end_speeds",
+                           "must be an array of 1 to 100"));
+  EXPECT_TRUE(HasViolation(Violations(With(Vv("partition"), "/band/end_speeds", 850)), "/band/end_speeds",
+                           "must be an array of 1 to 100"));
+  // The band's work: ν values × end-speed pairs.
+  json big = With(Vv("partition"), "/band/end_speeds", two);
+  big["band"]["nu"] = {{"min", -3}, {"max", 0.4}, {"count", 1001}};
+  EXPECT_TRUE(HasViolation(Violations(big), "/band/end_speeds", "band.nu values x end_speeds pairs must be <= 2000"));
+  // The singular-arc family is CV only; the end-speed sweep is VV only.
+  EXPECT_TRUE(HasViolation(Violations(With(Vv("partition"), "/band/singular_family_samples", 10)),
+                           "/band/singular_family_samples", "no singular-arc family"));
+  EXPECT_TRUE(HasViolation(Violations(With(Cv("partition"), "/band/end_speeds", two)), "/band/end_speeds",
+                           "only the variable_velocity model sweeps end speeds"));
+}
+
 // ---- canonical form -------------------------------------------------------------------------
 
 TEST(VvCanonical, ReparsesToTheSameRequestAndFillsTheFullAircraft) {
-  for (const char* kind : {"endpoints", "trajectories", "dispersal"}) {
+  for (const char* kind : {"endpoints", "trajectories", "dispersal", "partition"}) {
     json doc = Vv(kind);
     doc["game"]["evader"]["turn_rate_rad_s"] = 0.2;
     doc["game"]["evader"]["aircraft"] = {{"k1", 0.09}};
@@ -192,6 +232,18 @@ TEST(VvCanonical, ReparsesToTheSameRequestAndFillsTheFullAircraft) {
     // Omitted defaults and explicit defaults have one canonical form (one cache key).
     EXPECT_EQ(Canonicalize(ParseOk(Vv(kind))), Canonicalize(ParseOk(Canonicalize(ParseOk(Vv(kind)))))) << kind;
   }
+  // A partition's band: the end speeds filled in (the game's pair), no singular family.
+  const json band = Canonicalize(ParseOk(Vv("partition")))["band"];
+  EXPECT_EQ(band["end_speeds"], json::array({{{"pursuer_ft_s", 850.0}, {"evader_ft_s", 780.0}}}));
+  EXPECT_FALSE(band.contains("singular_family_samples"));
+  EXPECT_EQ(Canonicalize(ParseOk(With(Vv("partition"), "/band/end_speeds",
+                                      json::array({{{"pursuer_ft_s", 850}, {"evader_ft_s", 780}}})))),
+            Canonicalize(ParseOk(Vv("partition"))));
+  json swept = With(Vv("partition"), "/band/end_speeds", json::array({{{"pursuer_ft_s", 800}, {"evader_ft_s", 780}}}));
+  const json swept_canonical = Canonicalize(ParseOk(swept));
+  EXPECT_EQ(Canonicalize(ParseOk(swept_canonical)), swept_canonical);
+  EXPECT_NE(swept_canonical, Canonicalize(ParseOk(Vv("partition"))));
+  EXPECT_FALSE(Canonicalize(ParseOk(Cv("partition")))["band"].contains("end_speeds"));
   // The CV canonical player is the v1 three-field aircraft, and the model differs.
   const json cv = Canonicalize(ParseOk(Cv("endpoints")));
   EXPECT_EQ(cv["game"]["pursuer"]["aircraft"].size(), 3u);
@@ -332,6 +384,111 @@ TEST(VvRunAnalysis, ChapterSixDispersalByTheNuSearch) {
     EXPECT_LE(t["max_abs_hamiltonian"].get<double>(), kHamiltonianTolerance);
   }
   ASSERT_FALSE(r["candidates"].empty());
+}
+
+// The chapter VI partition: x_DS lies ahead of x_PB, so the document reports the crossings
+// over their own p range and claims no interval (no rear_p_ft, no projection).
+TEST(VvRunAnalysis, ChapterSixPartitionReportsTheCrossingsWithoutAnInterval) {
+  json doc = Vv("partition");
+  doc["search"] = {{"nu_min", -0.12}, {"nu_max", -0.08}, {"nu_samples", 5}};  // as the dispersal test
+  doc["integration"] = {{"sample_spacing_s", 1.0}};
+  doc["band"] = {{"nu", {{"min", -0.5}, {"max", 0.4}, {"count", 19}}}, {"bins", 10}};
+  const json r = RunAnalysis(ParseOk(doc), {});
+  ASSERT_EQ(r["status"], "ok") << r["message"];
+  EXPECT_EQ(r["model"], "variable_velocity");
+  EXPECT_EQ(r["method"], "nu_family");
+  EXPECT_FALSE(r.contains("bup_circle"));
+  EXPECT_FALSE(r.contains("pq_projection"));
+  EXPECT_EQ(r["dispersal"]["method"], "nu_search");
+  EXPECT_CLOSE(r["dispersal"]["x_ds"]["p_ft"].get<double>(), 11898.6, kChapterSixXdsToleranceFt);
+  const json& axis = r["p_axis"];
+  EXPECT_FALSE(axis["interval_bounded_by_x_ds"].get<bool>());
+  EXPECT_FALSE(axis.contains("rear_p_ft"));
+  EXPECT_FALSE(axis.contains("crossings_outside_interval"));
+  EXPECT_EQ(axis["x_ds_p_ft"], r["dispersal"]["x_ds"]["p_ft"]);
+  EXPECT_EQ(axis["front_p_ft"], 2000.0);
+  EXPECT_NE(r["message"].get<std::string>().find("ahead of x_PB"), std::string::npos);
+  const json& crossings = axis["crossings"];
+  ASSERT_FALSE(crossings.empty());
+  double lo = crossings[0]["p_ft"].get<double>(), hi = lo;
+  int computed = 0;
+  for (const json& c : crossings) {
+    lo = std::min(lo, c["p_ft"].get<double>());
+    hi = std::max(hi, c["p_ft"].get<double>());
+    EXPECT_FALSE(c["within_interval"].get<bool>());
+    EXPECT_GT(c["pursuer_speed_ft_s"].get<double>(), 353.0);
+    EXPECT_LE(c["pursuer_speed_ft_s"].get<double>(), 933.3);
+    EXPECT_EQ(c["pursuer_speed_tf_ft_s"], 850.0);
+    EXPECT_EQ(c["evader_speed_tf_ft_s"], 780.0);
+    EXPECT_LE(c["max_abs_hamiltonian"].get<double>(), 5e-8);  // core's vv_partition_test bound
+    if (!c["mirrored"].get<bool>()) ++computed;
+  }
+  EXPECT_EQ(axis["band_p_min_ft"].get<double>(), lo);
+  EXPECT_EQ(axis["band_p_max_ft"].get<double>(), hi);
+  EXPECT_EQ(axis["crossings_behind_x_ds"].get<int>() + axis["crossings_ahead_of_x_ds"].get<int>(), computed);
+  EXPECT_EQ(computed + axis["trajectories_out_of_domain"].get<int>() + axis["trajectories_without_crossing"].get<int>() +
+                axis["trajectories_failed"].get<int>(),
+            r["trajectories_integrated"].get<int>());
+  for (const json& b : axis["heading_band"]) {
+    EXPECT_LE(b["pursuer_speed_min_ft_s"].get<double>(), b["pursuer_speed_max_ft_s"].get<double>());
+    EXPECT_LE(b["evader_speed_min_ft_s"].get<double>(), b["evader_speed_max_ft_s"].get<double>());
+    EXPECT_EQ(b["heading_min_rad"].get<double>(), -b["heading_max_rad"].get<double>());  // the mirrors
+  }
+}
+
+// With V̇ ≡ 0 the x_DS lies behind x_PB: the document then has the ch. V interval and
+// projection, and its ν-family crossings are the CV document's.
+TEST(VvRunAnalysis, PartitionWithoutSpeedDynamicsReducesToTheCvDocument) {
+  json vv = Reduced("partition");
+  const DispersalOptions d;
+  vv["search"] = {{"nu_min", d.nu_min}, {"nu_max", d.nu_max}, {"nu_samples", d.nu_samples},
+                  {"max_dwell_s", d.max_dwell_s}, {"dwell_samples", d.dwell_samples}, {"horizon_s", d.search_horizon_s}};
+  json cv = With(Cv("partition"), "/band/singular_family_samples", 0);
+  const json v = RunAnalysis(ParseOk(vv), {});
+  const json c = RunAnalysis(ParseOk(cv), {});
+  ASSERT_EQ(v["status"], "ok") << v["message"];
+  ASSERT_EQ(c["status"], "ok") << c["message"];
+  EXPECT_EQ(v["dispersal"]["method"], "singular_arc");
+  EXPECT_TRUE(v["p_axis"]["interval_bounded_by_x_ds"].get<bool>());
+  EXPECT_CLOSE(v["p_axis"]["rear_p_ft"].get<double>(), c["p_axis"]["rear_p_ft"].get<double>(), kReductionXdsToleranceFt);
+  EXPECT_EQ(v["p_axis"]["front_p_ft"], c["p_axis"]["front_p_ft"]);
+  EXPECT_EQ(v["pq_projection"].size(), c["pq_projection"].size());
+  int matched = 0;
+  for (const json& cc : c["p_axis"]["crossings"]) {
+    if (cc["t_s"].get<double>() >= -VvDispersalOptions{}.min_crossing_time_s) continue;  // VV takes a later one
+    for (const json& vc : v["p_axis"]["crossings"]) {
+      if (vc["nu"] != cc["nu"] || vc["branch"] != cc["branch"] || vc["mirrored"] != cc["mirrored"]) continue;
+      EXPECT_CLOSE(vc["p_ft"].get<double>(), cc["p_ft"].get<double>(), kReductionPositionToleranceFt);
+      EXPECT_CLOSE(vc["relative_heading_rad"].get<double>(), cc["relative_heading_rad"].get<double>(),
+                   kReductionHeadingToleranceRad);
+      EXPECT_EQ(vc["within_interval"], cc["within_interval"]);
+      EXPECT_EQ(vc["pursuer_speed_ft_s"], 850.0);
+      ++matched;
+    }
+  }
+  EXPECT_GT(matched, 100);
+}
+
+// A VV partition takes its dispersal from the VV member of the intermediates (a CV
+// dispersal result is another type and never stands in for it) and gives the same document.
+TEST(VvRunAnalysis, PartitionReusesTheVvDispersalIntermediate) {
+  json part = Vv("partition");
+  part["search"] = {{"nu_min", -0.12}, {"nu_max", -0.08}, {"nu_samples", 5}};
+  part["band"] = {{"nu", {-0.3, 0.1, 0.3}}};
+  const AnalysisRequest partition = ParseOk(part);
+  AnalysisIntermediates from_dispersal;
+  RunAnalysisWith(DispersalRequestFor(partition), {}, {}, &from_dispersal);
+  ASSERT_TRUE(from_dispersal.vv_dispersal);
+  EXPECT_FALSE(from_dispersal.dispersal);
+  AnalysisIntermediates fresh_produced, reused_produced;
+  const json fresh = RunAnalysisWith(partition, {}, {}, &fresh_produced);
+  const json reused = RunAnalysisWith(partition, {}, from_dispersal, &reused_produced);
+  ASSERT_EQ(fresh["status"], "ok") << fresh["message"];
+  EXPECT_EQ(reused, fresh);
+  EXPECT_TRUE(fresh_produced.vv_dispersal);
+  EXPECT_TRUE(fresh_produced.end_points);
+  EXPECT_FALSE(fresh_produced.dispersal);
+  EXPECT_EQ(reused_produced.vv_dispersal, from_dispersal.vv_dispersal);
 }
 
 }  // namespace

@@ -207,6 +207,32 @@ TEST(Cli, ChapterSixVariableVelocityDispersal) {
   EXPECT_EQ(samples.back()["x"][4], r["x_ds"]["state"][4]);
 }
 
+// Thesis ch. VI's "4-dimensional" starting points on the p axis (docs/VARIABLE_VELOCITY.md
+// §5b): x_DS lies ahead of x_PB, so no interval is claimed; the counts and the p range of
+// the crossings are the ones documented there (p quoted to 0.1 ft).
+TEST(Cli, ChapterSixVariableVelocityPartition) {
+  constexpr double kChapterSixXdsTolerance_ft = 0.1;
+  constexpr double kQuotedPTolerance_ft = 0.1;
+  const CliRun run = RunCli("analyze " + Quote(DataFile("chapter6_partition.request.json")));
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.out.substr(0, 300);
+  const json r = run.Json();
+  ASSERT_EQ(r["status"], "ok") << r["message"];
+  EXPECT_EQ(r["model"], "variable_velocity");
+  EXPECT_EQ(r["method"], "nu_family");
+  EXPECT_EQ(r["request"]["band"]["end_speeds"], json::array({{{"pursuer_ft_s", 850.0}, {"evader_ft_s", 780.0}}}));
+  EXPECT_CLOSE(r["dispersal"]["x_ds"]["p_ft"].get<double>(), 11898.6, kChapterSixXdsTolerance_ft);
+  const json& axis = r["p_axis"];
+  EXPECT_FALSE(axis["interval_bounded_by_x_ds"].get<bool>());
+  EXPECT_FALSE(r.contains("pq_projection"));
+  EXPECT_EQ(r["trajectories_integrated"], 111);
+  EXPECT_EQ(axis["trajectories_out_of_domain"], 69);
+  EXPECT_EQ(axis["crossings"].size(), 2u * 42u);
+  EXPECT_EQ(axis["crossings_behind_x_ds"], 40);
+  EXPECT_EQ(axis["crossings_ahead_of_x_ds"], 2);
+  EXPECT_CLOSE(axis["band_p_min_ft"].get<double>(), -2016.9, kQuotedPTolerance_ft);
+  EXPECT_CLOSE(axis["band_p_max_ft"].get<double>(), 26031.6, kQuotedPTolerance_ft);
+}
+
 TEST(Cli, Dispatcher) {
   const CliRun version = RunCli("--version");
   EXPECT_EQ(version.exit_code, 0);

@@ -649,6 +649,55 @@ TEST(Server, PartitionReusesCachedIntermediates) {
   EXPECT_EQ(json::parse(d2->body), api::RunAnalysis(parsed2.value(), RunContext{}));
 }
 
+// The cache keys of a partition's dependencies keep the model: a variable-velocity
+// partition never takes a constant-velocity dispersal from the cache (nor the reverse),
+// while its own VV dispersal is cached for the VV dispersal request of the same game.
+TEST(Server, VariableVelocityPartitionKeepsItsOwnDispersalInTheCache) {
+  TestServer s;
+  auto c = s.Client();
+  // The same body but for the model; a search both models accept (ν < 0).
+  const std::string rest = R"("pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},"target":{"contour_semi_minor_ft":2000}},)"
+                           R"("search":{"nu_min":-0.2,"nu_max":-0.01,"nu_samples":39})";
+  const std::string cv_game = R"({"model":"constant_velocity",)" + rest;
+  const std::string vv_game = R"({"model":"variable_velocity",)" + rest;
+  const std::string band = R"(,"band":{"nu":[-0.3,0.1,0.3]}})";
+  auto run = [&](const std::string& body) {
+    const auto parsed = api::ParseAnalysisRequest(body, api::Limits{});
+    EXPECT_TRUE(parsed.has_value()) << body;
+    return parsed.has_value() ? api::RunAnalysis(parsed.value(), RunContext{}) : json();
+  };
+  auto d = PostJson(c, "/v1/analyses", R"({"kind":"dispersal","game":)" + cv_game + "}", {{"Prefer", "wait=30"}});
+  ASSERT_TRUE(d);
+  ASSERT_EQ(d->status, 200);
+  double hits = Metric(c, "pkbarrier_cache_hits");
+  const std::string vv_partition = R"({"kind":"partition","game":)" + vv_game + band;
+  auto vp = PostJson(c, "/v1/analyses", vv_partition, {{"Prefer", "wait=30"}});
+  ASSERT_TRUE(vp);
+  ASSERT_EQ(vp->status, 200) << vp->body.substr(0, 300);
+  EXPECT_EQ(Metric(c, "pkbarrier_cache_hits"), hits);  // no dependency found: the CV dispersal is not its own
+  const json vp_doc = json::parse(vp->body);
+  EXPECT_EQ(vp_doc["dispersal"]["method"], "nu_search");
+  EXPECT_EQ(vp_doc, run(vv_partition));
+
+  // Its VV dispersal was cached under the VV dispersal request's key.
+  const std::string vv_dispersal = R"({"kind":"dispersal","game":)" + vv_game + "}";
+  auto vd = PostJson(c, "/v1/analyses", vv_dispersal, {});
+  ASSERT_TRUE(vd);
+  EXPECT_EQ(vd->status, 200);  // a cache hit, not 202
+  EXPECT_EQ(json::parse(vd->body), run(vv_dispersal));
+
+  // A CV partition of the same body takes the CV dispersal (a hit), not the VV one.
+  hits = Metric(c, "pkbarrier_cache_hits");
+  const std::string cv_partition = R"({"kind":"partition","game":)" + cv_game + band;
+  auto cp = PostJson(c, "/v1/analyses", cv_partition, {{"Prefer", "wait=30"}});
+  ASSERT_TRUE(cp);
+  ASSERT_EQ(cp->status, 200);
+  EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits + 1.0);
+  const json cp_doc = json::parse(cp->body);
+  EXPECT_FALSE(cp_doc.contains("model"));
+  EXPECT_EQ(cp_doc, run(cv_partition));
+}
+
 TEST(Server, SimulateReusesTheCachedValueFunction) {
   TestServer s;
   auto c = s.Client();

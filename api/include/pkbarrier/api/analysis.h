@@ -10,6 +10,7 @@
 #include "pkbarrier/capture/capture_region.h"
 #include "pkbarrier/dispersal.h"
 #include "pkbarrier/endpoints.h"
+#include "pkbarrier/vv_dispersal.h"
 
 #include "pkbarrier/run_context.h"
 #include "pkbarrier/api/request.h"
@@ -35,12 +36,17 @@ nlohmann::json RunAnalysis(const AnalysisRequest& request, const RunContext& run
 // shared between analyses through the service's cache. Immutable once made; shared_ptr
 // so a cache and several readers can hold one copy.
 struct AnalysisIntermediates {
-  std::shared_ptr<const DispersalResult> dispersal;  // of kind dispersal, or a partition's
-  std::shared_ptr<const EndPointSet> end_points;     // of kind endpoints, or a partition's band
+  std::shared_ptr<const DispersalResult> dispersal;  // of kind dispersal, or a partition's (CV)
+  // The same with variable_velocity: another core type, so a CV result never stands in
+  // for a VV one or the reverse (their cache keys differ by the model as well).
+  std::shared_ptr<const VvDispersalResult> vv_dispersal;
+  // Of kind endpoints, or a partition's band (with variable_velocity: the end points of
+  // TerminalCvGame, i.e. the VV end points at the game's end speeds).
+  std::shared_ptr<const EndPointSet> end_points;
   // The value function of kind capture_region, or the one a simulate's optimal strategy uses.
   std::shared_ptr<const capture::CaptureRegion> capture_region;
 
-  bool Empty() const { return !dispersal && !end_points && !capture_region; }
+  bool Empty() const { return !dispersal && !vv_dispersal && !end_points && !capture_region; }
 };
 
 // The requests whose results a partition depends on: its dispersal (same game, search

@@ -27,6 +27,7 @@
 #include "pkbarrier/target.h"
 #include "pkbarrier/vv_dispersal.h"
 #include "pkbarrier/vv_game.h"
+#include "pkbarrier/vv_partition.h"
 #include "pkbarrier/api/expected.h"
 #include "pkbarrier/api/json_document.h"
 #include "pkbarrier/api/violation.h"
@@ -84,7 +85,7 @@ struct TargetRequest {
 
 struct GameRequest {
   // "constant_velocity" (ch. II–V) or "variable_velocity" (ch. VI; kinds endpoints,
-  // trajectories and dispersal only).
+  // trajectories, dispersal and partition).
   std::string model = "constant_velocity";
   bool IsVariableVelocity() const { return model == "variable_velocity"; }
   double altitude_ft = 20000.0;
@@ -144,10 +145,14 @@ struct SearchRequest {
 inline constexpr double kVvSingularArcNuMax = -1e-3;  // DispersalOptions{}.nu_max
 SearchRequest VvSearchDefaults();
 
-// Maps onto the band fields of core PartitionOptions (defaults are core's).
+// Maps onto the band fields of core PartitionOptions, or with variable_velocity of core
+// VvPartitionOptions (defaults are core's).
 struct BandRequest {
   ValueList nu;  // default {min −3, max 0.4, count 69}: core's DefaultBandNus as a range
-  int singular_family_samples = PartitionOptions{}.singular_family_samples;
+  int singular_family_samples = PartitionOptions{}.singular_family_samples;  // CV only
+  // variable_velocity only: the end-speed pairs whose end points trace the band; default
+  // (and always filled in after validation) the game's own pair.
+  std::vector<VvEndSpeeds> end_speeds;
   int bins = PartitionOptions{}.band_bins;
   double horizon_s = PartitionOptions{}.band_horizon_s;
 };
@@ -218,6 +223,7 @@ inline constexpr int kMaxTrajectories = 2000;
 // For kind "trajectories" a ν list yields up to ~4 end points per ν (2 per half plane).
 inline constexpr int kMaxTrajectoryNuValues = 500;
 inline constexpr int kMaxLociContours = 1000;
+inline constexpr int kMaxEndSpeedPairs = 100;  // band.end_speeds (partition, variable_velocity)
 inline constexpr long kMaxLociWork = 20000;  // ν values × contours
 // Level-set grids: nodes per dimension and in all (~15 doubles per node: ≤ 500 MB).
 inline constexpr int kMaxGridNodesPerDim = 1001;
