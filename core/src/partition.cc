@@ -35,10 +35,7 @@ bool PartitionOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (band_nus.size() > 10000) return fail("band_nus must hold at most 10000 values");
-  for (double nu : band_nus) {
-    if (!std::isfinite(nu)) return fail("band_nus must be finite");
-  }
+  if (!detail::BandNusValid(band_nus, error)) return false;
   if (singular_family_samples < 0 || singular_family_samples > 10000) {
     return fail("singular_family_samples must be within [0, 10000]");
   }

@@ -1,15 +1,29 @@
-// What the CV (partition.cc) and VV (vv_partition.cc) partitions build alike: the heading
-// band binned in p and the p–q projection closed along the contour. Internal to core.
+// What the CV (partition.cc) and VV (vv_partition.cc) partitions share: the rule of the
+// band's ν list, the heading band binned in p and the p–q projection closed along the
+// contour. Internal to core.
 #ifndef PKBARRIER_CORE_SRC_PARTITION_GEOMETRY_H_
 #define PKBARRIER_CORE_SRC_PARTITION_GEOMETRY_H_
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "pkbarrier/partition.h"
 
 namespace pkbarrier::detail {
+
+// The rule of a band's ν list (PartitionOptions, VvPartitionOptions): at most 10000
+// finite values.
+inline bool BandNusValid(const std::vector<double>& nus, std::string* error) {
+  const char* rule = nullptr;
+  if (nus.size() > 10000) rule = "band_nus must hold at most 10000 values";
+  for (double nu : nus) {
+    if (!rule && !std::isfinite(nu)) rule = "band_nus must be finite";
+  }
+  if (rule && error) *error = rule;
+  return rule == nullptr;
+}
 
 // The band: `bins` equal bins in p over [lo, hi] (the last one ends exactly at hi); each
 // bin holds the extremes of the headings of the crossings with p in it (ends included),

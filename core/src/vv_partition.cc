@@ -32,10 +32,7 @@ bool VvPartitionOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (band_nus.size() > 10000) return fail("band_nus must hold at most 10000 values");
-  for (double nu : band_nus) {
-    if (!std::isfinite(nu)) return fail("band_nus must be finite");
-  }
+  if (!detail::BandNusValid(band_nus, error)) return false;
   if (end_speeds.size() > 1000) return fail("end_speeds must hold at most 1000 pairs");
   if (band_bins < 1 || band_bins > 10000) return fail("band_bins must be within [1, 10000]");
   if (!std::isfinite(band_horizon_s) || band_horizon_s <= 0.0) return fail("band_horizon_s must be > 0");
