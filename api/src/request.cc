@@ -730,6 +730,16 @@ Expected<AnalysisRequest, std::vector<Violation>> ValidateAnalysisRequest(const 
     // Belt and braces: the resolved game must satisfy core's own checks.
     try {
       (void)ResolveGame(r.game);  // with variable_velocity: ResolveVvGame too
+      if (r.kind == AnalysisKind::kPartition && r.game.IsVariableVelocity()) {
+        // Each end-speed pair is the game at those end speeds (ComputeVvPartition's check).
+        VvGame g = ResolveVvGame(r.game);
+        for (std::size_t i = 0; i < r.band.end_speeds.size(); ++i) {
+          g.pursuer_speed_tf_ft_s = r.band.end_speeds[i].pursuer_ft_s;
+          g.evader_speed_tf_ft_s = r.band.end_speeds[i].evader_ft_s;
+          std::string error;
+          if (!g.IsValid(&error)) c.Add("/band/end_speeds/" + std::to_string(i), "is not usable: " + error);
+        }
+      }
     } catch (const InternalError& e) {
       c.Add("/game", std::string("is not usable: ") + e.what());
     }
