@@ -1,6 +1,9 @@
 // ParseAnalysisRequest / Canonicalize / ResolveGame: the v1 request contract.
 #include "pkbarrier/api/request.h"
 
+#include <iterator>
+#include <fstream>
+#include <filesystem>
 #include <cmath>
 #include <string>
 
@@ -406,6 +409,23 @@ TEST(Validation, ManyViolationsAreCapped) {
   const auto vs = Violations(With(Minimal("endpoints"), "/nu", bad));
   EXPECT_EQ(vs.size(), 101u);
   EXPECT_TRUE(HasViolation(vs, "", "4900 more violations not listed"));
+}
+
+
+// Every request in examples/ (the README's and api/README.md's) is valid as shipped.
+TEST(Validation, EveryShippedExampleIsAValidRequest) {
+  const std::filesystem::path dir = std::filesystem::path(PKB_TEST_DATA_DIR) / ".." / ".." / "examples";
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".json") continue;
+    std::ifstream in(entry.path());
+    const std::string body((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto r = ParseAnalysisRequest(body, Limits{});
+    EXPECT_TRUE(r.has_value()) << entry.path() << ": "
+                               << (r.has_value() ? std::string() : FormatViolation(r.error().front()));
+    ++count;
+  }
+  EXPECT_GE(count, 7);
 }
 
 }  // namespace
