@@ -68,7 +68,7 @@ function game(forRegion) {
     : { pk: num('target_pk') };
   if (forRegion && target.pk !== undefined && num('target_delta') !== undefined) target.boresight_tolerance_deg = num('target_delta');
   return {
-    model: 'constant_velocity',
+    model: $('model').value,
     altitude_ft: num('altitude_ft'),
     pursuer: player('pursuer'),
     evader: player('evader'),
@@ -76,13 +76,25 @@ function game(forRegion) {
   };
 }
 
+/** Whether any of the inputs has a value (an optional group is sent only then). */
+const anyGiven = (...ids) => ids.some((id) => $(id).value.trim() !== '');
+
 function regionSpec() {
+  const grid = {
+    x_ft: { min: num('grid_x_min'), max: num('grid_x_max'), nodes: num('grid_x_nodes') },
+    y_ft: { min: num('grid_y_min'), max: num('grid_y_max'), nodes: num('grid_y_nodes') },
+    psi_nodes: num('grid_psi_nodes'),
+  };
+  if (anyGiven('grid_psi_min', 'grid_psi_max')) grid.psi_deg = { min: num('grid_psi_min'), max: num('grid_psi_max') };
+  if ($('model').value === 'variable_velocity') {
+    // The 5-D grid's speed axes; left blank, the API's defaults (each aircraft's speed domain).
+    for (const [who, id] of [['pursuer', 'pv'], ['evader', 'ev']]) {
+      const ids = ['min', 'max', 'nodes'].map((e) => `grid_${id}_${e}`);
+      if (anyGiven(...ids)) grid[`${who}_speed_ft_s`] = { min: num(ids[0]), max: num(ids[1]), nodes: num(ids[2]) };
+    }
+  }
   return {
-    grid: {
-      x_ft: { min: num('grid_x_min'), max: num('grid_x_max'), nodes: num('grid_x_nodes') },
-      y_ft: { min: num('grid_y_min'), max: num('grid_y_max'), nodes: num('grid_y_nodes') },
-      psi_nodes: num('grid_psi_nodes'),
-    },
+    grid,
     scheme: {
       spatial: $('scheme_spatial').value, time: $('scheme_time').value,
       cfl: num('cfl'), dissipation: $('scheme_dissipation').value,
@@ -282,7 +294,8 @@ async function drawRegionPanel() {
   const tris = iso ? (iso.triangle_count ?? iso.triangles.length) : 0;
   $('region-note').textContent = `${r.status}${r.message ? `: ${r.message}` : ''}. Isosurface V = 0: ${tris} triangles` +
     (r.capture_volume_ft2_rad !== undefined ? `; capture volume ${r.capture_volume_ft2_rad.toPrecision(4)} ft²·rad` : '') +
-    (r.time ? `; t reached ${r.time.t_reached_s} s${r.time.converged ? ` (converged at ${r.time.converged_at_s} s)` : ''}` : '') + '.';
+    (r.time ? `; t reached ${r.time.t_reached_s} s${r.time.converged ? ` (converged at ${r.time.converged_at_s} s)` : ''}` : '') +
+    (r.slice_speeds ? `; the 5-D value function's slice at the start speeds V_p ${r.slice_speeds.pursuer_ft_s}, V_e ${r.slice_speeds.evader_ft_s} ft/s` : '') + '.';
   pkb.triangleCount = tris;
   await timed('region', () => drawRegion($('plot-region'), r, Number(slider.value), $('show-isosurface').checked));
   await timed('slice', () => drawSlice($('plot-slice'), r, Number(slider.value)));
@@ -391,11 +404,16 @@ function set(values) {
   for (const [id, v] of Object.entries(values)) { $(id).value = String(v); $(id).dispatchEvent(new Event('change')); }
 }
 
+const NO_PSI_RANGE = { grid_psi_min: '', grid_psi_max: '' };
+const NO_SPEED_AXES = Object.fromEntries(['pv', 'ev'].flatMap((id) => ['min', 'max', 'nodes'].map((e) => [`grid_${id}_${e}`, ''])));
+
 export const presets = {
   // Chapter V: two F-4Es at 20,000 ft, 850 and 780 ft/s, the P_K = 5/9 contour (2000 ft).
   chapter5: {
+    model: 'constant_velocity', ...NO_PSI_RANGE, ...NO_SPEED_AXES,
     altitude_ft: 20000, pursuer_speed: 850, evader_speed: 780, pursuer_limit: 'aircraft', evader_limit: 'aircraft',
     target_type: 'pk', target_pk: 0.5555555555555556, target_delta: 2, sample_spacing: 0.5,
+    traj_nu: '-1.5, -0.5, -0.05', traj_horizon: 12,
     // The core's default capture grid (capture_region.h CaptureGridSpec): X ∈ [−9000, −1000] ft
     // (p ∈ [−4000, 4000]), Y ∈ [−6000, 6000] ft, 360 ψ nodes; WENO5 + RK3, the API's default
     // scheme (ENO2 comes out 74 ft short of x_DS on this grid: docs/LEVELSET.md).
@@ -405,11 +423,27 @@ export const presets = {
   },
   // The air3D benchmark (Mitchell): unit speeds 5, turn rates 1, a capture circle of 5.
   air3d: {
+    model: 'constant_velocity', ...NO_PSI_RANGE, ...NO_SPEED_AXES,
     pursuer_speed: 5, evader_speed: 5, pursuer_limit: 'turn_rate_rad_s', evader_limit: 'turn_rate_rad_s',
     pursuer_limit_value: 1, evader_limit_value: 1, target_type: 'circle', target_radius: 5,
     grid_x_min: -6, grid_x_max: 20, grid_x_nodes: 31, grid_y_min: -10, grid_y_max: 10, grid_y_nodes: 26,
     grid_psi_nodes: 30, horizon: 2.8, scheme_spatial: 'weno5', scheme_time: 'rk3', cfl: 0.75,
     start_x: 8, start_y: 2, start_psi: 3.14, sim_horizon: 10, sim_step: 0.01,
+  },
+  // Chapter VI: the same F-4Es with thrust and drag (variable velocity), end speeds 850 / 780
+  // ft/s for the thesis analyses, start speeds for the 5-D capture region. Its grid is the
+  // API's 5-D default (VvCaptureGridSpec: 400 ft, ψ [−90°, 90°] at 5°, 5 × 5 speeds over
+  // the speed domain) with δ = 10°, two ψ cells (docs/LEVELSET.md).
+  chapter6: {
+    model: 'variable_velocity', ...NO_SPEED_AXES,
+    altitude_ft: 20000, pursuer_speed: 850, evader_speed: 780, pursuer_limit: 'aircraft', evader_limit: 'aircraft',
+    target_type: 'pk', target_pk: 0.5555555555555556, target_delta: 10, sample_spacing: 0.5,
+    // ν near the VV x_DS (ν* = −0.0965, docs/VARIABLE_VELOCITY.md §5): paths that stay below
+    // Mach 0.9 for the whole horizon (the other end point of each ν reaches it within 4 s).
+    traj_nu: '-0.15, -0.1, -0.05', traj_horizon: 12,
+    grid_x_min: -9000, grid_x_max: -1000, grid_x_nodes: 21, grid_y_min: -6000, grid_y_max: 6000, grid_y_nodes: 31,
+    grid_psi_nodes: 37, grid_psi_min: -90, grid_psi_max: 90, horizon: 30, scheme_spatial: 'weno5', scheme_time: 'rk3',
+    cfl: 0.75, start_x: -7000, start_y: 1500, start_psi: 0.3, sim_horizon: 30, sim_step: 0.01,
   },
 };
 
@@ -421,6 +455,8 @@ function syncVisibility() {
   }
   const t = $('target_type').value;
   for (const el of document.querySelectorAll('[data-target]')) el.hidden = el.dataset.target !== t;
+  const m = $('model').value;
+  for (const el of document.querySelectorAll('[data-model]')) el.hidden = el.dataset.model !== m;
 }
 
 function init() {
@@ -428,13 +464,14 @@ function init() {
     const sel = $(`strategy_${who}`);
     for (const s of STRATEGIES) sel.add(new Option(s.replace('_', ' '), s, s === 'optimal', s === 'optimal'));
   }
-  for (const id of ['pursuer_limit', 'evader_limit', 'target_type']) $(id).addEventListener('change', syncVisibility);
+  for (const id of ['pursuer_limit', 'evader_limit', 'target_type', 'model']) $(id).addEventListener('change', syncVisibility);
   syncVisibility();
   $('game-form').addEventListener('submit', (ev) => { ev.preventDefault(); runThesis(); });
   $('run-capture').addEventListener('click', runRegion);
   $('run-simulate').addEventListener('click', runSimulate);
   $('preset-chapter5').addEventListener('click', () => set(presets.chapter5));
   $('preset-air3d').addEventListener('click', () => set(presets.air3d));
+  $('preset-chapter6').addEventListener('click', () => set(presets.chapter6));
   // The 2-D slice follows the slider at once; the 3-D plane once the slider rests (250 ms).
   let planeTimer = null;
   $('slice-psi').addEventListener('input', () => {

@@ -143,11 +143,16 @@ export function drawPartition(gd, partition, region) {
   };
   if (partition && partition.p_axis) {
     const ax = partition.p_axis;
-    addBand(ax.heading_band || [], 'capture headings (thesis partition)', '#1f77b4');
-    const c = (ax.crossings || []).filter((x) => x.within_interval);
-    traces.push({ type: 'scatter', mode: 'markers', name: 'optimal paths crossing the p axis',
+    // Variable velocity without an x_DS-bounded interval (docs/VARIABLE_VELOCITY.md §5b): no
+    // band is claimed, and every crossing is shown, as the (p, ψ) of its 4-D point.
+    const unbounded = ax.interval_bounded_by_x_ds === false;
+    if (!unbounded) addBand(ax.heading_band || [], 'capture headings (thesis partition)', '#1f77b4');
+    const c = (ax.crossings || []).filter((x) => x.within_interval || unbounded);
+    traces.push({ type: 'scatter', mode: 'markers',
+      name: unbounded ? 'optimal paths crossing the p axis (4-D points: V_p, V_e not shown; no interval)'
+        : 'optimal paths crossing the p axis',
       x: c.map((x) => x.p_ft), y: c.map((x) => x.relative_heading_rad * DEG),
-      marker: { size: 3, color: '#555' } });
+      marker: { size: unbounded ? 5 : 3, color: '#555' } });
     pAxisMarks(ax, 'thesis', '#1f77b4');
     const xds = partition.dispersal && partition.dispersal.x_ds;
     if (xds) {
@@ -206,10 +211,11 @@ export function decodeValues(region) {
   const bin = atob(v.data);
   const bytes = new Uint8Array(bin.length);
   for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
-  const f = new Float32Array(bytes.buffer);
+  const all = new Float32Array(bytes.buffer);
   const g = region.grid;
   const nx = g.x_ft.nodes, ny = g.y_ft.nodes, npsi = g.psi_rad.nodes;
-  if (f.length !== nx * ny * npsi) return null;
+  const f = region.slice_speeds ? speedSlice(all, g, nx * ny * npsi, region.slice_speeds) : all;
+  if (!f || f.length !== nx * ny * npsi) return null;
   const off = g.p_offset_ft || 0;
   const p = Array.from({ length: nx }, (_, i) => g.x_ft.min + i * g.x_ft.spacing + off);
   const q = Array.from({ length: ny }, (_, j) => g.y_ft.min + j * g.y_ft.spacing);
@@ -226,6 +232,31 @@ export function decodeValues(region) {
   // Not enumerable: the result's JSON download stays the API's document.
   Object.defineProperty(region, '_decoded', { value: { nx, ny, npsi, p, q, psi, data: f, sliceAtPsi }, enumerable: false });
   return region._decoded;
+}
+
+/**
+ * The (X, Y, ψ) block of a variable-velocity value grid at the start speeds: the grid is 5-D,
+ * speeds first (value[((i_Vp · n_Ve + i_Ve) · block + n], api/README.md), and the block is
+ * bilinear in the speeds between nodes, as the API's own slice (core SliceAtSpeeds). Null
+ * when the sizes disagree.
+ */
+function speedSlice(all, g, block, speeds) {
+  const ap = g.pursuer_speed_ft_s, ae = g.evader_speed_ft_s;
+  if (!ap || !ae || all.length !== block * ap.nodes * ae.nodes) return null;
+  const cell = (a, v) => {
+    const t = Math.min(Math.max((v - a.min) / a.spacing, 0), a.nodes - 1);
+    const i = Math.min(Math.floor(t), a.nodes - 2);
+    return [i, t - i];
+  };
+  const [ip, wp] = cell(ap, speeds.pursuer_ft_s);
+  const [ie, we] = cell(ae, speeds.evader_ft_s);
+  const at = (i, j) => (i * ae.nodes + j) * block;
+  const b00 = at(ip, ie), b01 = at(ip, ie + 1), b10 = at(ip + 1, ie), b11 = at(ip + 1, ie + 1);
+  const out = new Float32Array(block);
+  for (let n = 0; n < block; n++) {
+    out[n] = (1 - wp) * ((1 - we) * all[b00 + n] + we * all[b01 + n]) + wp * ((1 - we) * all[b10 + n] + we * all[b11 + n]);
+  }
+  return out;
 }
 
 /** The ψ slices available to the slider: [{psi_rad, p_ft, q_ft, value (rows q)}], lazily. */

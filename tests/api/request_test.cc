@@ -1,10 +1,10 @@
 // ParseAnalysisRequest / Canonicalize / ResolveGame: the v1 request contract.
 #include "pkbarrier/api/request.h"
 
-#include <iterator>
-#include <fstream>
-#include <filesystem>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>

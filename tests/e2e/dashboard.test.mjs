@@ -3,7 +3,8 @@
 // free port, loads /, measures the first render, runs the chapter V case through the form,
 // checks that every panel's plot holds traces with data, checks the API's field message
 // beside a bad field, cancels a long operation, runs the air3D capture-region case and an
-// engagement (when the server has those kinds), and saves screenshots at 1280×800 and at a
+// engagement (when the server has those kinds), the chapter VI (variable-velocity) case with
+// its 5-D capture region sliced at the start speeds, and saves screenshots at 1280×800 and at a
 // 390-px-wide viewport into build/test-artifacts/e2e/.
 //
 // Run: node --test tests/e2e/   (tools/test.sh does, after the Release ctest)
@@ -66,7 +67,7 @@ function traces(id) {
 /** Waits until the job rows of `kind` (newest first) reach a final state; returns it. */
 async function jobState(kind, timeout = JOB_TIMEOUT_MS) {
   const row = page.locator(`#job-list li[data-kind="${kind}"]`).first();
-  await row.waitFor({ timeout: 10_000 });
+  await row.waitFor({ timeout: 60_000 });  // a loaded 2-core CI machine can hold the page that long
   await page.waitForFunction((k) => {
     const li = document.querySelector(`#job-list li[data-kind="${k}"]`);
     return li && li.dataset.state;
@@ -452,6 +453,73 @@ describe('dashboard', { timeout: 900_000 }, () => {
     });
     assert.equal(last.marker, last.end, 'the animation did not reach the end of the engagement');
     await shot('engagement-1280x800');
+  });
+
+  test('chapter VI (variable velocity): thesis panels and the 5-D capture region at the start speeds', async () => {
+    await page.locator('#preset-chapter6').click();
+    assert.equal(await page.locator('#model').inputValue(), 'variable_velocity');
+    assert.ok(await page.locator('#grid_pv_min').isVisible(), 'the speed axes are not shown for variable velocity');
+    await page.locator('#pursuer_speed').press('Enter');
+    for (const kind of ['endpoints', 'partition']) {
+      const s = await jobState(kind);
+      assert.equal(s.state, 'done', `${kind}: ${s.text}`);
+    }
+    // Of each ν's two end points one flies P to Mach 0.9 within the horizon: the kind says so
+    // (out_of_domain, with the reason) and the panel draws the trajectories that stay valid.
+    const traj = await jobState('trajectories');
+    assert.ok(['done', 'out_of_domain'].includes(traj.state), `trajectories: ${traj.text}`);
+    if (traj.state === 'out_of_domain') assert.match(traj.text, /Mach/);
+    await page.waitForFunction(() => window.pkb.results.partition && window.pkb.results.partition.model === 'variable_velocity' &&
+      window.pkb.results.trajectories && window.pkb.results.trajectories.model === 'variable_velocity');
+    // The VV partition has no x_DS-bounded interval (docs/VARIABLE_VELOCITY.md §5b): all its
+    // crossings are drawn.
+    const vvPartition = await page.evaluate(() => window.pkb.results.partition.p_axis);
+    assert.equal(vvPartition.interval_bounded_by_x_ds, false);
+    await page.waitForFunction(() => document.getElementById('plot-partition').data);
+    const crossingsDrawn = (await traces('plot-partition')).find((t) => t.name.startsWith('optimal paths crossing')).nx;
+    assert.equal(crossingsDrawn, vvPartition.crossings.length, 'VV partition: not every crossing is drawn');
+    assert.ok(crossingsDrawn > 10, `VV partition: ${crossingsDrawn} crossings`);
+    assert.ok(!(await traces('plot-partition')).some((t) => t.name === 'capture headings (thesis partition)'),
+      'VV partition: a heading band is drawn where none is claimed');
+    const tr = (await traces('plot-trajectories')).filter((t) => t.name.startsWith('ν') && !t.name.endsWith('heading'));
+    assert.ok(tr.length >= 2 && tr.every((t) => t.nx > 2 && t.finite), 'VV trajectories: paths without data');
+    // A coarse 5-D grid (the preset's default grid takes minutes on two cores).
+    for (const [id, v] of Object.entries({ grid_x_nodes: 11, grid_y_nodes: 13, grid_psi_nodes: 19, horizon: 4,
+      grid_pv_min: 700, grid_pv_max: 930, grid_pv_nodes: 5, grid_ev_min: 650, grid_ev_max: 900, grid_ev_nodes: 5 })) {
+      await page.locator(`#${id}`).fill(String(v));
+    }
+    await page.evaluate(() => { delete window.pkb.drawTimes.region; delete window.pkb.drawTimes.slice; });
+    await page.locator('#run-capture').click();
+    const s = await jobState('capture_region');
+    assert.equal(s.state, 'done', s.text);
+    await page.waitForFunction(() => window.pkb.results.capture_region && window.pkb.results.capture_region.slice_speeds &&
+      window.pkb.drawTimes.slice !== undefined);
+    const region = await page.evaluate(() => window.pkb.results.capture_region);
+    assert.equal(region.model, 'variable_velocity');
+    assert.equal(region.values.count, 5 * 5 * 11 * 13 * 19);
+    const mesh = (await traces('plot-region')).find((t) => t.type === 'mesh3d');
+    assert.ok(mesh && mesh.ni > 10, 'VV: no isosurface');
+    // The slider starts at ψ = 0 (the middle of [−90°, 90°]); the 2-D map there is the dashboard's
+    // own slice of the 5-D values at the start speeds. Its q = 0 row must be the API's q = 0
+    // slice at ψ = 0 (rounded to 0.001 ft; float32 values of up to ~1e4 ft: 0.05 ft).
+    const cmp = await page.evaluate(() => {
+      const r = window.pkb.results.capture_region;
+      const gd = document.getElementById('plot-slice');
+      const heat = gd.data.find((t) => t.type === 'heatmap');
+      const jq = heat.y.findIndex((q) => Math.abs(q) < 1e-6);
+      const kpsi = r.slices.q0.psi_rad.findIndex((v) => Math.abs(v) < 1e-9);
+      const ours = heat.z[jq], api = r.slices.q0.value[kpsi];
+      return { n: ours.length, m: api.length, worst: Math.max(...ours.map((v, i) => Math.abs(v - api[i]))) };
+    });
+    assert.equal(cmp.n, cmp.m);
+    assert.ok(cmp.worst < 0.05, `the dashboard's 5-D slice differs from the API's by ${cmp.worst} ft`);
+    assert.match(await page.locator('#region-note').textContent(), /start speeds V_p 850, V_e 780/);
+    await shot('chapter6-region-1280x800');
+    // Back to the chapter V preset: the model and the 3-D grid return.
+    await page.locator('#preset-chapter5').click();
+    assert.equal(await page.locator('#model').inputValue(), 'constant_velocity');
+    assert.equal(await page.locator('#grid_psi_min').inputValue(), '');
+    assert.ok(!(await page.locator('#grid_pv_min').isVisible()), 'the speed axes are shown for constant velocity');
   });
 
   test('narrow screen (390 px): one column, no horizontal scroll', async () => {
