@@ -20,7 +20,8 @@ constexpr double kMaxHorizonS = 600.0;
 // Nodes of a speed axis: as for every axis, the widest scheme's stencil (VvCaptureGridSpec).
 constexpr int kMinSpeedNodes = 5;
 
-// Each aircraft's speed domain (MinSpeed, MaxSpeed] at the altitude, ft/s; known = false when
+// Each aircraft's speed domain [MinSpeed, MaxSpeed] at the altitude, ft/s (an axis may end at
+// MinSpeed, where u_max = 0; a start speed must exceed it); known = false when
 // the game's aircraft or altitude is invalid (reported under /game).
 struct SpeedDomain {
   bool known = false;
