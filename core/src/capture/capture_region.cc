@@ -69,13 +69,19 @@ bool CaptureRegion::InGrid(double x_ft, double y_ft, double psi_rad) const {
 }
 
 void CaptureRegion::GradientAt(double x_ft, double y_ft, double psi_rad, double gradient[3]) const {
-  const double x[3] = {x_ft, y_ft, psi_rad};
-  for (int d = 0; d < 3; ++d) {
+  CentralDifferenceGradient(grid, values, {x_ft, y_ft, psi_rad}, gradient);
+}
+
+void CentralDifferenceGradient(const levelset::Grid& grid, const std::vector<double>& values,
+                               const levelset::Grid::Point& x, double* gradient) {
+  for (int d = 0; d < grid.dims(); ++d) {
     const double h = grid.spacing(d);
-    double plus[3] = {x[0], x[1], x[2]}, minus[3] = {x[0], x[1], x[2]};
+    levelset::Grid::Point plus = x, minus = x;
     plus[d] += h;
     minus[d] -= h;
-    gradient[d] = (ValueAt(plus[0], plus[1], plus[2]) - ValueAt(minus[0], minus[1], minus[2])) / (2.0 * h);
+    gradient[d] = (grid.Interpolate(values, plus, levelset::OffGrid::kClamp) -
+                   grid.Interpolate(values, minus, levelset::OffGrid::kClamp)) /
+                  (2.0 * h);
   }
 }
 

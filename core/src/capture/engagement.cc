@@ -293,10 +293,9 @@ EngagementResult SimulateVvEngagement(const VvGame& game, const CaptureTarget& t
     const std::array<double, 5> x = hamiltonian_state(s, e);
     double optimal_p = 0.0, optimal_e = 0.0;
     if (options.pursuer == Strategy::kOptimal || options.evader == Strategy::kOptimal) {
-      double gradient[5];  // (X, Y, ψ, V_p, V_e)
+      double gradient[5];  // the grid's (and the Hamiltonian's) order (V_p, V_e, X, Y, ψ)
       value_function->GradientAt(e.x_ft, e.y_ft, e.psi_rad, s[kPv], s[kEv], gradient);
-      const double p[5] = {gradient[3], gradient[4], gradient[0], gradient[1], gradient[2]};
-      hamiltonian.OptimalControls(x.data(), p, &optimal_p, &optimal_e);
+      hamiltonian.OptimalControls(x.data(), gradient, &optimal_p, &optimal_e);
     }
     auto law = [&](Strategy strategy, bool is_pursuer) {
       const VvPlayer& player = is_pursuer ? game.pursuer : game.evader;

@@ -127,18 +127,7 @@ bool VvCaptureRegion::InGrid(double x_ft, double y_ft, double psi_rad, double vp
 
 void VvCaptureRegion::GradientAt(double x_ft, double y_ft, double psi_rad, double vp_ft_s, double ve_ft_s,
                                  double gradient[5]) const {
-  const levelset::Grid::Point x = GridPoint(x_ft, y_ft, psi_rad, vp_ft_s, ve_ft_s);
-  const int order[5] = {kVvX, kVvY, kVvPsi, kVvPursuerSpeed, kVvEvaderSpeed};  // the output's order
-  for (int k = 0; k < 5; ++k) {
-    const int d = order[k];
-    const double h = grid.spacing(d);
-    levelset::Grid::Point plus = x, minus = x;
-    plus[d] += h;
-    minus[d] -= h;
-    gradient[k] = (grid.Interpolate(values, plus, levelset::OffGrid::kClamp) -
-                   grid.Interpolate(values, minus, levelset::OffGrid::kClamp)) /
-                  (2.0 * h);
-  }
+  CentralDifferenceGradient(grid, values, GridPoint(x_ft, y_ft, psi_rad, vp_ft_s, ve_ft_s), gradient);
 }
 
 CaptureRegion VvCaptureRegion::SliceAtSpeeds(double vp_ft_s, double ve_ft_s) const {

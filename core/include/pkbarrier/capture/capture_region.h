@@ -70,6 +70,11 @@ struct CaptureRegion {
 // CaptureRegion::NearBoundary and VvCaptureRegion::NearBoundary.
 bool OtherSignNear(const levelset::Grid& grid, const std::vector<double>& values, const levelset::Grid::Point& x,
                    bool inside, int cells);
+// ∇V at x (grid coordinates) by central differences of the multilinear interpolant, one grid
+// spacing per dimension, off-grid points clamped; gradient[d] for every axis d, in the grid's
+// order. The shared rule behind CaptureRegion::GradientAt and VvCaptureRegion::GradientAt.
+void CentralDifferenceGradient(const levelset::Grid& grid, const std::vector<double>& values,
+                               const levelset::Grid::Point& x, double* gradient);
 // True if the angle (any real, taken modulo 2π) lies on the axis: always for a periodic
 // axis, within [min, max] after wrapping to (−π, π] otherwise.
 bool HeadingOnAxis(const levelset::GridAxis& axis, double psi_rad);

@@ -62,8 +62,9 @@ struct VvCaptureRegion {
   // V interpolated (multilinear) at the state; clamped to the grid box (callers check InGrid).
   double ValueAt(double x_ft, double y_ft, double psi_rad, double vp_ft_s, double ve_ft_s) const;
   bool InGrid(double x_ft, double y_ft, double psi_rad, double vp_ft_s, double ve_ft_s) const;
-  // ∇V by central differences of the interpolant with one grid spacing per dimension,
-  // ordered (X, Y, ψ, V_p, V_e).
+  // ∇V by central differences of the interpolant with one grid spacing per dimension
+  // (CentralDifferenceGradient), in the grid's order (V_p, V_e, X, Y, ψ): the gradient
+  // argument of levelset::VvGameHamiltonian.
   void GradientAt(double x_ft, double y_ft, double psi_rad, double vp_ft_s, double ve_ft_s,
                   double gradient[5]) const;
   // The 3-D (X, Y, ψ) region at fixed start speeds (linear in the speeds between nodes; the
