@@ -29,17 +29,32 @@ add_library(pkbarrier_api
   src/json_output.cc
   src/violation.cc
   src/problem.cc
+  src/digest.cc
   src/request.cc
+  src/value_list.cc
+  src/option_table.cc
+  src/option_tables.cc
+  src/read_game.cc
+  src/read_kinds.cc
   src/capture_request.cc
+  src/validation.cc
   src/canonical.cc
+  src/resolved_analysis.cc
+  src/game_model.cc
+  src/result_json.cc
+  src/endpoint_kinds.cc
+  src/capture_kinds.cc
+  src/constant_velocity_model.cc
+  src/variable_velocity_model.cc
   src/analysis.cc
-  src/capture_analysis.cc
 )
 add_library(pkbarrier::api ALIAS pkbarrier_api)
 target_include_directories(pkbarrier_api PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/include-generated)
 target_compile_features(pkbarrier_api PUBLIC cxx_std_17)
+# SHA-256 and base64 from OpenSSL's libcrypto (Debian libssl-dev; docs/DEPENDENCIES.md).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(pkbarrier_api
   PUBLIC pkbarrier::core nlohmann_json::nlohmann_json
-  PRIVATE pkb_warnings)
+  PRIVATE pkb_warnings OpenSSL::Crypto)

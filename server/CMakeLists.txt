@@ -63,7 +63,6 @@ add_library(pkbarrier_server
   src/operation_store.cc
   src/result_cache.cc
   src/serve_command.cc
-  src/sha256.cc
   src/static_assets.cc
   src/response_body.cc
   ${PKB_STATIC_ASSETS_CC}

@@ -1,60 +1,111 @@
-// The canonical request (request.h): defaults filled, only the fields of the kind.
+// The canonical request (resolved_analysis.h): defaults filled, only the fields of the kind,
+// each option set written by the table that reads it (option_tables.h).
+#include "canonical.h"
+
+#include "option_tables.h"
 #include "pkbarrier/api/json_output.h"
-#include "pkbarrier/api/request.h"
-#include "capture_request.h"
+#include "value_list.h"
 
 namespace pkbarrier::api {
 namespace {
 
 using nlohmann::json;
+using options::WriteOptions;
 
-json ValueListJson(const ValueList& v, const std::string& what) {
-  if (v.is_range) {
-    return {{"min", FiniteNumber(v.min, what + "/min")},
-            {"max", FiniteNumber(v.max, what + "/max")},
-            {"count", v.count}};
+// The variable-velocity model's players always carry their whole aircraft (thrust and drag
+// are used with a turn-limit override too); the constant-velocity form is unchanged from v1.
+json PlayerJson(const PlayerRequest& p, VelocityModel model, const std::string& what) {
+  json out = {{"speed_ft_s", FiniteNumber(p.speed_ft_s, what + "/speed_ft_s")}};
+  const bool vv = model == VelocityModel::kVariable;
+  if (vv || p.turn_limit.kind == TurnLimit::Kind::kAircraftModel) {
+    out["aircraft"] = WriteOptions(options::AircraftTable(model), p.aircraft);
   }
-  json out = json::array();
-  for (double d : v.values) out.push_back(FiniteNumber(d, what));
+  if (p.turn_limit.kind == TurnLimit::Kind::kLoadFactor) out["load_factor_max"] = p.turn_limit.value;
+  if (p.turn_limit.kind == TurnLimit::Kind::kTurnRate) out["turn_rate_rad_s"] = p.turn_limit.value;
   return out;
 }
 
-// vv: variable_velocity, whose players always carry their full aircraft (thrust and drag
-// are used with a turn-limit override too); the CV form is unchanged from v1.
-json PlayerJson(const PlayerRequest& p, bool vv, const std::string& what) {
-  json out = {{"speed_ft_s", FiniteNumber(p.speed_ft_s, what + "/speed_ft_s")}};
-  const AircraftParameters& a = p.aircraft;
-  if (vv) {
-    out["aircraft"] = {{"weight_lb", a.weight_lb},
-                       {"wing_area_ft2", a.wing_area_ft2},
-                       {"pilot_load_limit", a.pilot_load_limit},
-                       {"cd0", a.cd0},
-                       {"k1", a.k1},
-                       {"k2", a.k2},
-                       {"thrust_a_lb", a.thrust_a_lb},
-                       {"thrust_b_lb_per_ft", a.thrust_b_lb_per_ft},
-                       {"thrust_c_lb_per_ft_s", a.thrust_c_lb_per_ft_s},
-                       {"lift_n0", a.lift_n0},
-                       {"lift_slope_per_ft_s", a.lift_slope_per_ft_s},
-                       {"lift_slope_altitude_per_kft", a.lift_slope_altitude_per_kft},
-                       {"lift_reference_speed_ft_s", a.lift_reference_speed_ft_s},
-                       {"max_mach", a.max_mach}};
+json TargetJson(const TargetRequest& t, bool level_set) {
+  // The level-set kinds name the target's type and its δ (the others have no choice).
+  if (level_set && t.shape == capture::TargetShape::kCircle) return {{"type", "circle"}, {"radius_ft", t.radius_ft}};
+  json target = {{"contour_model", WriteOptions(options::ContourModelTable(), t.contour_model)}};
+  if (t.given_as_pk) {
+    target["pk"] = t.pk;
+  } else {
+    target["contour_semi_minor_ft"] = t.contour_semi_minor_ft;
   }
-  switch (p.turn_limit.kind) {
-    case TurnLimit::Kind::kAircraftModel:
-      if (!vv) {
-        out["aircraft"] = {{"weight_lb", a.weight_lb},
-                           {"wing_area_ft2", a.wing_area_ft2},
-                           {"pilot_load_limit", a.pilot_load_limit}};
-      }
-      break;
-    case TurnLimit::Kind::kLoadFactor:
-      out["load_factor_max"] = p.turn_limit.value;
-      break;
-    case TurnLimit::Kind::kTurnRate:
-      out["turn_rate_rad_s"] = p.turn_limit.value;
-      break;
+  if (level_set) {
+    target["type"] = "pk_contour";
+    target["boresight_tolerance_deg"] = t.boresight_tolerance_deg;
   }
+  return target;
+}
+
+json TrajectoriesJson(const TrajectoriesRequest& t) {
+  json out;
+  if (t.by_end_point) {
+    json eps = json::array();
+    for (const EndPointSelector& s : t.end_points) {
+      eps.push_back({{"nu", s.nu}, {"half_plane", HalfPlaneToString(s.half_plane)}, {"branch", s.branch}});
+    }
+    out["end_points"] = eps;
+  } else {
+    out["nu"] = ValueListJson(t.nu, "/nu");
+  }
+  json stop = WriteOptions(options::StopTable(), t);
+  if (t.box) stop["box"] = WriteOptions(options::BoxTable(), *t.box);
+  out["stop"] = stop;
+  return out;
+}
+
+json BandJson(const BandRequest& b, VelocityModel model) {
+  json band = WriteOptions(options::BandTable(model), b);
+  band["nu"] = ValueListJson(b.nu, "/band/nu");
+  if (model == VelocityModel::kVariable) {
+    json speeds = json::array();
+    for (const VvEndSpeeds& s : b.end_speeds) speeds.push_back({{"pursuer_ft_s", s.pursuer_ft_s}, {"evader_ft_s", s.evader_ft_s}});
+    band["end_speeds"] = speeds;
+  }
+  return band;
+}
+
+json CaptureComputationJson(const CaptureComputationRequest& c, VelocityModel model) {
+  const capture::CaptureGridSpec& g = c.grid.position_heading;
+  json grid = {{"x_ft", {{"min", g.x_min_ft}, {"max", g.x_max_ft}, {"nodes", g.x_nodes}}},
+               {"y_ft", {{"min", g.y_min_ft}, {"max", g.y_max_ft}, {"nodes", g.y_nodes}}},
+               {"psi_nodes", g.psi_nodes}};
+  if (!g.psi_periodic) grid["psi_deg"] = {{"min", c.psi_min_deg}, {"max", c.psi_max_deg}};
+  if (model == VelocityModel::kVariable) {
+    const capture::VvCaptureGridSpec& s = c.grid;
+    grid["pursuer_speed_ft_s"] = {{"min", s.pursuer_speed_min_ft_s}, {"max", s.pursuer_speed_max_ft_s}, {"nodes", s.pursuer_speed_nodes}};
+    grid["evader_speed_ft_s"] = {{"min", s.evader_speed_min_ft_s}, {"max", s.evader_speed_max_ft_s}, {"nodes", s.evader_speed_nodes}};
+  }
+  json out = WriteOptions(options::ComputationTable(), c);
+  out["grid"] = grid;
+  out["scheme"] = WriteOptions(options::SchemeTable(), c);
+  out["convergence"] = WriteOptions(options::ConvergenceTable(), c);
+  return out;
+}
+
+json CaptureRegionJson(const CaptureRegionRequest& r, VelocityModel model) {
+  json out = CaptureComputationJson(r.computation, model);
+  if (!r.probe.empty()) {
+    json probe = json::array();
+    for (const auto& x : r.probe) probe.push_back({x[0], x[1], x[2]});
+    out["probe"] = probe;
+  }
+  out["slices"] = {{"psi_deg", r.slice_psi_deg}};
+  out["output"] = WriteOptions(options::OutputTable(), r);
+  return out;
+}
+
+json SimulateJson(const SimulateRequest& r, VelocityModel model) {
+  json out = WriteOptions(options::EngagementTable(), r.engagement);
+  out["start"] = WriteOptions(options::StartTable(), r.start);
+  out["strategies"] = WriteOptions(options::StrategiesTable(), r.engagement);
+  // The value function matters only to an optimal strategy: without one it is not part of
+  // the request's identity (it is validated, then dropped).
+  if (r.UsesValueFunction()) out["capture_region"] = CaptureComputationJson(r.value_function, model);
   return out;
 }
 
@@ -64,96 +115,37 @@ json Canonicalize(const AnalysisRequest& r) {
   json out;
   out["kind"] = AnalysisKindToString(r.kind);
   const GameRequest& g = r.game;
-  json target = {{"contour_model",
-                  {{"offset_ft", g.target.contour_model.offset_ft},
-                   {"eccentricity", g.target.contour_model.eccentricity_k},
-                   {"zero_contour_semi_minor_ft", g.target.contour_model.zero_contour_semi_minor_ft}}}};
-  if (g.target.given_as_pk) {
-    target["pk"] = g.target.pk;
-  } else {
-    target["contour_semi_minor_ft"] = g.target.contour_semi_minor_ft;
-  }
-  // The level-set kinds name the target's type and its δ (the others have no choice).
-  const bool level_set = r.kind == AnalysisKind::kCaptureRegion || r.kind == AnalysisKind::kSimulate;
-  if (level_set && g.target.shape == capture::TargetShape::kCircle) {
-    target = {{"type", "circle"}, {"radius_ft", g.target.radius_ft}};
-  } else if (level_set) {
-    target["type"] = "pk_contour";
-    target["boresight_tolerance_deg"] = g.target.boresight_tolerance_deg;
-  }
-  out["game"] = {{"model", g.model},
-                 {"altitude_ft", g.altitude_ft},
-                 {"pursuer", PlayerJson(g.pursuer, g.IsVariableVelocity(), "/game/pursuer")},
-                 {"evader", PlayerJson(g.evader, g.IsVariableVelocity(), "/game/evader")},
-                 {"target", target}};
-  const IntegrationRequest& in = r.integration;
-  json integration = {{"rtol", in.rtol}, {"sample_spacing_s", in.sample_spacing_s}, {"max_steps", in.max_steps}};
-  auto search = [&r]() {
-    const SearchRequest& s = r.search;
-    return json{{"nu_min", s.nu_min},         {"nu_max", s.nu_max},
-                {"nu_samples", s.nu_samples}, {"max_dwell_s", s.max_dwell_s},
-                {"dwell_samples", s.dwell_samples}, {"horizon_s", s.horizon_s}};
-  };
+  out["game"] = WriteOptions(options::GameTable(), g);
+  out["game"]["model"] = VelocityModelToString(g.model);
+  out["game"]["pursuer"] = PlayerJson(g.pursuer, g.model, "/game/pursuer");
+  out["game"]["evader"] = PlayerJson(g.evader, g.model, "/game/evader");
+  out["game"]["target"] = TargetJson(g.target, IsLevelSetKind(r.kind));
+  const bool own_horizon = r.kind == AnalysisKind::kTrajectories;
   switch (r.kind) {
     case AnalysisKind::kEndpoints: {
       const EndpointsRequest& e = r.endpoints;
+      out.update(WriteOptions(options::EndpointsTable(), e.options));
       out["nu"] = ValueListJson(e.nu, "/nu");
-      out["forward_check_s"] = e.forward_check_s;
-      if (e.has_loci) {
-        out["loci"] = {{e.loci_by_pk ? "pk" : "contour_semi_minor_ft", ValueListJson(e.loci, "/loci")}};
-      }
+      if (e.has_loci) out["loci"] = {{e.loci_by_pk ? "pk" : "contour_semi_minor_ft", ValueListJson(e.loci, "/loci")}};
       break;
     }
-    case AnalysisKind::kTrajectories: {
-      const TrajectoriesRequest& t = r.trajectories;
-      integration["horizon_s"] = in.horizon_s;
-      out["integration"] = integration;
-      if (t.by_end_point) {
-        json eps = json::array();
-        for (const EndPointSelector& s : t.end_points) {
-          eps.push_back({{"nu", s.nu}, {"half_plane", HalfPlaneToString(s.half_plane)}, {"branch", s.branch}});
-        }
-        out["end_points"] = eps;
-      } else {
-        out["nu"] = ValueListJson(t.nu, "/nu");
-      }
-      json stop = {{"q_crossing", t.stop_q_crossing}};
-      if (t.box) {
-        stop["box"] = {{"p_min_ft", t.box->p_min_ft},
-                       {"p_max_ft", t.box->p_max_ft},
-                       {"q_min_ft", t.box->q_min_ft},
-                       {"q_max_ft", t.box->q_max_ft}};
-      }
-      out["stop"] = stop;
+    case AnalysisKind::kTrajectories:
+      out.update(TrajectoriesJson(r.trajectories));
       break;
-    }
     case AnalysisKind::kDispersal:
-      out["integration"] = integration;
-      out["search"] = search();
-      break;
     case AnalysisKind::kPartition:
-      out["integration"] = integration;
-      out["search"] = search();
-      out["band"] = {{"nu", ValueListJson(r.band.nu, "/band/nu")},
-                     {"bins", r.band.bins},
-                     {"horizon_s", r.band.horizon_s}};
-      if (g.IsVariableVelocity()) {
-        // No singular-arc family; the end-speed pairs (the game's own by default).
-        json speeds = json::array();
-        for (const VvEndSpeeds& s : r.band.end_speeds) {
-          speeds.push_back({{"pursuer_ft_s", s.pursuer_ft_s}, {"evader_ft_s", s.evader_ft_s}});
-        }
-        out["band"]["end_speeds"] = speeds;
-      } else {
-        out["band"]["singular_family_samples"] = r.band.singular_family_samples;
-      }
+      out["search"] = WriteOptions(options::SearchTable(g.model), r.search);
+      if (r.kind == AnalysisKind::kPartition) out["band"] = BandJson(r.band, g.model);
       break;
     case AnalysisKind::kCaptureRegion:
-      out.update(CanonicalCaptureRegion(r.capture_region));
+      out.update(CaptureRegionJson(r.capture_region, g.model));
       break;
     case AnalysisKind::kSimulate:
-      out.update(CanonicalSimulate(r.simulate));
+      out.update(SimulateJson(r.simulate, g.model));
       break;
+  }
+  if (r.kind == AnalysisKind::kTrajectories || r.kind == AnalysisKind::kDispersal || r.kind == AnalysisKind::kPartition) {
+    out["integration"] = WriteOptions(options::IntegrationTable(own_horizon), r.integration);
   }
   RequireFinite(out);
   return out;

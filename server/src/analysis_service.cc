@@ -6,7 +6,6 @@
 #include "pkbarrier/api/json_output.h"
 #include "pkbarrier/api/problem.h"
 #include "pkbarrier/api/version.h"
-#include "sha256.h"
 
 namespace pkbarrier::server {
 namespace {
@@ -29,15 +28,6 @@ std::string RandomId() {
   return id;
 }
 
-std::string ResultHash(const api::AnalysisRequest& request) {
-  std::string key = api::Canonicalize(request).dump();
-  key += "\nschema=";
-  key += api::kSchemaVersion;
-  key += "\ncode=";
-  key += api::kCodeVersion;
-  return Sha256Hex(key);
-}
-
 AnalysisService::AnalysisService(ServiceOptions options, Metrics* metrics, std::unique_ptr<JobQueue> queue,
                                  std::unique_ptr<OperationStore> store, std::unique_ptr<ResultCache> cache)
     : options_(std::move(options)),
@@ -48,9 +38,9 @@ AnalysisService::AnalysisService(ServiceOptions options, Metrics* metrics, std::
   // Production reuses cached intermediates (api::RunAnalysisWith); an injected function
   // (tests) runs as given, without them.
   if (options_.analyze) {
-    analyze_with_ = [f = options_.analyze](const api::AnalysisRequest& r, const RunContext& run,
+    analyze_with_ = [f = options_.analyze](const api::ResolvedAnalysis& a, const RunContext& run,
                                            const api::AnalysisIntermediates&, api::AnalysisIntermediates*) {
-      return f(r, run);
+      return f(a, run);
     };
   } else {
     analyze_with_ = api::RunAnalysisWith;
@@ -61,17 +51,14 @@ AnalysisService::AnalysisService(ServiceOptions options, Metrics* metrics, std::
 
 AnalysisService::~AnalysisService() { Shutdown(Clock::duration::zero()); }
 
-std::shared_ptr<Operation> AnalysisService::NewOperationLocked(const api::AnalysisRequest& request,
-                                                               const std::string& hash,
+std::shared_ptr<Operation> AnalysisService::NewOperationLocked(const Analysis& analysis,
                                                                const std::string& request_id) {
-  auto op = std::make_shared<Operation>(RandomId(), ++sequence_, api::AnalysisKindToString(request.kind), hash,
-                                        request, request_id);
-  return op;
+  return std::make_shared<Operation>(RandomId(), ++sequence_, analysis, request_id);
 }
 
-SubmitOutcome AnalysisService::Submit(const api::AnalysisRequest& request, const std::string& request_id) {
+SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::string& request_id) {
   SubmitOutcome out;
-  out.hash = ResultHash(request);
+  out.hash = analysis->hash();
   if (draining_) {
     out.kind = SubmitOutcome::Kind::kDraining;
     return out;
@@ -88,7 +75,7 @@ SubmitOutcome AnalysisService::Submit(const api::AnalysisRequest& request, const
     metrics_->Inc("pkbarrier_singleflight_joins_total");
     return out;
   }
-  auto op = NewOperationLocked(request, out.hash, request_id);
+  auto op = NewOperationLocked(analysis, request_id);
   store_->Put(op);
   inflight_[out.hash] = op;
   if (!queue_->TryPush({op->id()})) {
@@ -105,7 +92,7 @@ SubmitOutcome AnalysisService::Submit(const api::AnalysisRequest& request, const
   return out;
 }
 
-std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<api::AnalysisRequest>& requests,
+std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<Analysis>& requests,
                                                     const std::string& request_id, SubmitOutcome::Kind* refused) {
   if (draining_) {
     *refused = SubmitOutcome::Kind::kDraining;
@@ -114,14 +101,12 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<api::Analy
   auto batch = std::make_shared<Batch>();
   batch->id = RandomId();
   batch->create_time = WallClock::now();
-  std::vector<std::string> hashes;
-  for (const auto& r : requests) hashes.push_back(ResultHash(r));
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<std::shared_ptr<Operation>> created;
   std::unordered_map<std::string, std::shared_ptr<Operation>> local;  // duplicates inside the batch
   for (std::size_t i = 0; i < requests.size(); ++i) {
     BatchItem item;
-    item.hash = hashes[i];
+    item.hash = requests[i]->hash();
     if ((item.cached = cache_->Get(item.hash))) {
       batch->items.push_back(item);
       continue;
@@ -133,7 +118,7 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<api::Analy
     } else if (jt != local.end()) {
       item.op = jt->second;
     } else {
-      item.op = NewOperationLocked(requests[i], item.hash, request_id);
+      item.op = NewOperationLocked(requests[i], request_id);
       local[item.hash] = item.op;
       created.push_back(item.op);
     }
@@ -232,73 +217,17 @@ void AnalysisService::Finished(const std::shared_ptr<Operation>& op) {
   running_.erase(op);
 }
 
-namespace {
-
-// One intermediate result a request depends on: its own request (whose result hash is the
-// cache key) and which member of AnalysisIntermediates it is.
-struct Dependency {
-  api::AnalysisRequest request;
-  std::string hash;
-  enum class Member { kDispersal, kVvDispersal, kEndPoints, kCaptureRegion } member;
-
-  api::AnalysisIntermediates Pick(const api::AnalysisIntermediates& all) const {
-    api::AnalysisIntermediates one;
-    switch (member) {
-      case Member::kDispersal: one.dispersal = all.dispersal; break;
-      case Member::kVvDispersal: one.vv_dispersal = all.vv_dispersal; break;
-      case Member::kEndPoints: one.end_points = all.end_points; break;
-      case Member::kCaptureRegion:  // the value function, of either model
-        one.capture_region = all.capture_region;
-        one.vv_capture_region = all.vv_capture_region;
-        break;
-    }
-    return one;
-  }
-};
-
-std::vector<Dependency> DependenciesOf(const api::AnalysisRequest& r) {
-  std::vector<Dependency> out;
-  auto add = [&out](api::AnalysisRequest request, Dependency::Member member) {
-    std::string hash = ResultHash(request);
-    out.push_back({std::move(request), std::move(hash), member});
-  };
-  if (r.kind == api::AnalysisKind::kPartition) {
-    // The dispersal request keeps the model (so does its hash); the VV one is another type.
-    add(api::DispersalRequestFor(r),
-        r.game.IsVariableVelocity() ? Dependency::Member::kVvDispersal : Dependency::Member::kDispersal);
-    add(api::BandEndPointsRequestFor(r), Dependency::Member::kEndPoints);
-  } else if (r.kind == api::AnalysisKind::kSimulate && r.simulate.UsesValueFunction()) {
-    add(api::CaptureRegionRequestFor(r), Dependency::Member::kCaptureRegion);
-  } else if (r.kind == api::AnalysisKind::kCaptureRegion) {
-    // A capture_region with other outputs shares the value function of the default-output
-    // request of the same computation (unless it is that request: then it is its own).
-    api::AnalysisRequest computation = api::CaptureRegionRequestFor(r);
-    if (ResultHash(computation) != ResultHash(r)) add(std::move(computation), Dependency::Member::kCaptureRegion);
-  }
-  return out;
-}
-
-void MergeInto(api::AnalysisIntermediates* into, const api::AnalysisIntermediates& from) {
-  if (from.dispersal) into->dispersal = from.dispersal;
-  if (from.vv_dispersal) into->vv_dispersal = from.vv_dispersal;
-  if (from.end_points) into->end_points = from.end_points;
-  if (from.capture_region) into->capture_region = from.capture_region;
-  if (from.vv_capture_region) into->vv_capture_region = from.vv_capture_region;
-}
-
-}  // namespace
-
-void AnalysisService::CacheIntermediate(const std::string& hash, const api::AnalysisRequest& request,
+void AnalysisService::CacheIntermediate(const api::ResolvedAnalysis& analysis,
                                         const api::AnalysisIntermediates& intermediates) {
   // Renders the dependency's own result document from the core object (no computation):
   // the same document its own request would produce.
-  const nlohmann::json document = api::RunAnalysisWith(request, RunContext{}, intermediates, nullptr);
+  api::AnalysisResult result = api::RunAnalysisWith(analysis, RunContext{}, intermediates, nullptr);
   auto cached = std::make_shared<CachedResult>();
-  cached->body = api::DumpJson(document, -1);
-  cached->status = document.value("status", "");
-  cached->message = document.value("message", "");
+  cached->body = api::DumpJson(result.document, -1);
+  cached->status = result.status;
+  cached->message = std::move(result.message);
   cached->intermediates = intermediates;
-  cache_->Put(hash, cached);
+  cache_->Put(analysis.hash(), cached);
 }
 
 void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
@@ -335,13 +264,12 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
     // optimal strategy on a value function: take them from the cache when it has them
     // (counted as hits or misses), and cache what was computed here under their own keys.
     api::AnalysisIntermediates given, produced;
-    const std::vector<Dependency> dependencies = DependenciesOf(op->request());
-    for (const Dependency& d : dependencies) {
-      if (auto c = cache_->Get(d.hash)) MergeInto(&given, d.Pick(c->intermediates));
+    const std::vector<api::Dependency> dependencies = api::DependenciesOf(op->analysis());
+    for (const api::Dependency& d : dependencies) {
+      if (auto c = cache_->Get(d.analysis->hash())) given.MergeFrom(c->intermediates.Pick(d.slot));
     }
-    const nlohmann::json result = analyze_with_(op->request(), run, given, &produced);
-    const std::string status = result.value("status", "");
-    if (op->cancel_token().IsCancelled() || status == "cancelled") {
+    api::AnalysisResult result = analyze_with_(op->analysis(), run, given, &produced);
+    if (op->cancel_token().IsCancelled() || result.status == Status::kCancelled) {
       const auto reason = op->cancel_reason();
       if (reason == Operation::CancelReason::kDeadline) {
         publish = [op, p = Problem("deadline", "Deadline exceeded", 504,
@@ -356,18 +284,17 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
       }
     } else {
       auto cached = std::make_shared<CachedResult>();
-      cached->body = api::DumpJson(result, -1);
-      cached->status = status;
-      cached->message = result.value("message", "");
+      cached->body = api::DumpJson(result.document, -1);
+      cached->status = result.status;
+      cached->message = std::move(result.message);
       if (dependencies.empty()) cached->intermediates = produced;  // its own (endpoints, dispersal, capture_region)
       cache_->Put(op->result_hash(), cached);
-      for (const Dependency& d : dependencies) {
-        const api::AnalysisIntermediates mine = d.Pick(produced);
-        if (!d.Pick(given).Empty() || mine.Empty()) continue;
-        CacheIntermediate(d.hash, d.request, mine);
+      for (const api::Dependency& d : dependencies) {
+        if (given.Has(d.slot) || !produced.Has(d.slot)) continue;
+        CacheIntermediate(*d.analysis, produced.Pick(d.slot));
       }
-      publish = [op, cached] { op->Succeed(std::shared_ptr<const std::string>(cached, &cached->body)); };
-      outcome = status == "ok" ? "ok" : "not_ok";
+      publish = [op, cached] { op->Succeed(cached); };
+      outcome = cached->status == Status::kOk ? "ok" : "not_ok";
     }
   } catch (const std::exception& e) {
     log.error(nlohmann::json{{"event", "operation_internal_error"}, {"operation", op->id()},

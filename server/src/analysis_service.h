@@ -28,14 +28,15 @@
 #include "operation.h"
 #include "operation_store.h"
 #include "pkbarrier/api/analysis.h"
-#include "pkbarrier/api/request.h"
+#include "pkbarrier/api/resolved_analysis.h"
 #include "pkbarrier/run_context.h"
 #include "result_cache.h"
 
 namespace pkbarrier::server {
 
 // The computation a worker runs (api::RunAnalysis in production; tests inject others).
-using AnalysisFunction = std::function<nlohmann::json(const api::AnalysisRequest&, const RunContext&)>;
+using AnalysisFunction = std::function<api::AnalysisResult(const api::ResolvedAnalysis&, const RunContext&)>;
+using Analysis = std::shared_ptr<const api::ResolvedAnalysis>;
 
 struct ServiceOptions {
   int workers = 1;
@@ -46,9 +47,6 @@ struct ServiceOptions {
   AnalysisFunction analyze;  // empty: api::RunAnalysis
   std::shared_ptr<spdlog::logger> logger;  // required
 };
-
-// SHA-256 hex over the compact canonical request, the schema version and the code version.
-std::string ResultHash(const api::AnalysisRequest& request);
 
 struct SubmitOutcome {
   enum class Kind { kCached, kQueued, kJoined, kQueueFull, kDraining };
@@ -81,10 +79,10 @@ class AnalysisService {
 
   // Cache hit → kCached; an identical request in flight → kJoined (same operation);
   // else a new queued operation, or kQueueFull / kDraining.
-  SubmitOutcome Submit(const api::AnalysisRequest& request, const std::string& request_id);
+  SubmitOutcome Submit(const Analysis& analysis, const std::string& request_id);
   // All items or none (kQueueFull / kDraining in `*refused`); returns the batch.
-  std::shared_ptr<Batch> SubmitBatch(const std::vector<api::AnalysisRequest>& requests,
-                                     const std::string& request_id, SubmitOutcome::Kind* refused);
+  std::shared_ptr<Batch> SubmitBatch(const std::vector<Analysis>& analyses, const std::string& request_id,
+                                     SubmitOutcome::Kind* refused);
 
   std::shared_ptr<Operation> GetOperation(const std::string& id) const;
   std::vector<std::shared_ptr<Operation>> ListOperations(std::uint64_t after, std::size_t limit) const;
@@ -106,18 +104,16 @@ class AnalysisService {
   spdlog::logger& logger() const { return *options_.logger; }
 
  private:
-  std::shared_ptr<Operation> NewOperationLocked(const api::AnalysisRequest& request, const std::string& hash,
-                                                const std::string& request_id);
-  void CacheIntermediate(const std::string& hash, const api::AnalysisRequest& request,
-                         const api::AnalysisIntermediates& intermediates);
+  std::shared_ptr<Operation> NewOperationLocked(const Analysis& analysis, const std::string& request_id);
+  void CacheIntermediate(const api::ResolvedAnalysis& analysis, const api::AnalysisIntermediates& intermediates);
   void WorkerLoop();
   void RunOne(const std::shared_ptr<Operation>& op);
   void WatchdogLoop();
   void Finished(const std::shared_ptr<Operation>& op);
 
   ServiceOptions options_;
-  std::function<nlohmann::json(const api::AnalysisRequest&, const RunContext&, const api::AnalysisIntermediates&,
-                               api::AnalysisIntermediates*)>
+  std::function<api::AnalysisResult(const api::ResolvedAnalysis&, const RunContext&, const api::AnalysisIntermediates&,
+                                    api::AnalysisIntermediates*)>
       analyze_with_;
   Metrics* metrics_;
   std::unique_ptr<JobQueue> queue_;

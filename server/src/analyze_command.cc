@@ -14,7 +14,7 @@
 #include "pkbarrier/api/json_document.h"
 #include "pkbarrier/api/json_output.h"
 #include "pkbarrier/api/problem.h"
-#include "pkbarrier/api/request.h"
+#include "pkbarrier/api/validation.h"
 #include "pkbarrier/run_context.h"
 
 namespace pkbarrier::cli {
@@ -73,10 +73,10 @@ int RunAnalyzeCommand(const std::vector<std::string>& args, std::istream& in, st
     if (!request) return BadInput(request.error(), out, err);
     RunContext run;
     run.on_diagnostic = [&err](const std::string& message) { err << "pkbarrier: diagnostic: " << message << '\n'; };
-    const nlohmann::json result = api::RunAnalysis(request.value(), run);
-    out << api::DumpJson(result) << '\n';
+    const api::AnalysisResult result = api::RunAnalysis(*request.value(), run);
+    out << api::DumpJson(result.document) << '\n';
     out.flush();
-    return result.at("status") == "ok" ? kExitOk : kExitNotOk;
+    return result.status == Status::kOk ? kExitOk : kExitNotOk;
   } catch (const std::exception& e) {
     // api::InternalError and anything unexpected (e.g. std::bad_alloc) are our fault.
     err << "pkbarrier: internal error: " << e.what() << '\n';

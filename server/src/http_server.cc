@@ -12,7 +12,7 @@
 
 #include "pkbarrier/api/json_document.h"
 #include "pkbarrier/api/problem.h"
-#include "pkbarrier/api/request.h"
+#include "pkbarrier/api/validation.h"
 #include "pkbarrier/api/version.h"
 #include "response_body.h"
 #include "static_assets.h"
@@ -144,18 +144,13 @@ std::string BatchJsonText(const Batch& batch) {
     std::string status;
     if (item.cached) {
       state = "succeeded";
-      status = item.cached->status;
+      status = StatusToString(item.cached->status);
     } else {
       const OperationSnapshot s = item.op->Snapshot();
       state = OperationStateToString(s.state);
       j["operation"] = "operations/" + item.op->id();
       j["progress"] = s.progress;
-      if (s.state == OperationState::kSucceeded) {
-        // The response text is the result; its status is cheap to read back from the cache
-        // entry the worker stored, but the entry may be evicted: parse only the status.
-        const auto parsed = nlohmann::json::parse(*s.response, nullptr, false);
-        if (!parsed.is_discarded()) status = parsed.value("status", "");
-      }
+      if (s.state == OperationState::kSucceeded && s.result) status = StatusToString(s.result->status);
       if (s.error) j["error"] = *s.error;
     }
     j["state"] = state;
@@ -459,14 +454,15 @@ void HttpServer::SendResult(httplib::Response& res, const std::string& hash,
   const CachedResult& result = *cached;
   res.set_header("Content-Location", "/v1/results/" + hash);
   res.set_header("ETag", "\"" + hash + "\"");
-  if (result.status == "ok") {
+  if (result.status == Status::kOk) {
     res.status = 200;
     SetBody(res, std::shared_ptr<const std::string>(cached, &cached->body), kJson);  // shared, not copied
     return;
   }
-  nlohmann::json problem = ProblemJson(422, "unsolvable", "The analysis has no solution",
-                                       result.message.empty() ? "status " + result.status : result.message);
-  problem["result_status"] = result.status;
+  nlohmann::json problem =
+      ProblemJson(422, "unsolvable", "The analysis has no solution",
+                  result.message.empty() ? std::string("status ") + StatusToString(result.status) : result.message);
+  problem["result_status"] = StatusToString(result.status);
   problem["result_hash"] = hash;
   std::string text = Dump(problem);
   text.pop_back();
@@ -526,19 +522,10 @@ void HttpServer::Analyses(const httplib::Request& req, httplib::Response& res) {
   // Without Prefer: wait the answer is always 202 + the operation (even if it is done).
   if (wait > 0 && snap.done()) {
     if (!applied.empty()) res.set_header("Preference-Applied", applied);
-    if (snap.state == OperationState::kSucceeded) {
-      // The worker cached the result with its status (RunOne): answer from that entry. Only a
-      // result the cache did not keep (larger than the cache, or already evicted) is re-read.
-      std::shared_ptr<const CachedResult> result = service_->PeekResult(out.hash);
-      if (!result) {
-        auto reread = std::make_shared<CachedResult>();
-        reread->body = *snap.response;
-        const auto parsed = nlohmann::json::parse(reread->body, nullptr, false);
-        reread->status = parsed.is_discarded() ? "" : parsed.value("status", "");
-        reread->message = parsed.is_discarded() ? "" : parsed.value("message", "");
-        result = std::move(reread);
-      }
-      SendResult(res, out.hash, result);
+    if (snap.state == OperationState::kSucceeded && snap.result) {
+      SendResult(res, out.hash, snap.result);  // the worker's cached result, typed
+    } else if (snap.state == OperationState::kSucceeded) {
+      SendProblemJson(res, api::InternalProblem("operation succeeded without a result"));
     } else {
       SendProblemJson(res, snap.error.value_or(api::InternalProblem("operation failed")));
     }
@@ -776,7 +763,7 @@ void HttpServer::PostBatch(const httplib::Request& req, httplib::Response& res) 
       }
     }
   }
-  std::vector<api::AnalysisRequest> requests;
+  std::vector<Analysis> requests;
   for (std::size_t i = 0; i < items.size() && violations.size() < 100; ++i) {
     auto r = api::ValidateAnalysisRequest(items[i]);
     if (!r) {
@@ -847,8 +834,8 @@ void HttpServer::BatchResults(const httplib::Request& req, httplib::Response& re
           line += ",\"operation\":\"operations/" + item.op->id() + "\",\"state\":\"";
           line += OperationStateToString(s.state);
           line += "\"";
-          if (s.state == OperationState::kSucceeded && s.response) {
-            line += ",\"result\":" + *s.response;
+          if (s.state == OperationState::kSucceeded && s.result) {
+            line += ",\"result\":" + s.result->body;
           } else if (s.error) {
             line += ",\"error\":" + Dump(*s.error);
           }

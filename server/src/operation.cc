@@ -28,14 +28,9 @@ std::string FormatTime(WallClock::time_point t) {
   return out;
 }
 
-Operation::Operation(std::string id, std::uint64_t sequence, std::string kind, std::string result_hash,
-                     api::AnalysisRequest request, std::string request_id)
-    : id_(std::move(id)),
-      sequence_(sequence),
-      kind_(std::move(kind)),
-      result_hash_(std::move(result_hash)),
-      request_(std::move(request)),
-      request_id_(std::move(request_id)) {
+Operation::Operation(std::string id, std::uint64_t sequence, std::shared_ptr<const api::ResolvedAnalysis> analysis,
+                     std::string request_id)
+    : id_(std::move(id)), sequence_(sequence), analysis_(std::move(analysis)), request_id_(std::move(request_id)) {
   s_.create_time = WallClock::now();
 }
 
@@ -72,13 +67,13 @@ void Operation::SetProgress(double fraction) {
   ChangedLocked();
 }
 
-void Operation::Succeed(std::shared_ptr<const std::string> response) {
+void Operation::Succeed(std::shared_ptr<const CachedResult> result) {
   std::lock_guard<std::mutex> lock(mu_);
   if (s_.done()) return;
   s_.state = OperationState::kSucceeded;
   s_.progress = 1.0;
   s_.end_time = WallClock::now();
-  s_.response = std::move(response);
+  s_.result = std::move(result);
   ChangedLocked();
 }
 
@@ -138,9 +133,9 @@ OperationSnapshot Operation::WaitUntilDone(Clock::time_point until) const {
 nlohmann::json Operation::MetadataJson(const OperationSnapshot& s) const {
   nlohmann::json m = {{"state", OperationStateToString(s.state)},
                       {"progress", s.progress},
-                      {"kind", kind_},
+                      {"kind", kind()},
                       {"create_time", FormatTime(s.create_time)},
-                      {"result_hash", result_hash_}};
+                      {"result_hash", result_hash()}};
   if (s.started) m["start_time"] = FormatTime(s.start_time);
   if (s.done()) m["end_time"] = FormatTime(s.end_time);
   if (!request_id_.empty()) m["request_id"] = request_id_;
@@ -151,10 +146,10 @@ std::string Operation::ToJsonText(const OperationSnapshot& s) const {
   nlohmann::json op = {{"name", "operations/" + id_}, {"done", s.done()}, {"metadata", MetadataJson(s)}};
   if (s.done() && s.error) op["error"] = *s.error;
   std::string text = op.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  if (s.done() && !s.error && s.response) {
+  if (s.done() && !s.error && s.result) {
     text.pop_back();  // '}'
     text += ",\"response\":";
-    text += *s.response;
+    text += s.result->body;
     text += '}';
   }
   return text;

@@ -22,8 +22,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pkbarrier/api/request.h"
+#include "pkbarrier/api/resolved_analysis.h"
 #include "pkbarrier/run_context.h"
+#include "result_cache.h"
 
 namespace pkbarrier::server {
 
@@ -40,7 +41,9 @@ struct OperationSnapshot {
   WallClock::time_point create_time, start_time, end_time;
   bool started = false;
   std::optional<nlohmann::json> error;            // when failed / cancelled
-  std::shared_ptr<const std::string> response;    // compact result JSON when succeeded
+  // When succeeded: the cached result (its compact JSON and typed status), shared with the
+  // cache — not a copy.
+  std::shared_ptr<const CachedResult> result;
   std::uint64_t version = 0;                      // bumps on every change
   bool done() const {
     return state == OperationState::kSucceeded || state == OperationState::kFailed ||
@@ -50,14 +53,15 @@ struct OperationSnapshot {
 
 class Operation {
  public:
-  Operation(std::string id, std::uint64_t sequence, std::string kind, std::string result_hash,
-            api::AnalysisRequest request, std::string request_id);
+  // `analysis` is the validated, resolved request (shared: it is immutable).
+  Operation(std::string id, std::uint64_t sequence, std::shared_ptr<const api::ResolvedAnalysis> analysis,
+            std::string request_id);
 
   const std::string& id() const { return id_; }
   std::uint64_t sequence() const { return sequence_; }
-  const std::string& kind() const { return kind_; }
-  const std::string& result_hash() const { return result_hash_; }
-  const api::AnalysisRequest& request() const { return request_; }
+  const char* kind() const { return api::AnalysisKindToString(analysis_->kind()); }
+  const std::string& result_hash() const { return analysis_->hash(); }
+  const api::ResolvedAnalysis& analysis() const { return *analysis_; }
   const std::string& request_id() const { return request_id_; }
   CancellationToken& cancel_token() { return cancel_; }
 
@@ -65,7 +69,7 @@ class Operation {
   // False if the operation was already done (e.g. cancelled while queued).
   bool MarkRunning(Clock::time_point deadline);
   void SetProgress(double fraction);
-  void Succeed(std::shared_ptr<const std::string> response);
+  void Succeed(std::shared_ptr<const CachedResult> result);
   void Fail(OperationState state, nlohmann::json problem);
   // Why the cancel token fired: a client cancel or the deadline.
   enum class CancelReason { kNone, kClient, kDeadline, kShutdown };
@@ -91,9 +95,7 @@ class Operation {
 
   const std::string id_;
   const std::uint64_t sequence_;
-  const std::string kind_;
-  const std::string result_hash_;
-  const api::AnalysisRequest request_;
+  const std::shared_ptr<const api::ResolvedAnalysis> analysis_;
   const std::string request_id_;
   CancellationToken cancel_;
 

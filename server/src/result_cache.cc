@@ -14,32 +14,7 @@ std::shared_ptr<const CachedResult> LruResultCache::Get(const std::string& hash)
   return it->second->second;
 }
 
-std::size_t CachedResult::Bytes() const {
-  std::size_t bytes = body.size();
-  if (const auto& d = intermediates.dispersal) {
-    bytes += sizeof(DispersalResult) + d->candidates.size() * sizeof(SingularArcCandidate);
-    for (const Trajectory* t : {&d->trajectory, &d->mirror}) {
-      bytes += t->samples.size() * sizeof(TrajectoryPoint) + t->events.size() * sizeof(TrajectoryEvent);
-    }
-  }
-  if (const auto& d = intermediates.vv_dispersal) {
-    bytes += sizeof(VvDispersalResult) + d->candidates.size() * sizeof(VvDispersalCandidate) +
-             d->singular_arc.candidates.size() * sizeof(SingularArcCandidate);
-    for (const VvTrajectory* t : {&d->trajectory, &d->mirror}) {
-      bytes += t->samples.size() * sizeof(VvTrajectoryPoint) + t->events.size() * sizeof(VvTrajectoryEvent);
-    }
-  }
-  if (const auto& c = intermediates.capture_region) {
-    bytes += sizeof(capture::CaptureRegion) + c->values.size() * sizeof(double);
-  }
-  if (const auto& c = intermediates.vv_capture_region) {
-    bytes += sizeof(capture::VvCaptureRegion) + c->values.size() * sizeof(double);
-  }
-  if (const auto& e = intermediates.end_points) {
-    bytes += sizeof(EndPointSet) + e->points.size() * sizeof(EndPoint) + e->nus_without_root.size() * sizeof(double);
-  }
-  return bytes;
-}
+std::size_t CachedResult::Bytes() const { return body.size() + intermediates.Bytes(); }
 
 std::shared_ptr<const CachedResult> LruResultCache::Peek(const std::string& hash) const {
   std::lock_guard<std::mutex> lock(mu_);

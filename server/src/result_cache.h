@@ -11,14 +11,16 @@
 #include <string>
 #include <unordered_map>
 
-#include "pkbarrier/api/analysis.h"
+#include "pkbarrier/api/resolved_analysis.h"
+#include "pkbarrier/status.h"
 
 namespace pkbarrier::server {
 
 struct CachedResult {
-  std::string body;     // the compact result JSON
-  std::string status;   // its "status" member
-  std::string message;  // its "message" member
+  std::string body;  // the compact result JSON
+  // Its outcome, typed (the document's "status" and "message" were written from these).
+  Status status = Status::kOk;
+  std::string message;
   // The core objects behind the body, for analyses that depend on this one (a partition
   // reuses a cached dispersal result and end-point set instead of recomputing them).
   api::AnalysisIntermediates intermediates;

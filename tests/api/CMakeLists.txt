@@ -6,4 +6,5 @@ pkb_add_test(api_request_test SOURCES request_test.cc LIBS pkbarrier::api LABELS
 pkb_add_test(api_analysis_test SOURCES analysis_test.cc LIBS pkbarrier::api LABELS api)
 pkb_add_test(api_capture_kinds_test SOURCES capture_kinds_test.cc LIBS pkbarrier::api LABELS api)
 pkb_add_test(api_openapi_test SOURCES openapi_test.cc LIBS pkbarrier::api LABELS api)
+pkb_add_test(api_digest_test SOURCES digest_test.cc LIBS pkbarrier::api LABELS api)
 pkb_add_test(api_vv_test SOURCES vv_test.cc LIBS pkbarrier::api LABELS api)

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "pkbarrier/api/json_output.h"
+#include "pkbarrier/api/validation.h"
 #include "pkbarrier/api/version.h"
 #include "test_util.h"
 
@@ -22,7 +23,7 @@ json Minimal(const std::string& kind) {
            {{"pursuer", {{"speed_ft_s", 850}}}, {"evader", {{"speed_ft_s", 780}}}, {"target", {{"pk", 5.0 / 9.0}}}}}};
 }
 
-AnalysisRequest Request(const json& doc) {
+std::shared_ptr<const ResolvedAnalysis> Request(const json& doc) {
   auto r = ValidateAnalysisRequest(doc);
   if (!r.has_value()) {
     for (const Violation& v : r.error()) ADD_FAILURE() << FormatViolation(v);
@@ -31,16 +32,20 @@ AnalysisRequest Request(const json& doc) {
   return r.value();
 }
 
+json Document(const std::shared_ptr<const ResolvedAnalysis>& analysis, const RunContext& run) {
+  return RunAnalysis(*analysis, run).document;
+}
+
 TEST(RunAnalysis, EndpointsResultHasTheContractShape) {
   json doc = Minimal("endpoints");
   doc["nu"] = {-0.05, -10.0};
-  const AnalysisRequest request = Request(doc);
-  const json result = RunAnalysis(request, {});
+  const auto request = Request(doc);
+  const json result = Document(request, {});
   EXPECT_EQ(result["schema_version"], kSchemaVersion);
   EXPECT_EQ(result["code_version"], kCodeVersion);
   EXPECT_EQ(result["kind"], "endpoints");
   EXPECT_EQ(result["status"], "ok");
-  EXPECT_EQ(result["request"], Canonicalize(request));
+  EXPECT_EQ(result["request"], request->canonical());
   EXPECT_CLOSE(result["game"]["target"]["contour_semi_minor_ft"].get<double>(), 2000.0, 1e-9);
   EXPECT_EQ(result["game"]["pursuer"]["load_factor_max"], 5.0);  // pilot limit at 850 ft/s
   ASSERT_FALSE(result["end_points"].empty());
@@ -66,7 +71,7 @@ TEST(RunAnalysis, EndpointsWithLoci) {
   json doc = Minimal("endpoints");
   doc["nu"] = {-0.05};
   doc["loci"] = {{"contour_semi_minor_ft", {{"min", 1000}, {"max", 2500}, {"count", 4}}}};
-  const json result = RunAnalysis(Request(doc), {});
+  const json result = Document(Request(doc), {});
   ASSERT_EQ(result["loci"].size(), 2u);  // one ν × two half planes
   EXPECT_EQ(result["loci"][0]["half_plane"], "upper");
   ASSERT_FALSE(result["loci"][0]["points"].empty());
@@ -79,7 +84,7 @@ TEST(RunAnalysis, MissingBranchIsANoSolutionItemNotACrash) {
   doc["end_points"] = {{{"nu", -0.05}, {"half_plane", "upper"}, {"branch", 0}},
                        {{"nu", -0.05}, {"half_plane", "upper"}, {"branch", 99}}};
   doc["integration"] = {{"horizon_s", 5}, {"sample_spacing_s", 1}};
-  const json result = RunAnalysis(Request(doc), {});
+  const json result = Document(Request(doc), {});
   ASSERT_EQ(result["trajectories"].size(), 2u);
   const json& good = result["trajectories"][0];
   EXPECT_EQ(good["status"], "ok");
@@ -99,7 +104,7 @@ TEST(RunAnalysis, TrajectoriesStopAtTheRequestedCrossing) {
   doc["nu"] = {-0.05};
   doc["stop"] = {{"q_crossing", 1}};
   doc["integration"] = {{"sample_spacing_s", 0}};
-  const json result = RunAnalysis(Request(doc), {});
+  const json result = Document(Request(doc), {});
   EXPECT_EQ(result["status"], "ok");
   ASSERT_FALSE(result["trajectories"].empty());
   for (const json& t : result["trajectories"]) {
@@ -113,7 +118,7 @@ TEST(RunAnalysis, TrajectoriesStopAtTheRequestedCrossing) {
 TEST(RunAnalysis, DispersalWithoutSingularArcOmitsWhatDoesNotExist) {
   json doc = Minimal("dispersal");
   doc["game"]["evader"]["load_factor_max"] = 2.5;  // thesis ch. VII
-  const json result = RunAnalysis(Request(doc), {});
+  const json result = Document(Request(doc), {});
   EXPECT_EQ(result["status"], "no_solution");
   EXPECT_FALSE(result["message"].get<std::string>().empty());
   for (const char* key : {"nu_star", "x_ds", "lambda_t0", "lambda_t0_mirror", "singular_arc", "trajectories"}) {
@@ -127,9 +132,9 @@ TEST(RunAnalysis, CancelledBeforeStartReportsCancelled) {
   token.RequestCancel();
   RunContext run;
   run.cancel = &token;
-  const json result = RunAnalysis(Request(Minimal("endpoints")), run);
+  const json result = Document(Request(Minimal("endpoints")), run);
   EXPECT_EQ(result["status"], "cancelled");
-  const json dispersal = RunAnalysis(Request(Minimal("dispersal")), run);
+  const json dispersal = Document(Request(Minimal("dispersal")), run);
   EXPECT_EQ(dispersal["status"], "cancelled");
   EXPECT_FALSE(dispersal.contains("x_ds"));
 }
@@ -147,7 +152,7 @@ TEST(RunAnalysis, ProgressIsMonotoneWithinZeroOne) {
   json doc = Minimal("trajectories");
   doc["nu"] = {-0.05, -0.5};
   doc["integration"] = {{"horizon_s", 5}};
-  RunAnalysis(Request(doc), run);
+  Document(Request(doc), run);
   EXPECT_GT(calls, 0);
   EXPECT_TRUE(monotone);
   EXPECT_CLOSE(last, 1.0, 1e-12);
@@ -156,12 +161,12 @@ TEST(RunAnalysis, ProgressIsMonotoneWithinZeroOne) {
 // Reentrancy: concurrent calls (as the server's workers make them) give the
 // single-threaded result bit for bit.
 TEST(RunAnalysis, ConcurrentCallsMatchASingleCall) {
-  const AnalysisRequest request = Request(Minimal("dispersal"));
-  const std::string expected = DumpJson(RunAnalysis(request, {}), -1);
+  const auto request = Request(Minimal("dispersal"));
+  const std::string expected = DumpJson(Document(request, {}), -1);
   std::vector<std::string> results(4);
   std::vector<std::thread> threads;
   for (std::string& r : results) {
-    threads.emplace_back([&request, &r] { r = DumpJson(RunAnalysis(request, {}), -1); });
+    threads.emplace_back([&request, &r] { r = DumpJson(Document(request, {}), -1); });
   }
   for (std::thread& t : threads) t.join();
   for (const std::string& r : results) EXPECT_EQ(r, expected);

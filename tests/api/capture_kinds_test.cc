@@ -100,7 +100,7 @@ TEST(CaptureKinds, SimulateValidation) {
   EXPECT_TRUE(HasViolation(Violations(no_region), "/capture_region", "is required with an optimal strategy"));
   // Without an optimal strategy no value function is needed, and none enters the cache key.
   no_region["strategies"] = {{"pursuer", "pure_pursuit"}, {"evader", "straight"}};
-  const AnalysisRequest r = ParseOk(no_region);
+  const Parsed r = ParseOk(no_region);
   EXPECT_FALSE(Canonicalize(r).contains("capture_region"));
 }
 
@@ -133,11 +133,11 @@ TEST(CaptureKinds, CaptureRegionResultDocument) {
   d["probe"] = json::array({json::array({0.0, 0.0, 1.0}), json::array({19.0, 9.0, 0.0})});
   d["slices"] = {{"psi_deg", {0, 180}}};
   d["output"] = {{"values", "base64_float32"}};
-  const AnalysisRequest r = ParseOk(d);
+  const Parsed r = ParseOk(d);
   AnalysisIntermediates produced;
   const json out = RunAnalysisWith(r, RunContext{}, AnalysisIntermediates{}, &produced);
   ASSERT_EQ(out["status"], "ok") << out["message"];
-  ASSERT_TRUE(produced.capture_region);
+  ASSERT_TRUE(Held<capture::CaptureRegion>(produced.value_function));
   EXPECT_EQ(out["game"]["pursuer"]["turn_rate_max_rad_s"], 1.0);
   EXPECT_EQ(out["grid"]["psi_rad"]["nodes"], 24);
   EXPECT_TRUE(out["grid"]["psi_rad"]["periodic"].get<bool>());
@@ -166,7 +166,7 @@ TEST(CaptureKinds, CaptureRegionResultDocument) {
   EXPECT_GT(out["probe_values"][1].get<double>(), 0.0);
   // Given the intermediate, the same document without recomputing.
   AnalysisIntermediates given;
-  given.capture_region = produced.capture_region;
+  given.value_function = produced.value_function;
   EXPECT_EQ(RunAnalysisWith(r, RunContext{}, given, nullptr), out);
 }
 
@@ -175,7 +175,7 @@ TEST(CaptureKinds, SimulateResultDocumentAndSharedValueFunction) {
   d["start"] = {{"x_ft", 9.0}, {"y_ft", 0.5}, {"psi_rad", kPi}};
   d["strategies"] = {{"pursuer", "optimal"}, {"evader", "hard_left"}};
   d["horizon_s"] = 10;
-  const AnalysisRequest r = ParseOk(d);
+  const Parsed r = ParseOk(d);
   AnalysisIntermediates produced;
   const json out = RunAnalysisWith(r, RunContext{}, AnalysisIntermediates{}, &produced);
   ASSERT_EQ(out["status"], "ok") << out["message"];
@@ -189,13 +189,13 @@ TEST(CaptureKinds, SimulateResultDocumentAndSharedValueFunction) {
   EXPECT_EQ(traj["earth"]["evader"]["heading_rad"].size(), n);
   EXPECT_EQ(traj["controls"]["evader_turn_rate_rad_s"][0], 1.0);  // hard left
   // The value function is that of the capture_region request it depends on.
-  const AnalysisRequest region_request = CaptureRegionRequestFor(r);
+  const Parsed region_request = DependencyOf(r, IntermediateSlot::kValueFunction);
   EXPECT_EQ(region_request.kind, AnalysisKind::kCaptureRegion);
   AnalysisIntermediates region_produced;
   (void)RunAnalysisWith(region_request, RunContext{}, AnalysisIntermediates{}, &region_produced);
-  EXPECT_EQ(region_produced.capture_region->values, produced.capture_region->values);
+  EXPECT_EQ(Held<capture::CaptureRegion>(region_produced.value_function)->values, Held<capture::CaptureRegion>(produced.value_function)->values);
   AnalysisIntermediates given;
-  given.capture_region = region_produced.capture_region;
+  given.value_function = region_produced.value_function;
   EXPECT_EQ(RunAnalysisWith(r, RunContext{}, given, nullptr), out);
 }
 
@@ -263,15 +263,15 @@ TEST(CaptureKinds, VariableVelocityDefaultsAndCanonicalForm) {
   json d = VvLevelSet("capture_region");
   d.erase("grid");
   d["game"]["target"].erase("boresight_tolerance_deg");
-  const AnalysisRequest r = ParseOk(d);
+  const Parsed r = ParseOk(d);
   const capture::VvCaptureGridSpec defaults;
   const CaptureComputationRequest& c = r.capture_region.computation;
-  EXPECT_TRUE(c.variable_velocity);
-  EXPECT_EQ(c.grid.x_nodes, defaults.position_heading.x_nodes);
-  EXPECT_EQ(c.pursuer_speed.nodes, defaults.pursuer_speed_nodes);
+  EXPECT_EQ(r.game.model, VelocityModel::kVariable);
+  EXPECT_EQ(c.grid.position_heading.x_nodes, defaults.position_heading.x_nodes);
+  EXPECT_EQ(c.grid.pursuer_speed_nodes, defaults.pursuer_speed_nodes);
   // δ defaults to two ψ cells of the default 5° grid (the CV 2° would leak on it); given, it is kept.
   EXPECT_EQ(r.game.target.boresight_tolerance_deg, kVvDefaultBoresightToleranceDeg);
-  EXPECT_NEAR(2.0 * (c.grid.psi_max_rad - c.grid.psi_min_rad) / (c.grid.psi_nodes - 1), kVvDefaultBoresightToleranceDeg * kPi / 180.0, 1e-12);
+  EXPECT_NEAR(2.0 * (c.grid.position_heading.psi_max_rad - c.grid.position_heading.psi_min_rad) / (c.grid.position_heading.psi_nodes - 1), kVvDefaultBoresightToleranceDeg * kPi / 180.0, 1e-12);
   EXPECT_EQ(ParseOk(VvLevelSet("capture_region")).game.target.boresight_tolerance_deg, 10.0);
   json with_delta = VvLevelSet("capture_region");
   with_delta["game"]["target"]["boresight_tolerance_deg"] = 12.5;
@@ -279,8 +279,8 @@ TEST(CaptureKinds, VariableVelocityDefaultsAndCanonicalForm) {
   EXPECT_EQ(ParseOk(Air3d("capture_region")).game.target.boresight_tolerance_deg, 2.0);
   // The default speed axes are the aircraft's speed domain at the altitude.
   const AircraftModel f4(AircraftParameters{}, 20000.0);
-  EXPECT_EQ(c.pursuer_speed.min_ft_s, f4.MinSpeed());
-  EXPECT_EQ(c.evader_speed.max_ft_s, f4.MaxSpeed());
+  EXPECT_EQ(c.grid.pursuer_speed_min_ft_s, f4.MinSpeed());
+  EXPECT_EQ(c.grid.evader_speed_max_ft_s, f4.MaxSpeed());
   const json canonical = Canonicalize(r);
   EXPECT_EQ(canonical["grid"]["pursuer_speed_ft_s"]["min"], f4.MinSpeed());
   EXPECT_EQ(canonical["grid"]["evader_speed_ft_s"]["nodes"], defaults.evader_speed_nodes);
@@ -295,14 +295,14 @@ TEST(CaptureKinds, VariableVelocityDocumentsShareOneValueFunction) {
   json d = VvLevelSet("capture_region");
   d["probe"] = json::array({json::array({-6000, 0, 0}), json::array({-3000, 500, 0.1})});
   d["output"]["values"] = "base64_float32";
-  const AnalysisRequest r = ParseOk(d);
+  const Parsed r = ParseOk(d);
   AnalysisIntermediates produced;
   const json out = RunAnalysisWith(r, RunContext{}, AnalysisIntermediates{}, &produced);
   ASSERT_EQ(out["status"], "ok") << out["message"];
   EXPECT_EQ(out["model"], "variable_velocity");
-  ASSERT_TRUE(produced.vv_capture_region);
-  EXPECT_FALSE(produced.capture_region);
-  const capture::VvCaptureRegion& vv = *produced.vv_capture_region;
+  ASSERT_TRUE(Held<capture::VvCaptureRegion>(produced.value_function));
+  EXPECT_FALSE(Held<capture::CaptureRegion>(produced.value_function));
+  const capture::VvCaptureRegion& vv = *Held<capture::VvCaptureRegion>(produced.value_function);
   EXPECT_EQ(out["grid"]["pursuer_speed_ft_s"]["nodes"], 5);
   EXPECT_EQ(out["grid"]["evader_speed_ft_s"]["min"], 650.0);
   EXPECT_EQ(out["values"]["count"], vv.values.size());
@@ -325,12 +325,13 @@ TEST(CaptureKinds, VariableVelocityDocumentsShareOneValueFunction) {
   s["start"] = {{"x_ft", -6000}, {"y_ft", 800}, {"psi_rad", 0.2}};
   s["strategies"] = {{"pursuer", "optimal"}, {"evader", "hard_left"}};
   s["horizon_s"] = 3;
-  const AnalysisRequest sr = ParseOk(s);
-  EXPECT_EQ(Canonicalize(CaptureRegionRequestFor(sr)), Canonicalize(CaptureRegionRequestFor(r)));
+  const Parsed sr = ParseOk(s);
+  EXPECT_EQ(Canonicalize(DependencyOf(sr, IntermediateSlot::kValueFunction)),
+            Canonicalize(DependencyOf(r, IntermediateSlot::kValueFunction)));
   AnalysisIntermediates sim_produced;
   const json sim = RunAnalysisWith(sr, RunContext{}, AnalysisIntermediates{}, &sim_produced);
-  ASSERT_TRUE(sim_produced.vv_capture_region);
-  EXPECT_EQ(sim_produced.vv_capture_region->values, vv.values);
+  ASSERT_TRUE(Held<capture::VvCaptureRegion>(sim_produced.value_function));
+  EXPECT_EQ(Held<capture::VvCaptureRegion>(sim_produced.value_function)->values, vv.values);
   EXPECT_EQ(RunAnalysisWith(sr, RunContext{}, produced, nullptr), sim);
   ASSERT_TRUE(sim["status"] == "ok" || sim["status"] == "out_of_domain") << sim["message"];
   const json& traj = sim["trajectory"];

@@ -12,8 +12,10 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "pkbarrier/api/request.h"
+#include "pkbarrier/api/validation.h"
 #include "pkbarrier/api/version.h"
 #include "pkbarrier/backward.h"
 #include "pkbarrier/dispersal.h"
@@ -199,7 +201,7 @@ TEST(OpenApiTest, DefaultsMatchTheCore) {
   EXPECT_EQ(def("ContourModel", "zero_contour_semi_minor_ft"), target.contour_model.zero_contour_semi_minor_ft);
   const GameRequest game;
   EXPECT_EQ(def("Game", "altitude_ft"), game.altitude_ft);
-  EXPECT_EQ(def("Game", "model"), game.model);
+  EXPECT_EQ(def("Game", "model"), VelocityModelToString(game.model));
 }
 
 // The request examples in the document are requests the parser accepts.

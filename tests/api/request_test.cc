@@ -43,10 +43,10 @@ TEST(ParseAnalysisRequest, MinimalRequestOfEachKind) {
 }
 
 TEST(ParseAnalysisRequest, TheChapterFiveRequestResolvesToTheChapterFiveGame) {
-  const AnalysisRequest r = ParseOk(json::parse(
+  const Parsed r = ParseOk(json::parse(
       R"({"kind":"dispersal","game":{"model":"constant_velocity","altitude_ft":20000,
           "pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},"target":{"pk":0.5555555555555556}}})"));
-  const CvGame game = ResolveGame(r.game);
+  const CvGame game = ResolveGame(r);
   const CvGame expected = ChapterFiveGame();
   EXPECT_EQ(game.pursuer_speed_ft_s, expected.pursuer_speed_ft_s);
   EXPECT_EQ(game.evader_speed_ft_s, expected.evader_speed_ft_s);
@@ -56,22 +56,22 @@ TEST(ParseAnalysisRequest, TheChapterFiveRequestResolvesToTheChapterFiveGame) {
 }
 
 TEST(ParseAnalysisRequest, PkAndContourAreEquivalent) {
-  const CvGame by_pk = ResolveGame(ParseOk(With(Minimal("endpoints"), "/game/target", {{"pk", 5.0 / 9.0}})).game);
+  const CvGame by_pk = ResolveGame(ParseOk(With(Minimal("endpoints"), "/game/target", {{"pk", 5.0 / 9.0}})));
   const CvGame by_contour =
-      ResolveGame(ParseOk(With(Minimal("endpoints"), "/game/target", {{"contour_semi_minor_ft", 2000}})).game);
+      ResolveGame(ParseOk(With(Minimal("endpoints"), "/game/target", {{"contour_semi_minor_ft", 2000}})));
   EXPECT_CLOSE(by_pk.target.semi_minor_ft, 2000.0, kRoundingTolerance);
   EXPECT_CLOSE(by_contour.target.Pk(), 5.0 / 9.0, kRoundingTolerance);
   // The default target is the 2000 ft contour.
-  EXPECT_EQ(ResolveGame(ParseOk(Minimal("endpoints")).game).target.semi_minor_ft, 2000.0);
+  EXPECT_EQ(ResolveGame(ParseOk(Minimal("endpoints"))).target.semi_minor_ft, 2000.0);
 }
 
 TEST(ParseAnalysisRequest, TurnLimitOverrides) {
-  const CvGame lf = ResolveGame(ParseOk(With(Minimal("dispersal"), "/game/evader/load_factor_max", 2.5)).game);
+  const CvGame lf = ResolveGame(ParseOk(With(Minimal("dispersal"), "/game/evader/load_factor_max", 2.5)));
   EXPECT_CLOSE(lf.evader_u_max, std::sqrt(2.5 * 2.5 - 1.0), kRoundingTolerance);
-  const CvGame tr = ResolveGame(ParseOk(With(Minimal("dispersal"), "/game/pursuer/turn_rate_rad_s", 0.2)).game);
+  const CvGame tr = ResolveGame(ParseOk(With(Minimal("dispersal"), "/game/pursuer/turn_rate_rad_s", 0.2)));
   EXPECT_CLOSE(tr.PursuerMaxTurnRate(), 0.2, kRoundingTolerance);
   const CvGame heavy =
-      ResolveGame(ParseOk(With(Minimal("dispersal"), "/game/pursuer/aircraft", {{"pilot_load_limit", 3}})).game);
+      ResolveGame(ParseOk(With(Minimal("dispersal"), "/game/pursuer/aircraft", {{"pilot_load_limit", 3}})));
   EXPECT_CLOSE(heavy.pursuer_u_max, std::sqrt(8.0), kRoundingTolerance);
 }
 
@@ -128,16 +128,16 @@ TEST(ParseAnalysisRequest, KindSpecificFields) {
   e["nu"] = {-0.5, -0.05, 0.1};
   e["loci"] = {{"pk", {0.3, 0.5}}};
   e["forward_check_s"] = 2;
-  const AnalysisRequest re = ParseOk(e);
+  const Parsed re = ParseOk(e);
   EXPECT_EQ(re.endpoints.nu.Values(), std::vector<double>({-0.5, -0.05, 0.1}));
   EXPECT_TRUE(re.endpoints.has_loci);
   EXPECT_TRUE(re.endpoints.loci_by_pk);
-  EXPECT_EQ(re.endpoints.forward_check_s, 2.0);
+  EXPECT_EQ(re.endpoints.options.forward_check_s, 2.0);
 
   json t = Minimal("trajectories");
   t["end_points"] = {{{"nu", -0.05}, {"half_plane", "lower"}}, {{"nu", -1}, {"half_plane", "upper"}, {"branch", 1}}};
   t["stop"] = {{"q_crossing", 1}, {"box", {{"p_min_ft", -1000}}}};
-  const AnalysisRequest rt = ParseOk(t);
+  const Parsed rt = ParseOk(t);
   ASSERT_EQ(rt.trajectories.end_points.size(), 2u);
   EXPECT_EQ(rt.trajectories.end_points[0].half_plane, HalfPlane::kLower);
   EXPECT_EQ(rt.trajectories.end_points[0].branch, 0);
@@ -148,7 +148,7 @@ TEST(ParseAnalysisRequest, KindSpecificFields) {
 
   json p = Minimal("partition");
   p["band"] = {{"nu", {{"min", -1}, {"max", 0}, {"count", 5}}}, {"bins", 10}};
-  const AnalysisRequest rp = ParseOk(p);
+  const Parsed rp = ParseOk(p);
   EXPECT_EQ(rp.band.nu.Values(), std::vector<double>({-1.0, -0.75, -0.5, -0.25, 0.0}));
   EXPECT_EQ(rp.band.bins, 10);
 }

@@ -72,8 +72,9 @@ TEST(VvRequest, EveryKindAcceptsTheModel) {
   for (const char* kind : {"endpoints", "trajectories", "dispersal", "partition", "capture_region", "simulate"}) {
     json doc = Vv(kind);
     if (std::string(kind) == "simulate") doc["start"] = {{"x_ft", -6000}, {"y_ft", 0}, {"psi_rad", 0}};
-    const AnalysisRequest r = ParseOk(doc);
-    EXPECT_TRUE(r.game.IsVariableVelocity()) << kind;
+    const Parsed r = ParseOk(doc);
+    EXPECT_EQ(r.game.model, VelocityModel::kVariable) << kind;
+    EXPECT_EQ(r.resolved->model().velocity_model(), VelocityModel::kVariable) << kind;
   }
 }
 
@@ -84,19 +85,21 @@ TEST(VvRequest, AnUnknownModelIsRejectedAtGameModel) {
 }
 
 TEST(VvRequest, TheChapterSixDefaultsResolveToChapterSixGame) {
-  const VvGame g = ResolveVvGame(ParseOk(Vv("endpoints")).game);
+  const Parsed r = ParseOk(Vv("endpoints"));
+  const GameModel& g = r.resolved->model();
   const VvGame expected = ChapterSixGame();
-  EXPECT_EQ(g.pursuer_speed_tf_ft_s, expected.pursuer_speed_tf_ft_s);
-  EXPECT_EQ(g.evader_speed_tf_ft_s, expected.evader_speed_tf_ft_s);
-  EXPECT_EQ(g.target.semi_minor_ft, expected.target.semi_minor_ft);
-  for (const VvPlayer* p : {&g.pursuer, &g.evader}) {
-    EXPECT_EQ(p->aircraft().A3(), expected.pursuer.aircraft().A3());
-    EXPECT_EQ(p->aircraft().A4(), expected.pursuer.aircraft().A4());
-    EXPECT_EQ(p->aircraft().A5(), expected.pursuer.aircraft().A5());
-    EXPECT_EQ(p->Thrust(850.0), expected.pursuer.Thrust(850.0));
+  const nlohmann::json resolved = g.GameJson(AnalysisKind::kEndpoints, r.game);
+  EXPECT_EQ(resolved["pursuer"]["speed_tf_ft_s"], expected.pursuer_speed_tf_ft_s);
+  EXPECT_EQ(resolved["evader"]["speed_tf_ft_s"], expected.evader_speed_tf_ft_s);
+  EXPECT_EQ(g.terminal_game().target.semi_minor_ft, expected.target.semi_minor_ft);
+  for (const AircraftModel* a : {&g.aircraft(Player::kPursuer), &g.aircraft(Player::kEvader)}) {
+    EXPECT_EQ(a->A3(), expected.pursuer.aircraft().A3());
+    EXPECT_EQ(a->A4(), expected.pursuer.aircraft().A4());
+    EXPECT_EQ(a->A5(), expected.pursuer.aircraft().A5());
+    EXPECT_EQ(a->Thrust(850.0), expected.pursuer.Thrust(850.0));
   }
-  // ResolveGame of a VV request is the CV game at the end speeds (the VV end points).
-  const CvGame cv = ResolveGame(ParseOk(Vv("endpoints")).game);
+  // The resolved game's end-point game is the CV game at the end speeds (the VV end points).
+  const CvGame cv = ResolveGame(r);
   const CvGame terminal = TerminalCvGame(expected);
   EXPECT_EQ(cv.pursuer_u_max, terminal.pursuer_u_max);
   EXPECT_EQ(cv.evader_u_max, terminal.evader_u_max);
@@ -117,7 +120,7 @@ TEST(VvRequest, EveryAircraftFieldIsReadAndValidated) {
             {"lift_slope_altitude_per_kft", 0.0003},
             {"lift_reference_speed_ft_s", 240},
             {"max_mach", 0.92}};
-  const AnalysisRequest r = ParseOk(With(Vv("endpoints"), "/game/evader/aircraft", a));
+  const Parsed r = ParseOk(With(Vv("endpoints"), "/game/evader/aircraft", a));
   const AircraftParameters& p = r.game.evader.aircraft;
   EXPECT_EQ(p.cd0, 0.02);
   EXPECT_EQ(p.k2, 0.3);
@@ -154,7 +157,7 @@ TEST(VvRequest, ATurnLimitOverrideKeepsTheAircraftForThrustAndDrag) {
   json doc = Vv("endpoints");
   doc["game"]["pursuer"]["load_factor_max"] = 4;
   doc["game"]["pursuer"]["aircraft"] = {{"cd0", 0.03}};
-  const AnalysisRequest r = ParseOk(doc);
+  const Parsed r = ParseOk(doc);
   EXPECT_EQ(r.game.pursuer.turn_limit.kind, TurnLimit::Kind::kLoadFactor);
   EXPECT_EQ(r.game.pursuer.aircraft.cd0, 0.03);
   // With an override the end speed must still lie in the aircraft's domain (the VV game
@@ -164,12 +167,12 @@ TEST(VvRequest, ATurnLimitOverrideKeepsTheAircraftForThrustAndDrag) {
 }
 
 TEST(VvRequest, DispersalSearchHasTheVvDefaultsAndAcceptsPositiveNu) {
-  const AnalysisRequest r = ParseOk(Vv("dispersal"));
+  const Parsed r = ParseOk(Vv("dispersal"));
   const VvDispersalOptions d;
   EXPECT_EQ(r.search.nu_min, d.nu_min);
   EXPECT_EQ(r.search.nu_max, d.nu_max);  // 0.4 > 0: the ν search crosses ν = 0
   EXPECT_EQ(r.search.nu_samples, d.nu_samples);
-  EXPECT_EQ(r.search.horizon_s, d.search_horizon_s);
+  EXPECT_EQ(r.search.search_horizon_s, d.search_horizon_s);
   EXPECT_EQ(ParseOk(Cv("dispersal")).search.nu_max, DispersalOptions{}.nu_max);  // CV unchanged
   EXPECT_TRUE(HasViolation(Violations(With(Vv("dispersal"), "/search", json{{"nu_min", 0.0}, {"nu_max", 0.4}})),
                            "/search/nu_min", "the singular-arc method"));
@@ -178,12 +181,12 @@ TEST(VvRequest, DispersalSearchHasTheVvDefaultsAndAcceptsPositiveNu) {
 }
 
 TEST(VvRequest, PartitionEndSpeedsDefaultToTheGamesPairAndAreValidated) {
-  const AnalysisRequest r = ParseOk(Vv("partition"));
+  const Parsed r = ParseOk(Vv("partition"));
   ASSERT_EQ(r.band.end_speeds.size(), 1u);
   EXPECT_EQ(r.band.end_speeds[0].pursuer_ft_s, 850.0);
   EXPECT_EQ(r.band.end_speeds[0].evader_ft_s, 780.0);
   const json two = json::array({{{"pursuer_ft_s", 850}, {"evader_ft_s", 780}}, {{"pursuer_ft_s", 800}, {"evader_ft_s", 820}}});
-  const AnalysisRequest swept = ParseOk(With(Vv("partition"), "/band/end_speeds", two));
+  const Parsed swept = ParseOk(With(Vv("partition"), "/band/end_speeds", two));
   ASSERT_EQ(swept.band.end_speeds.size(), 2u);
   EXPECT_EQ(swept.band.end_speeds[1].evader_ft_s, 820.0);
 
@@ -476,20 +479,20 @@ TEST(VvRunAnalysis, PartitionReusesTheVvDispersalIntermediate) {
   json part = Vv("partition");
   part["search"] = {{"nu_min", -0.12}, {"nu_max", -0.08}, {"nu_samples", 5}};
   part["band"] = {{"nu", {-0.3, 0.1, 0.3}}};
-  const AnalysisRequest partition = ParseOk(part);
+  const Parsed partition = ParseOk(part);
   AnalysisIntermediates from_dispersal;
-  RunAnalysisWith(DispersalRequestFor(partition), {}, {}, &from_dispersal);
-  ASSERT_TRUE(from_dispersal.vv_dispersal);
-  EXPECT_FALSE(from_dispersal.dispersal);
+  RunAnalysisWith(DependencyOf(partition, IntermediateSlot::kDispersal), {}, {}, &from_dispersal);
+  ASSERT_TRUE(Held<VvDispersalResult>(from_dispersal.dispersal));
+  EXPECT_FALSE(Held<DispersalResult>(from_dispersal.dispersal));
   AnalysisIntermediates fresh_produced, reused_produced;
   const json fresh = RunAnalysisWith(partition, {}, {}, &fresh_produced);
   const json reused = RunAnalysisWith(partition, {}, from_dispersal, &reused_produced);
   ASSERT_EQ(fresh["status"], "ok") << fresh["message"];
   EXPECT_EQ(reused, fresh);
-  EXPECT_TRUE(fresh_produced.vv_dispersal);
+  EXPECT_TRUE(Held<VvDispersalResult>(fresh_produced.dispersal));
   EXPECT_TRUE(fresh_produced.end_points);
-  EXPECT_FALSE(fresh_produced.dispersal);
-  EXPECT_EQ(reused_produced.vv_dispersal, from_dispersal.vv_dispersal);
+  EXPECT_FALSE(Held<DispersalResult>(fresh_produced.dispersal));
+  EXPECT_EQ(Held<VvDispersalResult>(reused_produced.dispersal), Held<VvDispersalResult>(from_dispersal.dispersal));
 }
 
 }  // namespace

@@ -19,7 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pkbarrier/api/problem.h"
-#include "pkbarrier/api/request.h"
+#include "pkbarrier/api/validation.h"
 #include "pkbarrier/api/violation.h"
 
 namespace {
@@ -32,7 +32,6 @@ namespace {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  using pkbarrier::api::Canonicalize;
   using pkbarrier::api::Limits;
   using pkbarrier::api::ParseAnalysisRequest;
   const std::string_view body(reinterpret_cast<const char*>(data), size);
@@ -40,17 +39,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   auto request = ParseAnalysisRequest(body, limits);
   if (request.has_value()) {
-    const nlohmann::json canonical = Canonicalize(request.value());
+    const nlohmann::json& canonical = request.value()->canonical();
     const std::string text = canonical.dump();
     auto again = ParseAnalysisRequest(text, limits);
     if (!again.has_value()) {
       Fail("the canonical form of an accepted request is rejected",
            text + "\nfirst violation: " + pkbarrier::api::FormatViolation(again.error().front()));
     }
-    const nlohmann::json canonical_again = Canonicalize(again.value());
+    const nlohmann::json& canonical_again = again.value()->canonical();
     if (canonical_again != canonical) {
       Fail("the canonical form is not a fixed point", text + "\n" + canonical_again.dump());
     }
+    if (again.value()->hash() != request.value()->hash()) Fail("the canonical form has another hash", text);
     return 0;
   }
 

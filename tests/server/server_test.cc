@@ -20,6 +20,7 @@
 #include "analysis_service.h"
 #include "http_server.h"
 #include "pkbarrier/api/analysis.h"
+#include "pkbarrier/api/validation.h"
 #include "pkbarrier/api/errors.h"
 #if __has_include("pkbarrier/api/openapi.h")
 #include "pkbarrier/api/openapi.h"
@@ -78,10 +79,10 @@ std::string Endpoints(int count) {
 // Test-only analysis: sleeps `ms` in 5 ms slices, honouring cancellation, then runs the
 // real analysis.
 AnalysisFunction SlowAnalysis(int ms, std::atomic<int>* calls = nullptr) {
-  return [ms, calls](const api::AnalysisRequest& r, const RunContext& run) {
+  return [ms, calls](const api::ResolvedAnalysis& r, const RunContext& run) {
     if (calls) ++*calls;
     for (int i = 0; i < ms / 5; ++i) {
-      if (run.Cancelled()) return json{{"status", "cancelled"}};
+      if (run.Cancelled()) return api::AnalysisResult{Status::kCancelled, "cancelled", json{{"status", "cancelled"}}};
       run.Progress(static_cast<double>(i) / (ms / 5.0));
       std::this_thread::sleep_for(5ms);
     }
@@ -388,7 +389,7 @@ TEST(Server, SingleFlightSharesOneComputation) {
 
 TEST(Server, WorkerThatThrowsFailsOnlyThatOperation) {
   std::atomic<int> calls{0};
-  AnalysisFunction analyze = [&calls](const api::AnalysisRequest& r, const RunContext& run) -> json {
+  AnalysisFunction analyze = [&calls](const api::ResolvedAnalysis& r, const RunContext& run) {
     if (calls++ == 0) throw api::InternalError("injected failure with secret text");
     return api::RunAnalysis(r, run);
   };
@@ -631,7 +632,7 @@ TEST(Server, PartitionReusesCachedIntermediates) {
   EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits_before + 1.0);  // the dispersal dependency
   const auto parsed = api::ParseAnalysisRequest(partition, api::Limits{});
   ASSERT_TRUE(parsed.has_value());
-  EXPECT_EQ(json::parse(p->body), api::RunAnalysis(parsed.value(), RunContext{}));
+  EXPECT_EQ(json::parse(p->body), api::RunAnalysis(*parsed.value(), RunContext{}).document);
 
   // The other way round: a partition for a new game caches its dispersal, so the
   // dispersal request is then answered from the cache at once, identical to a fresh one.
@@ -646,7 +647,7 @@ TEST(Server, PartitionReusesCachedIntermediates) {
   EXPECT_EQ(d2->status, 200);  // a cache hit, not 202
   const auto parsed2 = api::ParseAnalysisRequest(dispersal2, api::Limits{});
   ASSERT_TRUE(parsed2.has_value());
-  EXPECT_EQ(json::parse(d2->body), api::RunAnalysis(parsed2.value(), RunContext{}));
+  EXPECT_EQ(json::parse(d2->body), api::RunAnalysis(*parsed2.value(), RunContext{}).document);
 }
 
 // The cache keys of a partition's dependencies keep the model: a variable-velocity
@@ -664,7 +665,7 @@ TEST(Server, VariableVelocityPartitionKeepsItsOwnDispersalInTheCache) {
   auto run = [&](const std::string& body) {
     const auto parsed = api::ParseAnalysisRequest(body, api::Limits{});
     EXPECT_TRUE(parsed.has_value()) << body;
-    return parsed.has_value() ? api::RunAnalysis(parsed.value(), RunContext{}) : json();
+    return parsed.has_value() ? api::RunAnalysis(*parsed.value(), RunContext{}).document : json();
   };
   auto d = PostJson(c, "/v1/analyses", R"({"kind":"dispersal","game":)" + cv_game + "}", {{"Prefer", "wait=30"}});
   ASSERT_TRUE(d);
@@ -714,7 +715,7 @@ TEST(Server, SimulateReusesTheCachedValueFunction) {
   EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits + 1.0);  // the value-function dependency
   const auto parsed = api::ParseAnalysisRequest(kSimulate, api::Limits{});
   ASSERT_TRUE(parsed.has_value());
-  EXPECT_EQ(json::parse(sim->body), api::RunAnalysis(parsed.value(), RunContext{}));
+  EXPECT_EQ(json::parse(sim->body), api::RunAnalysis(*parsed.value(), RunContext{}).document);
   // A capture_region of the same computation with other outputs renders from the cached
   // value function too, and so does a simulate after it (one value function per computation).
   const std::string other_outputs = R"({"kind":"capture_region",)" PKB_AIR3D_GAME "," PKB_AIR3D_COMPUTATION
@@ -726,7 +727,7 @@ TEST(Server, SimulateReusesTheCachedValueFunction) {
   EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits_before_outputs + 1.0);
   const auto parsed_outputs = api::ParseAnalysisRequest(other_outputs, api::Limits{});
   ASSERT_TRUE(parsed_outputs.has_value());
-  EXPECT_EQ(json::parse(outputs->body), api::RunAnalysis(parsed_outputs.value(), RunContext{}));
+  EXPECT_EQ(json::parse(outputs->body), api::RunAnalysis(*parsed_outputs.value(), RunContext{}).document);
   // The other way round, for a new computation: other outputs first, then a simulate.
   const std::string computation2 =
       R"("grid":{"x_ft":{"min":-6,"max":20,"nodes":27},"y_ft":{"min":-10,"max":10,"nodes":21},"psi_nodes":24},"horizon_s":2.5)";
@@ -782,7 +783,7 @@ TEST(Server, VariableVelocitySimulateFromOtherStartSpeedsReusesTheValueFunction)
   EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits + 1.0);  // the 5-D value function, computed for 850 ft/s
   const auto parsed = api::ParseAnalysisRequest(sim_body, api::Limits{});
   ASSERT_TRUE(parsed.has_value());
-  const json direct = api::RunAnalysis(parsed.value(), RunContext{});
+  const json direct = api::RunAnalysis(*parsed.value(), RunContext{}).document;
   EXPECT_EQ(json::parse(sim->body), direct);
   EXPECT_EQ(direct["trajectory"]["speeds"]["pursuer_ft_s"][0], 800.0);
 }

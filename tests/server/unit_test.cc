@@ -4,18 +4,9 @@
 #include "config.h"
 #include "job_queue.h"
 #include "result_cache.h"
-#include "sha256.h"
 
 namespace pkbarrier::server {
 namespace {
-
-TEST(Sha256, KnownVectors) {
-  EXPECT_EQ(Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-  EXPECT_EQ(Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-  EXPECT_EQ(Sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
-            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
-  EXPECT_EQ(Sha256Hex(std::string(1000000, 'a')), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
-}
 
 TEST(Config, FlagsWinOverEnvironment) {
   ServerConfig c;
@@ -49,7 +40,7 @@ TEST(JobQueue, BoundedAllOrNothing) {
 
 TEST(LruResultCache, EvictsLeastRecentlyUsedByBytes) {
   LruResultCache cache(10);
-  auto entry = [](std::string body) { return std::make_shared<CachedResult>(CachedResult{std::move(body), "ok", "", {}}); };
+  auto entry = [](std::string body) { return std::make_shared<CachedResult>(CachedResult{std::move(body), Status::kOk, "", {}}); };
   cache.Put("a", entry("aaaa"));
   cache.Put("b", entry("bbbb"));
   ASSERT_TRUE(cache.Get("a"));  // a is now most recent

@@ -1,0 +1,122 @@
+// The one model axis: a resolved game behind one interface, with a constant-velocity
+// (constant_velocity_model.cc) and a variable-velocity (variable_velocity_model.cc)
+// implementation. Validation builds one per request (readers::ResolveGame, counted by
+// GameResolutionCount) and everything after it asks this interface, never the model name.
+// Implemented in api/src (constant_velocity_model.cc, variable_velocity_model.cc); callers
+// outside api/ hold one through ResolvedAnalysis::model(). Immutable after construction:
+// thread-safe to share.
+#ifndef PKBARRIER_API_GAME_MODEL_H_
+#define PKBARRIER_API_GAME_MODEL_H_
+
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "pkbarrier/aircraft.h"
+#include "pkbarrier/capture/capture_region.h"
+#include "pkbarrier/capture/capture_target.h"
+#include "pkbarrier/capture/engagement.h"
+#include "pkbarrier/game.h"
+#include "pkbarrier/levelset/level_set_solver.h"
+#include "pkbarrier/run_context.h"
+#include "pkbarrier/status.h"
+#include "pkbarrier/api/resolved_analysis.h"
+#include "pkbarrier/api/violation.h"
+
+namespace pkbarrier::api {
+
+// What a kind's runner reports: the document's status and message (written by the caller).
+struct Outcome {
+  Status status = Status::kOk;
+  std::string message;
+};
+
+// The value function of a level-set computation, whichever the model: the 3-D region the
+// outputs read (for variable velocity the slice of the 5-D function at the start speeds)
+// and the model's own additions to the document.
+class ValueFunctionView {
+ public:
+  virtual ~ValueFunctionView() = default;
+  virtual const levelset::LevelSetSummary& summary() const = 0;
+  // The 3-D region; null when the solve did not finish (summary().status != kOk, except
+  // for a finished constant-velocity solve, which always has its grid).
+  virtual const capture::CaptureRegion* region() const = 0;
+  // The core object behind the view (the model's own type).
+  virtual const ValueFunctionIntermediate& intermediate() const = 0;
+  // The values of the whole grid in the layout the document states.
+  virtual const std::vector<double>& all_values() const = 0;
+  // The model's fields of a capture_region document: the variable-velocity grid's speed
+  // axes and layout, the slice's speeds and the 5-D capture volume; nothing for the
+  // constant-velocity game.
+  virtual void AddModelFields(nlohmann::json* out) const = 0;
+};
+
+enum class Player { kPursuer, kEvader };
+
+class GameModel {
+ public:
+  virtual ~GameModel() = default;
+
+  virtual VelocityModel velocity_model() const = 0;
+  // The player's aircraft model at the game's altitude (its speed domain, thrust, drag).
+  virtual const AircraftModel& aircraft(Player player) const = 0;
+  // The CV game at the request's speeds: the game itself (constant velocity), or the VV game
+  // frozen at its end speeds, whose end points are the VV end points (TerminalCvGame).
+  virtual const CvGame& terminal_game() const = 0;
+
+  // The document's "game" block for a request of `kind` (the level-set kinds describe the
+  // game at the start speeds, the others the resolved game), and the model's own top-level
+  // fields (variable velocity: "model").
+  virtual nlohmann::json GameJson(AnalysisKind kind, const GameRequest& game) const = 0;
+  virtual void AddModelFields(nlohmann::json* document) const = 0;
+
+  // The kinds whose method depends on the model. Each writes its payload into *out; the
+  // dispersal intermediate comes from `given` when set and goes to `*produced` (may be null).
+  virtual Outcome Trajectories(const AnalysisRequest& r, const RunContext& run, nlohmann::json* out) const = 0;
+  virtual Outcome Dispersal(const AnalysisRequest& r, const RunContext& run, const AnalysisIntermediates& given,
+                            AnalysisIntermediates* produced, nlohmann::json* out) const = 0;
+  virtual Outcome Partition(const AnalysisRequest& r, const RunContext& run, const AnalysisIntermediates& given,
+                            AnalysisIntermediates* produced, nlohmann::json* out) const = 0;
+  // The value function of `computation` (from given.value_function when set; what was used
+  // goes to produced->value_function), and an engagement under `options` from `start`
+  // (`values` is null when no strategy is optimal).
+  virtual std::unique_ptr<ValueFunctionView> ValueFunction(const GameRequest& game,
+                                                           const CaptureComputationRequest& computation,
+                                                           const RunContext& run, const AnalysisIntermediates& given,
+                                                           AnalysisIntermediates* produced) const = 0;
+  virtual capture::EngagementResult Engage(const GameRequest& game, const capture::CaptureTarget& target,
+                                           const ValueFunctionView* values, const capture::EBodyState& start,
+                                           const capture::EngagementOptions& options,
+                                           const RunContext& run) const = 0;
+
+  // The model's additions to a simulate document's trajectory (variable velocity: the speeds).
+  virtual void AddEngagementFields(const capture::EngagementResult& e, nlohmann::json* trajectory) const = 0;
+
+  // The model's checks of a request whose fields all passed (variable velocity: each
+  // band.end_speeds pair makes a valid game, core's check).
+  virtual std::vector<Violation> CheckRequest(const AnalysisRequest& r) const = 0;
+
+  // The same game with other start speeds (the level-set kinds' speeds are coordinates of
+  // the variable-velocity value function): the aircraft are not resolved again.
+  virtual std::shared_ptr<const GameModel> WithSpeeds(const GameRequest& game) const = 0;
+};
+
+// The model constructors (the two implementation files; readers::ResolveGame picks one):
+// `pursuer` and `evader` are the players' aircraft models, built once by the validation.
+// Each counts one resolution (CountGameResolution). Throw InternalError when core's checks
+// of the resolved game fail.
+std::shared_ptr<const GameModel> MakeConstantVelocityModel(const GameRequest& game, AircraftModel pursuer,
+                                                          AircraftModel evader);
+std::shared_ptr<const GameModel> MakeVariableVelocityModel(const GameRequest& game, AircraftModel pursuer,
+                                                          AircraftModel evader);
+
+void CountGameResolution();  // GameResolutionCount() + 1
+
+// The level-set pieces of a computation, model-independent: the terminal set (pk contour
+// with δ and the scheme's angle scale, or the circle) and the solver options.
+capture::CaptureTarget ResolveCaptureTarget(const GameRequest& game, const CaptureComputationRequest& computation);
+
+}  // namespace pkbarrier::api
+
+#endif  // PKBARRIER_API_GAME_MODEL_H_
