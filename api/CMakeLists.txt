@@ -34,6 +34,7 @@ add_library(pkbarrier_api
   src/canonical.cc
   src/analysis.cc
   src/capture_analysis.cc
+  src/batch.cc
 )
 add_library(pkbarrier::api ALIAS pkbarrier_api)
 target_include_directories(pkbarrier_api PUBLIC

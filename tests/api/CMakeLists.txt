@@ -7,3 +7,4 @@ pkb_add_test(api_analysis_test SOURCES analysis_test.cc LIBS pkbarrier::api LABE
 pkb_add_test(api_capture_kinds_test SOURCES capture_kinds_test.cc LIBS pkbarrier::api LABELS api)
 pkb_add_test(api_openapi_test SOURCES openapi_test.cc LIBS pkbarrier::api LABELS api)
 pkb_add_test(api_vv_test SOURCES vv_test.cc LIBS pkbarrier::api LABELS api)
+pkb_add_test(api_batch_test SOURCES batch_test.cc LIBS pkbarrier::api LABELS api)

@@ -1,0 +1,70 @@
+// Batches (POST /v1/batches): the request logic and the documents, without HTTP.
+//
+// A batch body is either {"items": [request, ...]} or {"base": request, "sweep": {JSON
+// Pointer: [value, ...], ...}}, the sweep standing for the cartesian product of its axes
+// applied to the base (the last axis varies fastest). At most kMaxBatchItems items.
+//
+// The batch document (GET /v1/batches/{id}) and the lines of its results stream are
+// rendered here from plain views of the items, which the server fills from its
+// operations and cache.
+//
+// Pure functions of their arguments: safe from any thread.
+#ifndef PKBARRIER_API_BATCH_H_
+#define PKBARRIER_API_BATCH_H_
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pkbarrier/api/expected.h"
+#include "pkbarrier/api/request.h"
+#include "pkbarrier/api/violation.h"
+
+namespace pkbarrier::api {
+
+inline constexpr std::size_t kMaxBatchItems = 1000;
+// A batch that fails validation reports at most this many violations.
+inline constexpr std::size_t kMaxBatchViolations = 100;
+
+// The request documents `body` stands for, in item order (not validated as requests).
+// Violations name the body's own fields: unknown members, the shape, a sweep pointer that
+// is malformed or does not lead into an object, the item limit.
+Expected<std::vector<nlohmann::json>, std::vector<Violation>> ExpandBatch(const nlohmann::json& body);
+
+// The validated request of every item, in item order. Violations are those of
+// ExpandBatch followed by each item's own, prefixed with "/items/N" (N the item's index,
+// a sweep's too); at most kMaxBatchViolations of them.
+Expected<std::vector<AnalysisRequest>, std::vector<Violation>> ValidateBatch(const nlohmann::json& body);
+
+// What the batch document says of one item.
+struct BatchItemView {
+  std::string result_hash;
+  // queued, running, succeeded, failed, cancelled (a cache hit at submission: succeeded).
+  std::string state;
+  // The result's status (ok, no_solution, ...) when known; empty otherwise.
+  std::string status;
+  // The operation computing it ("operations/{id}") and its progress in [0, 1]; unset
+  // for an item answered from the cache at submission.
+  std::optional<std::string> operation;
+  std::optional<double> progress;
+  std::optional<nlohmann::json> error;  // the operation's problem document
+};
+
+// The batch document: {"name": "batches/{id}", "create_time", "done", "state" (queued,
+// running, succeeded, failed, partially_succeeded), "counts": {"total", "not_ok_results",
+// one per item state}, "items": [{"index", "result_hash", "state", ...}]} as compact text.
+std::string RenderBatch(const std::string& id, const std::string& create_time, const std::vector<BatchItemView>& items);
+
+// One line of the results stream (NDJSON, without the newline), written once the item is
+// done: {"index", "result_hash", ["operation",] "state", "result" | "error"}. `result`
+// is the result document's text (spliced in as it is); neither given: no such member.
+std::string RenderBatchResultLine(std::size_t index, const std::string& result_hash,
+                                  const std::optional<std::string>& operation, const std::string& state,
+                                  const std::string* result, const nlohmann::json* error);
+
+}  // namespace pkbarrier::api
+
+#endif  // PKBARRIER_API_BATCH_H_
