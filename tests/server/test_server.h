@@ -1,0 +1,185 @@
+// The in-process test server (a real HttpServer on 127.0.0.1:0 over a real AnalysisService)
+// and what the HTTP tests share: requests of every kind, a real httplib::Client, and
+// checks of problem documents and metrics.
+#ifndef PKBARRIER_TESTS_SERVER_TEST_SERVER_H_
+#define PKBARRIER_TESTS_SERVER_TEST_SERVER_H_
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <spdlog/sinks/null_sink.h>
+#include <spdlog/spdlog.h>
+
+#include "analysis_service.h"
+#include "http_server.h"
+#include "pkbarrier/api/analysis.h"
+#include "pkbarrier/api/errors.h"
+#if __has_include("pkbarrier/api/openapi.h")
+#include "pkbarrier/api/openapi.h"
+#define PKB_TEST_HAVE_OPENAPI 1
+#endif
+// After the headers that include Eigen: <resolv.h> (via httplib.h) defines the macro _res.
+#include <httplib.h>
+
+namespace pkbarrier::server {
+
+using json = nlohmann::json;
+using namespace std::chrono_literals;
+
+const char kEndpoints[] =
+    R"({"kind":"endpoints","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},)"
+    R"("target":{"contour_semi_minor_ft":2000}},"nu":{"min":-1,"max":0.4,"count":15}})";
+const char kDispersal[] =
+    R"({"kind":"dispersal","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},)"
+    R"("target":{"pk":0.5555555555555556}}})";
+const char kPartition[] =
+    R"({"kind":"partition","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},)"
+    R"("target":{"contour_semi_minor_ft":2000}}})";
+// The level-set kinds on a coarse air3D grid (about 0.1 s of solver time).
+#define PKB_AIR3D_GAME \
+  R"("game":{"pursuer":{"speed_ft_s":5,"turn_rate_rad_s":1},"evader":{"speed_ft_s":5,"turn_rate_rad_s":1},)" \
+  R"("target":{"type":"circle","radius_ft":5}})"
+#define PKB_AIR3D_COMPUTATION \
+  R"("grid":{"x_ft":{"min":-6,"max":20,"nodes":27},"y_ft":{"min":-10,"max":10,"nodes":21},"psi_nodes":24},)" \
+  R"("horizon_s":2.8)"
+const char kCaptureRegion[] = R"({"kind":"capture_region",)" PKB_AIR3D_GAME "," PKB_AIR3D_COMPUTATION "}";
+const char kSimulate[] = R"({"kind":"simulate",)" PKB_AIR3D_GAME R"(,"capture_region":{)" PKB_AIR3D_COMPUTATION
+                         R"(},"start":{"x_ft":9,"y_ft":0.5,"psi_rad":3.14159},"horizon_s":10})";
+const char kTrajectories[] =
+    R"({"kind":"trajectories","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},)"
+    R"("target":{"pk":0.5555555555555556}},"end_points":[{"nu":-0.05,"half_plane":"upper","branch":0}],)"
+    R"("stop":{"q_crossing":1},"integration":{"horizon_s":30,"sample_spacing_s":0.5}})";
+// One request of each kind, for the tests that run every kind.
+const char* const kEveryKind[] = {kEndpoints, kTrajectories, kDispersal, kPartition, kCaptureRegion, kSimulate};
+// ~1.4 s of real numerics: for cancellation of a running worker.
+const char kSlowPartition[] =
+    R"({"kind":"partition","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},)"
+    R"("target":{"contour_semi_minor_ft":2000}},"search":{"nu_samples":2000,"dwell_samples":2000},)"
+    R"("band":{"nu":{"min":-3,"max":0.4,"count":2000}}})";
+const char kChapter7[] =
+    R"({"kind":"dispersal","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780,)"
+    R"("load_factor_max":2.5},"target":{"pk":0.5555555555555556}}})";
+
+// A request that differs in a field, so that each call is a cache miss.
+inline std::string Endpoints(int count) {
+  json j = json::parse(kEndpoints);
+  j["nu"]["count"] = count;
+  return j.dump();
+}
+
+// Test-only analysis: sleeps `ms` in 5 ms slices, honouring cancellation, then runs the
+// real analysis.
+inline AnalysisFunction SlowAnalysis(int ms, std::atomic<int>* calls = nullptr) {
+  return [ms, calls](const api::AnalysisRequest& r, const RunContext& run) {
+    if (calls) ++*calls;
+    for (int i = 0; i < ms / 5; ++i) {
+      if (run.Cancelled()) return json{{"status", "cancelled"}};
+      run.Progress(static_cast<double>(i) / (ms / 5.0));
+      std::this_thread::sleep_for(5ms);
+    }
+    return api::RunAnalysis(r, run);
+  };
+}
+
+class TestServer {
+ public:
+  explicit TestServer(ServerConfig config = {}, AnalysisFunction analyze = nullptr) : config_(config) {
+    config_.host = "127.0.0.1";
+    config_.port = 0;
+    if (config_.workers == 0) config_.workers = 2;
+    config_.keep_alive_s = 1;
+    logger_ = std::make_shared<spdlog::logger>("test", std::make_shared<spdlog::sinks::null_sink_mt>());
+    ServiceOptions o;
+    o.workers = config_.workers;
+    o.queue_capacity = config_.queue_capacity;
+    o.operation_ttl_s = config_.operation_ttl_s;
+    o.deadline_s = config_.deadline_s;
+    o.cache_bytes = config_.cache_bytes;
+    o.analyze = std::move(analyze);
+    o.logger = logger_;
+    service_ = std::make_unique<AnalysisService>(o, &metrics_, std::make_unique<InMemoryJobQueue>(config_.queue_capacity),
+                                                 std::make_unique<InMemoryOperationStore>(),
+                                                 std::make_unique<LruResultCache>(config_.cache_bytes));
+    RegisterServiceMetrics(&metrics_, *service_);
+#ifdef PKB_TEST_HAVE_OPENAPI
+    OpenApiProvider openapi = [] { return api::OpenApiDocument(); };
+#else
+    OpenApiProvider openapi = nullptr;
+#endif
+    http_ = std::make_unique<HttpServer>(config_, service_.get(), &metrics_, logger_, openapi);
+    port_ = http_->Start();
+  }
+  ~TestServer() { Stop(); }
+  void Stop() {
+    if (http_) {
+      service_->Shutdown(0s);
+      http_->Stop();
+      http_.reset();
+    }
+  }
+  int port() const { return port_; }
+  httplib::Client Client() const {
+    httplib::Client c("127.0.0.1", port_);
+    c.set_read_timeout(30, 0);
+    return c;
+  }
+  AnalysisService& service() { return *service_; }
+  HttpServer& http() { return *http_; }
+  Metrics& metrics() { return metrics_; }
+
+ private:
+  ServerConfig config_;
+  std::shared_ptr<spdlog::logger> logger_;
+  Metrics metrics_;
+  std::unique_ptr<AnalysisService> service_;
+  std::unique_ptr<HttpServer> http_;
+  int port_ = -1;
+};
+
+inline httplib::Result PostJson(httplib::Client& c, const std::string& path, const std::string& body,
+                         httplib::Headers headers = {}) {
+  return c.Post(path.c_str(), headers, body, "application/json");
+}
+
+inline json PollDone(httplib::Client& c, const std::string& location) {
+  for (int i = 0; i < 600; ++i) {
+    auto r = c.Get(location.c_str());
+    EXPECT_TRUE(r);
+    if (!r) return {};
+    json op = json::parse(r->body);
+    if (op["done"].get<bool>()) return op;
+    std::this_thread::sleep_for(10ms);
+  }
+  ADD_FAILURE() << "operation never finished";
+  return {};
+}
+
+inline void ExpectProblem(const httplib::Result& r, int status) {
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, status) << r->body;
+  EXPECT_EQ(r->get_header_value("Content-Type"), "application/problem+json") << r->body;
+  const json p = json::parse(r->body, nullptr, false);
+  ASSERT_FALSE(p.is_discarded()) << r->body;
+  EXPECT_EQ(p.value("status", 0), status);
+  EXPECT_TRUE(p.contains("type"));
+  EXPECT_TRUE(p.contains("title"));
+}
+
+inline double Metric(httplib::Client& c, const std::string& series) {
+  auto r = c.Get("/metrics");
+  if (!r) return -1;
+  std::size_t pos = r->body.find("\n" + series + " ");
+  if (pos == std::string::npos) return 0;
+  return std::stod(r->body.substr(pos + series.size() + 2));
+}
+
+}  // namespace pkbarrier::server
+
+#endif  // PKBARRIER_TESTS_SERVER_TEST_SERVER_H_
