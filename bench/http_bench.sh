@@ -62,7 +62,7 @@ for i in $(seq "$RUNS"); do
 done
 read -r p50b minb maxb < <(sort -g "$work/cold.txt" | awk '{ v[NR] = $1 * 1000 } END {
   m = (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2; printf "%.1f %.1f %.1f\n", m, v[1], v[NR] }')
-hits=$(curl -sf "$base/metrics" | awk '$1 == "pkbarrier_cache_hits" {print $2}')
+hits=$(curl -sf "$base/metrics" | awk '$1 == "pkbarrier_cache_hits_total" {print $2}')
 
 # (c) SIGTERM.
 kill -TERM "$pid"

@@ -5,7 +5,11 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
+# prometheus-cpp: only its core (Registry, families, TextSerializer); /metrics is our own
+# httplib route, so neither the pull (civetweb) nor the push part is linked.
+find_package(prometheus-cpp CONFIG REQUIRED)
 set_package_properties(spdlog PROPERTIES TYPE REQUIRED PURPOSE "JSON logs of the service")
+set_package_properties(prometheus-cpp PROPERTIES TYPE REQUIRED PURPOSE "the metrics and their text exposition")
 
 # The dashboard: web/*.{html,js,css} and Plotly.js (npm plotly.js-dist-min, pinned in
 # package-lock.json) embedded into the binary by web/embed_assets.cmake and served at / and
@@ -74,7 +78,7 @@ target_compile_features(pkbarrier_server PUBLIC cxx_std_17)
 # spdlog appears in the public headers of the service (loggers are passed in).
 target_link_libraries(pkbarrier_server
   PUBLIC pkbarrier::api spdlog::spdlog Threads::Threads
-  PRIVATE PkgConfig::HTTPLIB pkb_warnings)
+  PRIVATE PkgConfig::HTTPLIB prometheus-cpp::core pkb_warnings)
 
 add_executable(pkbarrier
   src/main.cc

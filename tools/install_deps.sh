@@ -4,6 +4,10 @@
 #   libeigen3-dev libsundials-dev    core/ (linear algebra, CVODE)
 #   nlohmann-json3-dev               api/ (JSON contract)
 #   libcpp-httplib-dev libspdlog-dev server/ (the HTTP service and its logs)
+#   prometheus-cpp-dev               server/ (the metrics: prometheus-cpp's core and its text
+#                                    serializer, served by our own /metrics route)
+#   prometheus                       tests/server (promtool check metrics on /metrics; the
+#                                    test fails without it)
 #   libgtest-dev libgmock-dev        tests/ (GoogleTest)
 #   libbenchmark-dev                 bench/ (Google Benchmark)
 #   cmake g++ pkg-config             the build
@@ -23,7 +27,7 @@
 #                                    which the build embeds into the binary (the dashboard).
 set -euo pipefail
 packages=(cmake g++ make pkg-config libeigen3-dev libsundials-dev nlohmann-json3-dev
-  libcpp-httplib-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libcpp-httplib-dev libspdlog-dev prometheus-cpp-dev prometheus libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev wrk curl chromium)
 missing=()
 for p in "${packages[@]}"; do

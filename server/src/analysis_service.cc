@@ -85,7 +85,7 @@ SubmitOutcome AnalysisService::Submit(const api::AnalysisRequest& request, const
   if (it != inflight_.end()) {
     out.kind = SubmitOutcome::Kind::kJoined;
     out.op = it->second;
-    metrics_->Inc("pkbarrier_singleflight_joins_total");
+    metrics_->CountSingleFlightJoin();
     return out;
   }
   auto op = NewOperationLocked(request, out.hash, request_id);
@@ -311,8 +311,7 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
     running_.insert(op);
   }
   const OperationSnapshot started = op->Snapshot();
-  metrics_->Observe("pkbarrier_queue_wait_seconds",
-                    std::chrono::duration<double>(started.start_time - started.create_time).count());
+  metrics_->ObserveQueueWait(std::chrono::duration<double>(started.start_time - started.create_time).count());
   busy_.fetch_add(1);
   spdlog::logger& log = *options_.logger;
   log.info(nlohmann::json{{"event", "operation_started"}, {"operation", op->id()}, {"kind", op->kind()},
@@ -382,8 +381,7 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
   }
   busy_.fetch_sub(1);
   const double seconds = Seconds(Clock::now() - start);
-  metrics_->Observe("pkbarrier_operation_duration_seconds", seconds);
-  metrics_->Inc("pkbarrier_computations_total", {{"kind", op->kind()}, {"outcome", outcome}});
+  metrics_->ObserveOperation(op->kind(), outcome, seconds);
   log.info(nlohmann::json{{"event", "operation_finished"}, {"operation", op->id()}, {"outcome", outcome},
                           {"seconds", seconds}, {"request_id", op->request_id()}}
                .dump());
@@ -425,23 +423,23 @@ void AnalysisService::WatchdogLoop() {
           ++it;
         }
       }
-      if (n > 0) metrics_->Inc("pkbarrier_operations_expired_total", {}, static_cast<double>(n));
+      if (n > 0) metrics_->CountExpiredOperations(n);
     }
   }
 }
 
 void RegisterServiceMetrics(Metrics* metrics, const AnalysisService& service) {
   const AnalysisService* svc = &service;
-  metrics->Gauge("pkbarrier_queue_depth", "Operations waiting in the queue.",
-                 [svc] { return static_cast<double>(svc->QueueDepth()); });
-  metrics->Gauge("pkbarrier_busy_workers", "Workers running an operation.",
-                 [svc] { return static_cast<double>(svc->BusyWorkers()); });
-  metrics->Gauge("pkbarrier_cache_hits", "Result cache hits since start (a partition's dependencies included).",
-                 [svc] { return static_cast<double>(svc->cache().Hits()); });
-  metrics->Gauge("pkbarrier_cache_misses", "Result cache misses since start (a partition's dependencies included).",
-                 [svc] { return static_cast<double>(svc->cache().Misses()); });
-  metrics->Gauge("pkbarrier_cache_bytes", "Bytes held by the result cache (documents and core objects).",
-                 [svc] { return static_cast<double>(svc->cache().Bytes()); });
+  metrics->AddGauge("pkbarrier_queue_depth", "Operations waiting in the queue.",
+                    [svc] { return static_cast<double>(svc->QueueDepth()); });
+  metrics->AddGauge("pkbarrier_busy_workers", "Workers running an operation.",
+                    [svc] { return static_cast<double>(svc->BusyWorkers()); });
+  metrics->AddCounter("pkbarrier_cache_hits_total", "Result cache hits since start (a partition's dependencies included).",
+                      [svc] { return static_cast<double>(svc->cache().Hits()); });
+  metrics->AddCounter("pkbarrier_cache_misses_total", "Result cache misses since start (a partition's dependencies included).",
+                      [svc] { return static_cast<double>(svc->cache().Misses()); });
+  metrics->AddGauge("pkbarrier_cache_bytes", "Bytes held by the result cache (documents and core objects).",
+                    [svc] { return static_cast<double>(svc->cache().Bytes()); });
 }
 
 }  // namespace pkbarrier::server

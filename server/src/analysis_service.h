@@ -140,8 +140,9 @@ class AnalysisService {
   std::once_flag shutdown_once_;
 };
 
-// Registers the service's gauges (queue depth, busy workers, cache hits/misses/bytes —
-// hits and misses include a partition's look-ups of its dependencies) on `metrics`.
+// Registers the values the service keeps on `metrics`, read at scrape time: gauges (queue
+// depth, busy workers, cache bytes) and counters (cache hits and misses, which include a
+// partition's look-ups of its dependencies).
 // `service` must outlive the metrics' use.
 void RegisterServiceMetrics(Metrics* metrics, const AnalysisService& service);
 

@@ -392,9 +392,9 @@ void HttpServer::Routes() {
 
   s.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
     const std::string route = RouteTemplate(req.method, req.path, nullptr);
-    metrics_->Inc("http_requests_total", {{"route", route}, {"method", req.method}, {"code", std::to_string(res.status)}});
+    metrics_->CountHttpRequest(route, req.method, res.status);
     // Successful reads of results and of the probes and scrapes are logged at debug (they
-    // are counted in http_requests_total); everything else at info. A synchronous log
+    // are counted in pkbarrier_http_requests_total); everything else at info. A synchronous log
     // line per cached-result read cost about a fifth of the throughput of that path.
     const bool quiet = res.status < 400 && (req.method == "GET" || req.method == "HEAD") &&
                        (route == "/v1/results/{hash}" || route == "/livez" || route == "/readyz" ||
@@ -431,7 +431,7 @@ void HttpServer::Routes() {
     }
   });
   s.Get("/metrics", [this](const httplib::Request&, httplib::Response& r) {
-    SetBody(r, metrics_->Render(), "text/plain; version=0.0.4; charset=utf-8");
+    SetBody(r, metrics_->Render(), Metrics::kContentType);
   });
   s.Get("/openapi.json", [this](const httplib::Request&, httplib::Response& r) {
     if (openapi_ == nullptr) {

@@ -20,7 +20,7 @@
 //  - Access log: one JSON line per request at info, except successful GET/HEAD of
 //    /v1/results/{hash}, /livez, /readyz, /metrics, /openapi.json and the dashboard (/ and
 //    /web/{file}, static_assets.h), which are at debug
-//    (all are counted in http_requests_total).
+//    (all are counted in pkbarrier_http_requests_total).
 //  - Sockets: TCP_NODELAY on every connection; the listen backlog is widened to SOMAXCONN
 //    after bind (the packaged cpp-httplib listens with a backlog of 5). A keep-alive
 //    connection holds an HTTP thread while it is open: serve more concurrent keep-alive

@@ -62,7 +62,7 @@ int RunServeCommand(const std::vector<std::string>& args) {
                           std::make_unique<InMemoryOperationStore>(),
                           std::make_unique<LruResultCache>(config.cache_bytes));
   RegisterServiceMetrics(&metrics, service);
-  metrics.Inc("pkbarrier_build_info", {{"version", api::kCodeVersion}, {"schema_version", api::kSchemaVersion}}, 1.0);
+  metrics.SetBuildInfo(api::kCodeVersion, api::kSchemaVersion);
 #ifdef PKB_HAVE_OPENAPI
   OpenApiProvider openapi = [] { return pkbarrier::api::OpenApiDocument(); };
 #else

@@ -4,5 +4,6 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkb_add_test(server_test
-  SOURCES analyses_test.cc operations_test.cc batches_test.cc http_test.cc cache_reuse_test.cc unit_test.cc
+  SOURCES analyses_test.cc operations_test.cc batches_test.cc http_test.cc cache_reuse_test.cc metrics_test.cc
+          unit_test.cc
   LIBS pkbarrier::server PkgConfig::HTTPLIB LABELS server)

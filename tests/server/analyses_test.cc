@@ -102,7 +102,7 @@ TEST(Server, CacheHitReturnsIdenticalResultAndEtag304) {
   auto not_modified = c.Get(location.c_str(), {{"If-None-Match", etag}});
   EXPECT_EQ(not_modified->status, 304);
   EXPECT_TRUE(not_modified->body.empty());
-  EXPECT_GE(Metric(c, "pkbarrier_computations_total{kind=\"dispersal\",outcome=\"ok\"}"), 1.0);
+  EXPECT_GE(Metric(c, "pkbarrier_computations_total", {{"kind", "dispersal"}, {"outcome", "ok"}}), 1.0);
   EXPECT_EQ(s.service().cache().Hits(), 1u);
   ExpectProblem(c.Get(("/v1/results/" + std::string(64, 'a')).c_str()), 404);
 }
@@ -137,7 +137,7 @@ TEST(Server, SingleFlightSharesOneComputation) {
   EXPECT_EQ((*r2)->status, 200);
   EXPECT_EQ((*r1)->body, (*r2)->body);
   EXPECT_EQ(calls.load(), 1);
-  EXPECT_EQ(Metric(c1, "pkbarrier_computations_total{kind=\"endpoints\",outcome=\"ok\"}"), 1.0);
+  EXPECT_EQ(Metric(c1, "pkbarrier_computations_total", {{"kind", "endpoints"}, {"outcome", "ok"}}), 1.0);
   EXPECT_EQ(Metric(c1, "pkbarrier_singleflight_joins_total"), 1.0);
 }
 

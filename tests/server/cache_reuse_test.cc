@@ -17,11 +17,11 @@ TEST(Server, PartitionReusesCachedIntermediates) {
   auto d = PostJson(c, "/v1/analyses", dispersal, {{"Prefer", "wait=30"}});
   ASSERT_TRUE(d);
   ASSERT_EQ(d->status, 200);
-  const double hits_before = Metric(c, "pkbarrier_cache_hits");
+  const double hits_before = Metric(c, "pkbarrier_cache_hits_total");
   auto p = PostJson(c, "/v1/analyses", partition, {{"Prefer", "wait=30"}});
   ASSERT_TRUE(p);
   ASSERT_EQ(p->status, 200);
-  EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits_before + 1.0);  // the dispersal dependency
+  EXPECT_GE(Metric(c, "pkbarrier_cache_hits_total"), hits_before + 1.0);  // the dispersal dependency
   const auto parsed = api::ParseAnalysisRequest(partition, api::Limits{});
   ASSERT_TRUE(parsed.has_value());
   EXPECT_EQ(json::parse(p->body), api::RunAnalysis(parsed.value(), RunContext{}));
@@ -62,12 +62,12 @@ TEST(Server, VariableVelocityPartitionKeepsItsOwnDispersalInTheCache) {
   auto d = PostJson(c, "/v1/analyses", R"({"kind":"dispersal","game":)" + cv_game + "}", {{"Prefer", "wait=30"}});
   ASSERT_TRUE(d);
   ASSERT_EQ(d->status, 200);
-  double hits = Metric(c, "pkbarrier_cache_hits");
+  double hits = Metric(c, "pkbarrier_cache_hits_total");
   const std::string vv_partition = R"({"kind":"partition","game":)" + vv_game + band;
   auto vp = PostJson(c, "/v1/analyses", vv_partition, {{"Prefer", "wait=30"}});
   ASSERT_TRUE(vp);
   ASSERT_EQ(vp->status, 200) << vp->body.substr(0, 300);
-  EXPECT_EQ(Metric(c, "pkbarrier_cache_hits"), hits);  // no dependency found: the CV dispersal is not its own
+  EXPECT_EQ(Metric(c, "pkbarrier_cache_hits_total"), hits);  // no dependency found: the CV dispersal is not its own
   const json vp_doc = json::parse(vp->body);
   EXPECT_EQ(vp_doc["dispersal"]["method"], "nu_search");
   EXPECT_EQ(vp_doc, run(vv_partition));
@@ -80,12 +80,12 @@ TEST(Server, VariableVelocityPartitionKeepsItsOwnDispersalInTheCache) {
   EXPECT_EQ(json::parse(vd->body), run(vv_dispersal));
 
   // A CV partition of the same body takes the CV dispersal (a hit), not the VV one.
-  hits = Metric(c, "pkbarrier_cache_hits");
+  hits = Metric(c, "pkbarrier_cache_hits_total");
   const std::string cv_partition = R"({"kind":"partition","game":)" + cv_game + band;
   auto cp = PostJson(c, "/v1/analyses", cv_partition, {{"Prefer", "wait=30"}});
   ASSERT_TRUE(cp);
   ASSERT_EQ(cp->status, 200);
-  EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits + 1.0);
+  EXPECT_GE(Metric(c, "pkbarrier_cache_hits_total"), hits + 1.0);
   const json cp_doc = json::parse(cp->body);
   EXPECT_FALSE(cp_doc.contains("model"));
   EXPECT_EQ(cp_doc, run(cv_partition));
@@ -99,12 +99,12 @@ TEST(Server, SimulateReusesTheCachedValueFunction) {
   auto region = PostJson(c, "/v1/analyses", kCaptureRegion, {{"Prefer", "wait=30"}});
   ASSERT_TRUE(region);
   ASSERT_EQ(region->status, 200) << region->body;
-  const double hits = Metric(c, "pkbarrier_cache_hits");
+  const double hits = Metric(c, "pkbarrier_cache_hits_total");
   auto sim = PostJson(c, "/v1/analyses", kSimulate, {{"Prefer", "wait=30"}});
   ASSERT_TRUE(sim);
   ASSERT_EQ(sim->status, 200) << sim->body;
   EXPECT_EQ(json::parse(sim->body)["outcome"], "captured");
-  EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits + 1.0);  // the value-function dependency
+  EXPECT_GE(Metric(c, "pkbarrier_cache_hits_total"), hits + 1.0);  // the value-function dependency
   const auto parsed = api::ParseAnalysisRequest(kSimulate, api::Limits{});
   ASSERT_TRUE(parsed.has_value());
   EXPECT_EQ(json::parse(sim->body), api::RunAnalysis(parsed.value(), RunContext{}));
@@ -112,11 +112,11 @@ TEST(Server, SimulateReusesTheCachedValueFunction) {
   // value function too, and so does a simulate after it (one value function per computation).
   const std::string other_outputs = R"({"kind":"capture_region",)" PKB_AIR3D_GAME "," PKB_AIR3D_COMPUTATION
                                     R"(,"slices":{"psi_deg":[0,90]},"probe":[[0,0,0]]})";
-  const double hits_before_outputs = Metric(c, "pkbarrier_cache_hits");
+  const double hits_before_outputs = Metric(c, "pkbarrier_cache_hits_total");
   auto outputs = PostJson(c, "/v1/analyses", other_outputs, {{"Prefer", "wait=30"}});
   ASSERT_TRUE(outputs);
   ASSERT_EQ(outputs->status, 200) << outputs->body;
-  EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits_before_outputs + 1.0);
+  EXPECT_GE(Metric(c, "pkbarrier_cache_hits_total"), hits_before_outputs + 1.0);
   const auto parsed_outputs = api::ParseAnalysisRequest(other_outputs, api::Limits{});
   ASSERT_TRUE(parsed_outputs.has_value());
   EXPECT_EQ(json::parse(outputs->body), api::RunAnalysis(parsed_outputs.value(), RunContext{}));
@@ -128,13 +128,13 @@ TEST(Server, SimulateReusesTheCachedValueFunction) {
                          {{"Prefer", "wait=30"}});
   ASSERT_TRUE(first2);
   ASSERT_EQ(first2->status, 200) << first2->body;
-  const double hits_before_sim2 = Metric(c, "pkbarrier_cache_hits");
+  const double hits_before_sim2 = Metric(c, "pkbarrier_cache_hits_total");
   auto sim2 = PostJson(c, "/v1/analyses", R"({"kind":"simulate",)" PKB_AIR3D_GAME R"(,"capture_region":{)" + computation2 +
                                               R"(},"start":{"x_ft":9,"y_ft":0.5,"psi_rad":3.14159},"horizon_s":10})",
                        {{"Prefer", "wait=30"}});
   ASSERT_TRUE(sim2);
   ASSERT_EQ(sim2->status, 200) << sim2->body;
-  EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits_before_sim2 + 1.0);
+  EXPECT_GE(Metric(c, "pkbarrier_cache_hits_total"), hits_before_sim2 + 1.0);
   // Bodies go out as stored even to a client that takes brotli (response_body.h): no
   // quality-11 compression of a result per request.
   auto plain = c.Get(sim->get_header_value("Content-Location").c_str(), {{"Accept-Encoding", "br, gzip"}});
@@ -166,13 +166,13 @@ TEST(Server, VariableVelocitySimulateFromOtherStartSpeedsReusesTheValueFunction)
   ASSERT_TRUE(region);
   ASSERT_EQ(region->status, 200) << region->body;
   EXPECT_EQ(json::parse(region->body)["model"], "variable_velocity");
-  const double hits = Metric(c, "pkbarrier_cache_hits");
+  const double hits = Metric(c, "pkbarrier_cache_hits_total");
   const std::string sim_body = R"({"kind":"simulate",)" + game_at + "800" + rest + R"(,"capture_region":{)" + computation +
                                R"(},"start":{"x_ft":-6000,"y_ft":800,"psi_rad":0.2},"horizon_s":2})";
   auto sim = PostJson(c, "/v1/analyses", sim_body, {{"Prefer", "wait=60"}});
   ASSERT_TRUE(sim);
   ASSERT_EQ(sim->status, 200) << sim->body;
-  EXPECT_GE(Metric(c, "pkbarrier_cache_hits"), hits + 1.0);  // the 5-D value function, computed for 850 ft/s
+  EXPECT_GE(Metric(c, "pkbarrier_cache_hits_total"), hits + 1.0);  // the 5-D value function, computed for 850 ft/s
   const auto parsed = api::ParseAnalysisRequest(sim_body, api::Limits{});
   ASSERT_TRUE(parsed.has_value());
   const json direct = api::RunAnalysis(parsed.value(), RunContext{});

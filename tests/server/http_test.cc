@@ -93,14 +93,14 @@ TEST(Server, CorsRequestIdsAndMetrics) {
   EXPECT_NE(r->get_header_value("Access-Control-Expose-Headers").find("Location"), std::string::npos);
   EXPECT_EQ(c.Get("/v1/operations/abc")->status, 404);
   // Request metrics are recorded after the response is written: poll briefly.
+  const std::map<std::string, std::string> not_found = {{"route", "/v1/operations/{id}"}, {"method", "GET"}, {"code", "404"}};
   auto m = c.Get("/metrics");
-  for (int i = 0; i < 100 && m->body.find(R"(route="/v1/operations/{id}",method="GET",code="404")") == std::string::npos; ++i) {
+  for (int i = 0; i < 100 && MetricIn(m->body, "pkbarrier_http_requests_total", not_found) == 0; ++i) {
     std::this_thread::sleep_for(10ms);
     m = c.Get("/metrics");
   }
-  EXPECT_NE(m->body.find(R"(http_requests_total{route="/livez",method="GET",code="200"})"), std::string::npos);
-  EXPECT_NE(m->body.find(R"(http_requests_total{route="/v1/operations/{id}",method="GET",code="404"})"),
-            std::string::npos);
+  EXPECT_GE(MetricIn(m->body, "pkbarrier_http_requests_total", {{"route", "/livez"}, {"method", "GET"}, {"code", "200"}}), 1.0);
+  EXPECT_GE(MetricIn(m->body, "pkbarrier_http_requests_total", not_found), 1.0);
   EXPECT_NE(m->body.find("pkbarrier_queue_wait_seconds_bucket"), std::string::npos);
   EXPECT_NE(m->body.find("pkbarrier_queue_depth"), std::string::npos);
 }

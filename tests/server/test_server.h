@@ -6,11 +6,13 @@
 
 #include <atomic>
 #include <chrono>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -172,12 +174,67 @@ inline void ExpectProblem(const httplib::Result& r, int status) {
   EXPECT_TRUE(p.contains("title"));
 }
 
-inline double Metric(httplib::Client& c, const std::string& series) {
+// One sample of the Prometheus text exposition: name{labels} value.
+struct MetricSample {
+  std::string name;
+  std::map<std::string, std::string> labels;
+  double value = 0.0;
+};
+
+// The samples of an exposition (comment lines skipped; label values unescaped).
+inline std::vector<MetricSample> ParseMetrics(const std::string& text) {
+  std::vector<MetricSample> samples;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(start, end - start);
+    start = end + 1;
+    if (line.empty() || line[0] == '#') continue;
+    MetricSample s;
+    std::size_t i = line.find_first_of("{ ");
+    s.name = line.substr(0, i);
+    if (i < line.size() && line[i] == '{') {
+      ++i;
+      while (i < line.size() && line[i] != '}') {
+        const std::size_t eq = line.find('=', i);
+        const std::string key = line.substr(i, eq - i);
+        std::string value;
+        for (i = eq + 2; i < line.size() && line[i] != '"'; ++i) {
+          if (line[i] == '\\' && i + 1 < line.size()) {
+            ++i;
+            value += line[i] == 'n' ? '\n' : line[i];
+          } else {
+            value += line[i];
+          }
+        }
+        s.labels[key] = value;
+        ++i;                                       // the closing quote
+        if (i < line.size() && line[i] == ',') ++i;
+      }
+      ++i;  // '}'
+    }
+    s.value = std::stod(line.substr(i));
+    samples.push_back(std::move(s));
+  }
+  return samples;
+}
+
+// The value of the sample `name` with exactly `labels` in the exposition `text`; 0 when
+// there is none.
+inline double MetricIn(const std::string& text, const std::string& name,
+                       const std::map<std::string, std::string>& labels = {}) {
+  for (const MetricSample& s : ParseMetrics(text)) {
+    if (s.name == name && s.labels == labels) return s.value;
+  }
+  return 0;
+}
+
+// The same, scraped from the server's /metrics; −1 when it does not answer.
+inline double Metric(httplib::Client& c, const std::string& name, const std::map<std::string, std::string>& labels = {}) {
   auto r = c.Get("/metrics");
   if (!r) return -1;
-  std::size_t pos = r->body.find("\n" + series + " ");
-  if (pos == std::string::npos) return 0;
-  return std::stod(r->body.substr(pos + series.size() + 2));
+  return MetricIn(r->body, name, labels);
 }
 
 }  // namespace pkbarrier::server
