@@ -65,7 +65,16 @@ add_library(pkbarrier_server
   src/metrics.cc
   src/operation.cc
   src/operation_store.cc
+  src/problems.cc
   src/result_cache.cc
+  src/routes/analyses.cc
+  src/routes/batches.cc
+  src/routes/common.cc
+  src/routes/health.cc
+  src/routes/operations.cc
+  src/routes/results.cc
+  src/routes/route_table.cc
+  src/routes/static.cc
   src/serve_command.cc
   src/sha256.cc
   src/static_assets.cc

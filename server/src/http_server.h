@@ -1,6 +1,8 @@
-// The HTTP front end of `pkbarrier serve` (cpp-httplib 0.11): routes, problem+json errors,
-// CORS, request ids, access logs and request metrics. The numerical work is done by an
-// AnalysisService (its own worker threads); HTTP threads only parse, look up and wait.
+// The HTTP front end of `pkbarrier serve` (cpp-httplib 0.11): the server's life cycle and
+// what every request goes through (CORS, request ids, refused bodies, problem+json errors,
+// access logs and request metrics); the routes are in routes/ (route_table.h, one handler
+// file per resource). The numerical work is done by an AnalysisService (its own worker
+// threads); HTTP threads only parse, look up and wait.
 //
 // Choices (also documented in the OpenAPI document):
 //  - POST /v1/analyses answers 200 with the result when it is cached or finishes within
@@ -30,10 +32,8 @@
 #ifndef PKBARRIER_SERVER_HTTP_SERVER_H_
 #define PKBARRIER_SERVER_HTTP_SERVER_H_
 
-#include <atomic>
 #include <memory>
 #include <string>
-#include <string_view>
 #include <thread>
 
 #include <spdlog/logger.h>
@@ -41,17 +41,13 @@
 #include "analysis_service.h"
 #include "config.h"
 #include "metrics.h"
+#include "routes/common.h"
 
 namespace httplib {
 class Server;
-struct Request;
-struct Response;
 }  // namespace httplib
 
 namespace pkbarrier::server {
-
-// Supplies the OpenAPI document served at GET /openapi.json (404 when unset).
-using OpenApiProvider = std::string_view (*)();
 
 class HttpServer {
  public:
@@ -71,38 +67,19 @@ class HttpServer {
   int port() const { return port_; }
 
  private:
-  void Routes();
-  // The checks before a POST that submits work: a JSON body (415) and not draining (503).
-  bool AcceptsNewWork(const httplib::Request& req, httplib::Response& res);
-  void Analyses(const httplib::Request& req, httplib::Response& res);
-  void GetOperation(const httplib::Request& req, httplib::Response& res);
-  void ListOperations(const httplib::Request& req, httplib::Response& res);
-  void CancelOperation(const httplib::Request& req, httplib::Response& res);
-  void Events(const httplib::Request& req, httplib::Response& res);
-  void GetResult(const httplib::Request& req, httplib::Response& res);
-  void PostBatch(const httplib::Request& req, httplib::Response& res);
-  void GetBatch(const httplib::Request& req, httplib::Response& res);
-  void BatchResults(const httplib::Request& req, httplib::Response& res);
-  void SendResult(httplib::Response& res, const std::string& hash, const std::shared_ptr<const CachedResult>& result);
-  bool TryHold();
-  // TryHold for a streaming response; when refused, answers 503 + Retry-After itself.
-  bool HoldStream(httplib::Response& res, const char* what);
-  void Release();
-  // Waits (in slices, so that Stop() interrupts it) until `op` is done or `until`.
-  OperationSnapshot WaitDone(const Operation& op, Clock::time_point until);
-  std::string RouteTemplate(const std::string& method, const std::string& path, std::string* allow) const;
+  // What every request goes through, before and after its route (CORS, OPTIONS, refused
+  // bodies, errors, exceptions, the access log and request metrics).
+  void InstallHooks();
+  // Registers every route of the route table (routes/route_table.h) with httplib.
+  void RegisterRoutes();
 
-  ServerConfig config_;
-  AnalysisService* service_;
+  const ServerConfig config_;
   Metrics* metrics_;
   std::shared_ptr<spdlog::logger> logger_;
-  OpenApiProvider openapi_;
+  std::unique_ptr<RouteContext> context_;
   std::unique_ptr<httplib::Server> http_;
   std::thread thread_;
   int port_ = -1;
-  std::atomic<bool> stopping_{false};
-  std::atomic<int> held_{0};
-  int max_held_ = 1;
 };
 
 }  // namespace pkbarrier::server

@@ -1,0 +1,84 @@
+// The problem documents (RFC 9457) that the HTTP layer answers, one named constructor per
+// document: each text, type and status is written here once. A Problem also carries the
+// headers that belong to it (Retry-After on 429/503, Allow on 405, Connection: close when
+// the request body was left unread). Only this layer picks HTTP codes.
+//
+// Validation problems (400, a list of violations) and internal errors (500) come from
+// api/problem.h; the problems of failed operations (deadline, cancelled, shutdown) are
+// made by the analysis service and carried in the operation's "error".
+//
+// Plain value types and pure functions: safe from any thread.
+#ifndef PKBARRIER_SERVER_PROBLEMS_H_
+#define PKBARRIER_SERVER_PROBLEMS_H_
+
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace pkbarrier::server {
+
+struct Problem {
+  // {"type", "title", "status", "detail", ...}; "status" is the HTTP status of the answer.
+  nlohmann::json document;
+  // Response headers that belong to the problem.
+  std::vector<std::pair<std::string, std::string>> headers;
+
+  Problem(nlohmann::json doc) : document(std::move(doc)) {}  // NOLINT: a document is a Problem
+  Problem(nlohmann::json doc, std::vector<std::pair<std::string, std::string>> h)
+      : document(std::move(doc)), headers(std::move(h)) {}
+  int status() const { return document.value("status", 500); }
+};
+
+namespace problems {
+
+// 503 draining + Retry-After 5: the service is shutting down and refuses new work.
+Problem Draining();
+// 429 queue-full + Retry-After 1: no room in the work queue for one analysis.
+Problem QueueFull();
+// 429 queue-full + Retry-After 1: no room for all of a batch's new items at once.
+Problem QueueFullForBatch();
+// 503 queue-full + Retry-After 1: readiness while the work queue is full.
+Problem NotReadyQueueFull();
+// 503 too-many-streams + Retry-After 1: every HTTP thread that may be held is held;
+// `what` names the refused kind ("event streams", "streams").
+Problem TooManyStreams(const std::string& what);
+// 404 not-found for each kind of resource.
+Problem NoSuchResource();  // no route matches the path
+Problem NoSuchOperation();
+Problem NoSuchBatch();
+Problem NoSuchResult();
+Problem NotAResultHash();
+Problem NoSuchDashboardFile();
+Problem NoOpenApiDocument();
+// 405 method-not-allowed + Allow: `allow` lists the route's methods.
+Problem MethodNotAllowed(const std::string& method, const std::string& allow);
+// 409 already-done: cancelling an operation that is done.
+Problem AlreadyDone();
+// 411 length-required + Connection: close: a transfer-encoded request body.
+Problem LengthRequired();
+// 413 payload-too-large + Connection: close: the Content-Length exceeds `max_body_bytes`.
+Problem PayloadTooLarge(std::size_t max_body_bytes);
+// 413 payload-too-large + Connection: close: httplib found the body too large.
+Problem PayloadTooLarge();
+// 415 unsupported-encoding + Connection: close: a content-encoded request body.
+Problem UnsupportedEncoding();
+// 415 unsupported-media-type: the body of a POST that submits work is not JSON.
+Problem UnsupportedMediaType();
+// 422 unsolvable: a result whose status is not "ok", answered where the result would
+// be (the caller appends the result document itself as "result").
+Problem Unsolvable(const std::string& result_status, const std::string& message, const std::string& result_hash);
+// 400 validation: a ?wait= that is not a number of seconds.
+Problem InvalidWait(const std::string& value);
+// 500 internal: an exception escaped a handler (its text stays in the log).
+Problem HandlerException(const std::string& request_id);
+// Any other HTTP error httplib reports (http-<status>).
+Problem HttpError(int status);
+
+}  // namespace problems
+
+}  // namespace pkbarrier::server
+
+#endif  // PKBARRIER_SERVER_PROBLEMS_H_

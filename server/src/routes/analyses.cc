@@ -1,0 +1,90 @@
+// POST /v1/analyses: validate, then answer from the cache, or queue (202 + the operation),
+// or, with Prefer: wait=N, wait up to N s for the result.
+#include "pkbarrier/api/problem.h"
+#include "pkbarrier/api/request.h"
+#include "response_body.h"
+#include "routes/handlers.h"
+// After the headers that include Eigen: <resolv.h> (via httplib.h) defines the macro _res.
+#include <httplib.h>
+
+namespace pkbarrier::server {
+namespace {
+
+// A result where the answer is the result: 200 with it when its status is "ok", else a
+// 422 problem that carries it.
+void SendResult(httplib::Response& res, const std::string& hash, const std::shared_ptr<const CachedResult>& cached) {
+  const CachedResult& result = *cached;
+  res.set_header("Content-Location", "/v1/results/" + hash);
+  res.set_header("ETag", "\"" + hash + "\"");
+  if (result.status == "ok") {
+    res.status = 200;
+    SetBody(res, std::shared_ptr<const std::string>(cached, &cached->body), kJson);  // shared, not copied
+    return;
+  }
+  const Problem problem = problems::Unsolvable(result.status, result.message, hash);
+  std::string text = Dump(problem.document);
+  text.pop_back();
+  text += ",\"result\":" + result.body + "}";
+  res.status = problem.status();
+  SetBody(res, text, kProblemJson);
+}
+
+// The result a succeeded operation stored: the cache entry the worker wrote (RunOne), or,
+// when the cache did not keep it (larger than the cache, or already evicted), re-read
+// from the operation's response.
+std::shared_ptr<const CachedResult> ResultOf(const RouteContext& ctx, const std::string& hash,
+                                             const OperationSnapshot& snap) {
+  if (auto result = ctx.service().PeekResult(hash)) return result;
+  auto reread = std::make_shared<CachedResult>();
+  reread->body = *snap.response;
+  const auto parsed = nlohmann::json::parse(reread->body, nullptr, false);
+  reread->status = parsed.is_discarded() ? "" : parsed.value("status", "");
+  reread->message = parsed.is_discarded() ? "" : parsed.value("message", "");
+  return reread;
+}
+
+}  // namespace
+
+void PostAnalysis(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  if (!AcceptsNewWork(ctx, req, res)) return;
+  auto request = api::ParseAnalysisRequest(req.body, ctx.BodyLimits());
+  if (!request) {
+    SendProblem(res, api::ValidationProblem(request.error()));
+    return;
+  }
+  const std::string request_id = res.get_header_value("X-Request-Id");
+  SubmitOutcome out = ctx.service().Submit(request.value(), request_id);
+  switch (out.kind) {
+    case SubmitOutcome::Kind::kCached:
+      SendResult(res, out.hash, out.cached);
+      return;
+    case SubmitOutcome::Kind::kQueueFull:
+      SendProblem(res, problems::QueueFull());
+      return;
+    case SubmitOutcome::Kind::kDraining:
+      SendProblem(res, problems::Draining());
+      return;
+    case SubmitOutcome::Kind::kQueued:
+    case SubmitOutcome::Kind::kJoined:
+      break;
+  }
+  std::string applied;
+  const double wait = PreferWait(req, &applied);
+  const OperationSnapshot snap = ctx.LongPoll(*out.op, out.op->Snapshot(), wait);
+  res.set_header("Location", "/v1/operations/" + out.op->id());
+  // Without Prefer: wait the answer is always 202 + the operation (even if it is done).
+  if (wait > 0 && snap.done()) {
+    if (!applied.empty()) res.set_header("Preference-Applied", applied);
+    if (snap.state == OperationState::kSucceeded) {
+      SendResult(res, out.hash, ResultOf(ctx, out.hash, snap));
+    } else {
+      SendProblem(res, snap.error.value_or(api::InternalProblem("operation failed")));
+    }
+    return;
+  }
+  res.status = 202;
+  res.set_header("Retry-After", "1");
+  SetBody(res, out.op->ToJsonText(snap), kJson);
+}
+
+}  // namespace pkbarrier::server

@@ -1,0 +1,110 @@
+// Batches: POST /v1/batches (api/batch.h expands and validates the body), the batch
+// document, and its results as NDJSON, one line per item in item order once it is done.
+#include "pkbarrier/api/batch.h"
+#include "pkbarrier/api/problem.h"
+#include "response_body.h"
+#include "routes/handlers.h"
+// After the headers that include Eigen: <resolv.h> (via httplib.h) defines the macro _res.
+#include <httplib.h>
+
+namespace pkbarrier::server {
+namespace {
+
+api::BatchItemView ViewOf(const BatchItem& item) {
+  api::BatchItemView v;
+  v.result_hash = item.hash;
+  if (item.cached) {
+    v.state = "succeeded";
+    v.status = item.cached->status;
+    return v;
+  }
+  const OperationSnapshot s = item.op->Snapshot();
+  v.state = OperationStateToString(s.state);
+  v.operation = "operations/" + item.op->id();
+  v.progress = s.progress;
+  if (s.state == OperationState::kSucceeded) {
+    // The response text is the result; its status is cheap to read back from the cache
+    // entry the worker stored, but the entry may be evicted: parse only the status.
+    const auto parsed = nlohmann::json::parse(*s.response, nullptr, false);
+    if (!parsed.is_discarded()) v.status = parsed.value("status", "");
+  }
+  v.error = s.error;
+  return v;
+}
+
+std::string BatchJsonText(const Batch& batch) {
+  std::vector<api::BatchItemView> views;
+  views.reserve(batch.items.size());
+  for (const BatchItem& item : batch.items) views.push_back(ViewOf(item));
+  return api::RenderBatch(batch.id, FormatTime(batch.create_time), views);
+}
+
+// The batch named by the path, or nullptr after answering 404.
+std::shared_ptr<Batch> FindBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  auto batch = ctx.service().GetBatch(req.matches[1]);
+  if (!batch) SendProblem(res, problems::NoSuchBatch());
+  return batch;
+}
+
+}  // namespace
+
+void PostBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  if (!AcceptsNewWork(ctx, req, res)) return;
+  auto doc = api::ParseJsonDocument(req.body, ctx.BodyLimits());
+  if (!doc) {
+    SendProblem(res, api::ValidationProblem(doc.error()));
+    return;
+  }
+  auto requests = api::ValidateBatch(doc.value());
+  if (!requests) {
+    SendProblem(res, api::ValidationProblem(requests.error()));
+    return;
+  }
+  SubmitOutcome::Kind refused = SubmitOutcome::Kind::kQueued;
+  auto batch = ctx.service().SubmitBatch(requests.value(), res.get_header_value("X-Request-Id"), &refused);
+  if (!batch) {
+    SendProblem(res, refused == SubmitOutcome::Kind::kDraining ? problems::Draining() : problems::QueueFullForBatch());
+    return;
+  }
+  res.status = 202;
+  res.set_header("Location", "/v1/batches/" + batch->id);
+  res.set_header("Retry-After", "1");
+  SetBody(res, BatchJsonText(*batch), kJson);
+}
+
+void GetBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  auto batch = FindBatch(ctx, req, res);
+  if (batch) SetBody(res, BatchJsonText(*batch), kJson);
+}
+
+void BatchResults(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  auto batch = FindBatch(ctx, req, res);
+  if (!batch || !ctx.HoldStream(res, "streams")) return;
+  auto next = std::make_shared<std::size_t>(0);
+  const RouteContext* context = &ctx;  // outlives the stream: HttpServer::Stop joins the threads
+  res.set_chunked_content_provider(
+      "application/x-ndjson",
+      [context, batch, next](std::size_t, httplib::DataSink& sink) {
+        if (*next >= batch->items.size() || context->stopping()) {
+          sink.done();
+          return true;
+        }
+        const std::size_t i = (*next)++;
+        const BatchItem& item = batch->items[i];
+        std::string line;
+        if (item.cached) {
+          line = api::RenderBatchResultLine(i, item.hash, std::nullopt, "succeeded", &item.cached->body, nullptr);
+        } else {
+          const OperationSnapshot s = context->WaitDone(*item.op, Clock::now() + std::chrono::hours(24));
+          const bool succeeded = s.state == OperationState::kSucceeded && s.response;
+          line = api::RenderBatchResultLine(i, item.hash, "operations/" + item.op->id(), OperationStateToString(s.state),
+                                            succeeded ? s.response.get() : nullptr,
+                                            !succeeded && s.error ? &*s.error : nullptr);
+        }
+        line += '\n';
+        return sink.write(line.data(), line.size());
+      },
+      [context](bool) { context->Release(); });
+}
+
+}  // namespace pkbarrier::server

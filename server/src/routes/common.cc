@@ -1,0 +1,114 @@
+#include "routes/common.h"
+
+#include <httplib.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <regex>
+
+#include "response_body.h"
+
+namespace pkbarrier::server {
+namespace {
+
+constexpr double kMaxWaitS = 60.0;
+
+bool IsJsonContentType(const std::string& ct) {
+  std::string t = ct.substr(0, ct.find(';'));
+  while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.pop_back();
+  std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return t == "application/json";
+}
+
+}  // namespace
+
+RouteContext::RouteContext(const ServerConfig& config, AnalysisService* service, Metrics* metrics,
+                           std::shared_ptr<spdlog::logger> logger, OpenApiProvider openapi)
+    : config_(config),
+      service_(service),
+      metrics_(metrics),
+      logger_(std::move(logger)),
+      openapi_(openapi),
+      max_held_(std::max(1, config.http_threads / 2)) {}
+
+api::Limits RouteContext::BodyLimits() const {
+  api::Limits limits;
+  limits.max_body_bytes = config_.max_body_bytes;
+  return limits;
+}
+
+bool RouteContext::TryHold() const {
+  if (held_.fetch_add(1) >= max_held_) {
+    held_.fetch_sub(1);
+    return false;
+  }
+  return true;
+}
+
+void RouteContext::Release() const { held_.fetch_sub(1); }
+
+bool RouteContext::HoldStream(httplib::Response& res, const std::string& what) const {
+  if (TryHold()) return true;
+  SendProblem(res, problems::TooManyStreams(what));
+  return false;
+}
+
+OperationSnapshot RouteContext::WaitDone(const Operation& op, Clock::time_point until) const {
+  OperationSnapshot s = op.Snapshot();
+  while (!s.done() && !stopping() && Clock::now() < until) {
+    s = op.WaitUntilDone(std::min(until, Clock::now() + std::chrono::milliseconds(100)));
+  }
+  return s;
+}
+
+OperationSnapshot RouteContext::LongPoll(const Operation& op, OperationSnapshot snap, double seconds) const {
+  if (seconds > 0 && !snap.done() && TryHold()) {
+    snap = WaitDone(op, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds)));
+    Release();
+  }
+  return snap;
+}
+
+std::string Dump(const nlohmann::json& j) { return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace); }
+
+void SendProblem(httplib::Response& res, const Problem& problem) {
+  for (const auto& [name, value] : problem.headers) res.set_header(name.c_str(), value);
+  res.status = problem.status();
+  SetBody(res, Dump(problem.document), kProblemJson);
+}
+
+std::optional<double> ParseSeconds(std::string text) {
+  if (!text.empty() && text.back() == 's') text.pop_back();
+  if (text.empty() || text.size() > 20) return std::nullopt;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (*end != '\0' || !std::isfinite(v) || v < 0) return std::nullopt;
+  return std::min(v, kMaxWaitS);
+}
+
+double PreferWait(const httplib::Request& req, std::string* applied) {
+  const std::string prefer = req.get_header_value("Prefer");
+  std::smatch m;
+  static const std::regex re(R"((?:^|[;,\s])wait\s*=\s*([0-9]+(?:\.[0-9]+)?))");
+  if (!std::regex_search(prefer, m, re)) return 0.0;
+  const auto s = ParseSeconds(m[1].str());
+  if (!s) return 0.0;
+  *applied = "wait=" + m[1].str();
+  return *s;
+}
+
+bool AcceptsNewWork(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  if (!IsJsonContentType(req.get_header_value("Content-Type"))) {
+    SendProblem(res, problems::UnsupportedMediaType());
+    return false;
+  }
+  if (ctx.service().draining()) {
+    SendProblem(res, problems::Draining());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace pkbarrier::server

@@ -1,0 +1,94 @@
+// What the route handlers (routes/*.cc, one file per resource) share: the RouteContext
+// (the service, the configuration, the logger and the HTTP threads that long-polls and
+// streams may hold) and the helpers that read requests and write answers.
+//
+// Thread-safety: a RouteContext is shared by every HTTP thread; its members are const or
+// atomic. Handlers run on httplib's pool.
+#ifndef PKBARRIER_SERVER_ROUTES_COMMON_H_
+#define PKBARRIER_SERVER_ROUTES_COMMON_H_
+
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/logger.h>
+
+#include "analysis_service.h"
+#include "config.h"
+#include "metrics.h"
+#include "operation.h"
+#include "pkbarrier/api/json_document.h"
+#include "problems.h"
+
+namespace httplib {
+struct Request;
+struct Response;
+}  // namespace httplib
+
+namespace pkbarrier::server {
+
+// Supplies the OpenAPI document served at GET /openapi.json (404 when unset).
+using OpenApiProvider = std::string_view (*)();
+
+inline constexpr char kJson[] = "application/json";
+inline constexpr char kProblemJson[] = "application/problem+json";
+
+class RouteContext {
+ public:
+  RouteContext(const ServerConfig& config, AnalysisService* service, Metrics* metrics,
+               std::shared_ptr<spdlog::logger> logger, OpenApiProvider openapi);
+
+  const ServerConfig& config() const { return config_; }
+  AnalysisService& service() const { return *service_; }
+  const Metrics& metrics() const { return *metrics_; }
+  spdlog::logger& logger() const { return *logger_; }
+  OpenApiProvider openapi_provider() const { return openapi_; }
+  // The parsing limits of a request body (config.max_body_bytes).
+  api::Limits BodyLimits() const;
+
+  // Long-polls and event streams hold an HTTP thread: at most half of them at once.
+  bool TryHold() const;
+  void Release() const;
+  // TryHold for a streaming response; when refused, answers TooManyStreams(what) itself.
+  bool HoldStream(httplib::Response& res, const std::string& what) const;
+  // Waits (in slices, so that Stop() interrupts it) until `op` is done or `until`.
+  OperationSnapshot WaitDone(const Operation& op, Clock::time_point until) const;
+  // Waits up to `seconds` for `op` (from `snap`) when a thread may be held for it.
+  OperationSnapshot LongPoll(const Operation& op, OperationSnapshot snap, double seconds) const;
+
+  // Set by HttpServer::Stop(): waits and streams end.
+  bool stopping() const { return stopping_.load(); }
+  void SetStopping() { stopping_ = true; }
+
+ private:
+  const ServerConfig config_;
+  AnalysisService* const service_;
+  Metrics* const metrics_;
+  const std::shared_ptr<spdlog::logger> logger_;
+  const OpenApiProvider openapi_;
+  const int max_held_;
+  mutable std::atomic<int> held_{0};
+  std::atomic<bool> stopping_{false};
+};
+
+// Compact JSON text; invalid UTF-8 replaced.
+std::string Dump(const nlohmann::json& j);
+// Answers with `problem`: its status, its headers, its document as application/problem+json.
+void SendProblem(httplib::Response& res, const Problem& problem);
+
+// Seconds from "30", "30s", "1.5s", capped at 60; nullopt when malformed.
+std::optional<double> ParseSeconds(std::string text);
+// The N of "Prefer: wait=N" (RFC 7240), capped at 60; 0 when absent. `*applied` is the
+// preference as applied ("wait=N"), for Preference-Applied.
+double PreferWait(const httplib::Request& req, std::string* applied);
+
+// The checks before a POST that submits work: a JSON body (415) and not draining (503).
+// False when it answered.
+bool AcceptsNewWork(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
+
+}  // namespace pkbarrier::server
+
+#endif  // PKBARRIER_SERVER_ROUTES_COMMON_H_

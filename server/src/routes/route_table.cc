@@ -1,0 +1,91 @@
+#include "routes/route_table.h"
+
+#include "routes/handlers.h"
+
+namespace pkbarrier::server {
+namespace {
+
+// The columns of the table: what a parameter may not contain besides '/', HEAD, logging.
+constexpr char kSegment[] = "";        // any character but '/'
+constexpr char kNoColon[] = ":";       // an operation id stops before ":cancel"
+constexpr bool kHead = true, kNoHead = false;
+constexpr bool kQuiet = true, kLogged = false;
+
+}  // namespace
+
+const char* MethodToString(Method method) { return method == Method::kGet ? "GET" : "POST"; }
+
+const std::vector<Route>& RouteTable() {
+  static const std::vector<Route> table = {
+      {"/v1/analyses", {{Method::kPost, PostAnalysis}}, kSegment, kNoHead, kLogged},
+      {"/v1/operations", {{Method::kGet, ListOperations}}, kSegment, kNoHead, kLogged},
+      {"/v1/operations/{id}", {{Method::kGet, GetOperation}}, kNoColon, kNoHead, kLogged},
+      {"/v1/operations/{id}:cancel", {{Method::kPost, CancelOperation}}, kNoColon, kNoHead, kLogged},
+      {"/v1/operations/{id}/events", {{Method::kGet, OperationEvents}}, kNoColon, kNoHead, kLogged},
+      {"/v1/results/{hash}", {{Method::kGet, GetResult}}, kSegment, kHead, kQuiet},
+      {"/v1/batches", {{Method::kPost, PostBatch}}, kSegment, kNoHead, kLogged},
+      {"/v1/batches/{id}", {{Method::kGet, GetBatch}}, kSegment, kNoHead, kLogged},
+      {"/v1/batches/{id}/results", {{Method::kGet, BatchResults}}, kSegment, kNoHead, kLogged},
+      {"/livez", {{Method::kGet, Livez}}, kSegment, kHead, kQuiet},
+      {"/readyz", {{Method::kGet, Readyz}}, kSegment, kHead, kQuiet},
+      {"/metrics", {{Method::kGet, GetMetrics}}, kSegment, kHead, kQuiet},
+      {"/openapi.json", {{Method::kGet, GetOpenApi}}, kSegment, kHead, kQuiet},
+      {"/", {{Method::kGet, DashboardIndex}}, kSegment, kHead, kQuiet},
+      {"/web/{file}", {{Method::kGet, DashboardFile}}, kSegment, kHead, kQuiet},
+  };
+  return table;
+}
+
+const Route* FindRoute(const std::string& path) {
+  for (const Route& r : RouteTable()) {
+    if (r.Matches(path)) return &r;
+  }
+  return nullptr;
+}
+
+std::string Route::Allow() const {
+  std::string allow;
+  for (const Endpoint& e : endpoints) {
+    allow += MethodToString(e.method);
+    allow += ", ";
+    if (e.method == Method::kGet && head) allow += "HEAD, ";
+  }
+  return allow + "OPTIONS";
+}
+
+std::string Route::HttplibPattern() const {
+  std::string pattern;
+  for (std::size_t j = 0; j < path_template.size(); ++j) {
+    const char c = path_template[j];
+    if (c == '{') {
+      j = path_template.find('}', j);
+      pattern += "([^/" + exclude + "]+)";
+    } else if (std::string("\\^$.|?*+()[]{}").find(c) != std::string::npos) {
+      pattern += '\\';
+      pattern += c;
+    } else {
+      pattern += c;
+    }
+  }
+  return pattern;
+}
+
+bool Route::Matches(const std::string& path) const {
+  const std::string& t = path_template;
+  std::size_t i = 0, j = 0;
+  while (j < t.size()) {
+    if (t[j] == '{') {
+      j = t.find('}', j) + 1;
+      const std::size_t start = i;
+      while (i < path.size() && path[i] != '/' && exclude.find(path[i]) == std::string::npos) ++i;
+      if (i == start) return false;
+    } else {
+      if (i >= path.size() || path[i] != t[j]) return false;
+      ++i;
+      ++j;
+    }
+  }
+  return i == path.size();
+}
+
+}  // namespace pkbarrier::server

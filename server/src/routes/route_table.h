@@ -1,0 +1,54 @@
+// The one route table of the service: each route's path template (the OpenAPI path, also
+// the `route` label of the metrics and access logs), its methods and handlers, and how
+// its successful reads are logged. It drives the httplib registration (the path pattern
+// is made from the template), the Allow header (405 and OPTIONS) and the route labels.
+//
+// Thread-safety: the table is built once (a thread-safe static) and then only read.
+#ifndef PKBARRIER_SERVER_ROUTES_ROUTE_TABLE_H_
+#define PKBARRIER_SERVER_ROUTES_ROUTE_TABLE_H_
+
+#include <string>
+#include <vector>
+
+#include "routes/common.h"
+
+namespace pkbarrier::server {
+
+using Handler = void (*)(const RouteContext&, const httplib::Request&, httplib::Response&);
+
+enum class Method { kGet, kPost };
+const char* MethodToString(Method method);
+
+struct Endpoint {
+  Method method;
+  Handler handler;
+};
+
+struct Route {
+  // "{name}" matches one or more characters other than '/' and those in `exclude`.
+  std::string path_template;
+  std::vector<Endpoint> endpoints;
+  std::string exclude;
+  // GET also answers HEAD (httplib serves HEAD with the GET handler); listed in Allow.
+  bool head = false;
+  // Successful GET/HEAD are logged at debug, not info (reads of results, probes, scrapes
+  // and the dashboard: a synchronous log line per read costs throughput).
+  bool quiet = false;
+
+  // "GET, HEAD, OPTIONS": the methods, then HEAD where it applies, then OPTIONS.
+  std::string Allow() const;
+  // The std::regex pattern httplib matches the whole path against; "{name}" is a group.
+  std::string HttplibPattern() const;
+  // Whether `path` matches the template (by hand: std::regex cost several microseconds
+  // per request in the access log and metrics of the hot GET /v1/results path).
+  bool Matches(const std::string& path) const;
+};
+
+const std::vector<Route>& RouteTable();
+
+// The route whose template `path` matches, or nullptr.
+const Route* FindRoute(const std::string& path);
+
+}  // namespace pkbarrier::server
+
+#endif  // PKBARRIER_SERVER_ROUTES_ROUTE_TABLE_H_
