@@ -1,9 +1,13 @@
 // Unit tests of the server's building blocks (no HTTP).
 #include <gtest/gtest.h>
 
+#include <regex>
+#include <set>
+
 #include "config.h"
 #include "job_queue.h"
 #include "result_cache.h"
+#include "routes/route_table.h"
 #include "sha256.h"
 
 namespace pkbarrier::server {
@@ -62,6 +66,30 @@ TEST(LruResultCache, EvictsLeastRecentlyUsedByBytes) {
   EXPECT_FALSE(cache.Peek("big"));
   EXPECT_EQ(cache.Hits(), 3u);
   EXPECT_EQ(cache.Misses(), 1u);
+}
+
+// The one route table drives httplib's patterns, the Allow header and the route labels:
+// they agree for every route, and each path matches one route only.
+TEST(RouteTable, PatternsTemplatesAndAllowAgree) {
+  std::set<std::string> templates;
+  for (const Route& route : RouteTable()) {
+    EXPECT_TRUE(templates.insert(route.path_template).second) << route.path_template;
+    const std::string path = std::regex_replace(route.path_template, std::regex(R"(\{[a-z]+\})"), "abc123");
+    EXPECT_TRUE(std::regex_match(path, std::regex(route.HttplibPattern()))) << path;
+    EXPECT_TRUE(route.Matches(path)) << path;
+    EXPECT_EQ(FindRoute(path), &route) << path;
+    const std::string allow = route.Allow();
+    EXPECT_EQ(allow.substr(allow.size() - 7), "OPTIONS") << allow;
+    for (const Endpoint& e : route.endpoints) EXPECT_NE(allow.find(MethodToString(e.method)), std::string::npos);
+  }
+  EXPECT_EQ(FindRoute("/v1/operations/abc:cancel")->path_template, "/v1/operations/{id}:cancel");
+  EXPECT_EQ(FindRoute("/v1/operations/abc/events")->path_template, "/v1/operations/{id}/events");
+  EXPECT_EQ(FindRoute("/v1/results/abc")->Allow(), "GET, HEAD, OPTIONS");
+  EXPECT_EQ(FindRoute("/v1/batches")->Allow(), "POST, OPTIONS");
+  EXPECT_EQ(FindRoute("/v1/operations/"), nullptr);  // a parameter is never empty
+  EXPECT_EQ(FindRoute("/openapi-json"), nullptr);    // '.' is literal in the pattern too
+  EXPECT_FALSE(std::regex_match("/openapi-json", std::regex(FindRoute("/openapi.json")->HttplibPattern())));
+  EXPECT_EQ(FindRoute("/v2/nothing"), nullptr);
 }
 
 }  // namespace
