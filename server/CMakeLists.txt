@@ -8,8 +8,11 @@ find_package(Threads REQUIRED)
 # prometheus-cpp: only its core (Registry, families, TextSerializer); /metrics is our own
 # httplib route, so neither the pull (civetweb) nor the push part is linked.
 find_package(prometheus-cpp CONFIG REQUIRED)
+# CLI11 (header-only): the flags, environment variables and --help of the subcommands.
+find_package(CLI11 CONFIG REQUIRED)
 set_package_properties(spdlog PROPERTIES TYPE REQUIRED PURPOSE "JSON logs of the service")
 set_package_properties(prometheus-cpp PROPERTIES TYPE REQUIRED PURPOSE "the metrics and their text exposition")
+set_package_properties(CLI11 PROPERTIES TYPE REQUIRED PURPOSE "command-line flags of pkbarrier")
 
 # The dashboard: web/*.{html,js,css} and Plotly.js (npm plotly.js-dist-min, pinned in
 # package-lock.json) embedded into the binary by web/embed_assets.cmake and served at / and
@@ -87,11 +90,11 @@ target_compile_features(pkbarrier_server PUBLIC cxx_std_17)
 # spdlog appears in the public headers of the service (loggers are passed in).
 target_link_libraries(pkbarrier_server
   PUBLIC pkbarrier::api spdlog::spdlog Threads::Threads
-  PRIVATE PkgConfig::HTTPLIB prometheus-cpp::core pkb_warnings)
+  PRIVATE PkgConfig::HTTPLIB prometheus-cpp::core CLI11::CLI11 pkb_warnings)
 
 add_executable(pkbarrier
   src/main.cc
   src/analyze_command.cc
 )
 target_include_directories(pkbarrier PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(pkbarrier PRIVATE pkbarrier::server pkbarrier::api pkb_warnings)
+target_link_libraries(pkbarrier PRIVATE pkbarrier::server pkbarrier::api CLI11::CLI11 pkb_warnings)

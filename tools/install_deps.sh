@@ -6,6 +6,8 @@
 #   libcpp-httplib-dev libspdlog-dev server/ (the HTTP service and its logs)
 #   prometheus-cpp-dev               server/ (the metrics: prometheus-cpp's core and its text
 #                                    serializer, served by our own /metrics route)
+#   libcli11-dev                     server/ (CLI11: the flags, environment variables, ranges
+#                                    and --help of `pkbarrier serve` and `pkbarrier analyze`)
 #   prometheus                       tests/server (promtool check metrics on /metrics; the
 #                                    test fails without it)
 #   libgtest-dev libgmock-dev        tests/ (GoogleTest)
@@ -27,7 +29,8 @@
 #                                    which the build embeds into the binary (the dashboard).
 set -euo pipefail
 packages=(cmake g++ make pkg-config libeigen3-dev libsundials-dev nlohmann-json3-dev
-  libcpp-httplib-dev libspdlog-dev prometheus-cpp-dev prometheus libgtest-dev libgmock-dev libbenchmark-dev
+  libcpp-httplib-dev libspdlog-dev prometheus-cpp-dev libcli11-dev prometheus
+  libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev wrk curl chromium)
 missing=()
 for p in "${packages[@]}"; do

@@ -8,6 +8,8 @@
 #include <iterator>
 #include <optional>
 
+#include <CLI/CLI.hpp>
+
 #include "exit_codes.h"
 #include "pkbarrier/api/analysis.h"
 #include "pkbarrier/api/errors.h"
@@ -45,27 +47,37 @@ int BadInput(const std::vector<api::Violation>& violations, std::ostream& out, s
 
 int RunAnalyzeCommand(const std::vector<std::string>& args, std::istream& in, std::ostream& out,
                       std::ostream& err) {
-  if (args.size() > 1) {
-    err << "pkbarrier: analyze takes at most one argument (FILE or -)\n"
-        << "usage: pkbarrier analyze [FILE|-]\n";
+  std::string path = "-";
+  CLI::App app("pkbarrier analyze [FILE|-]: reads one analysis request (JSON) from FILE, or from standard input\n"
+               "when FILE is '-' or absent, runs it and prints the result JSON on stdout.",
+               "pkbarrier analyze");
+  app.add_option("FILE", path, "the request file; '-' reads standard input")->type_name("FILE|-")->capture_default_str();
+  app.footer(kExitCodes);
+  try {
+    app.parse(std::vector<std::string>(args.rbegin(), args.rend()));  // CLI11 takes them reversed
+  } catch (const CLI::CallForHelp&) {
+    out << app.help();
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    err << "pkbarrier analyze: " << e.what() << "\nusage: pkbarrier analyze [FILE|-] (--help for more)\n";
     return kExitBadInput;
   }
   const api::Limits limits;  // 1 MiB, depth 32
   std::string body;
-  if (args.empty() || args[0] == "-") {
+  if (path == "-") {
     body = ReadLimited(in, limits.max_body_bytes);
     if (in.bad()) {
       return BadInput({{"", "cannot read the request from stdin", nullptr}}, out, err);
     }
   } else {
-    std::ifstream file(args[0], std::ios::binary);
+    std::ifstream file(path, std::ios::binary);
     if (!file) {
       const std::string reason = std::strerror(errno);
-      return BadInput({{"", "cannot read request file '" + args[0] + "': " + reason, nullptr}}, out, err);
+      return BadInput({{"", "cannot read request file '" + path + "': " + reason, nullptr}}, out, err);
     }
     body = ReadLimited(file, limits.max_body_bytes);
     if (file.bad()) {
-      return BadInput({{"", "cannot read request file '" + args[0] + "'", nullptr}}, out, err);
+      return BadInput({{"", "cannot read request file '" + path + "'", nullptr}}, out, err);
     }
   }
   try {

@@ -1,88 +1,86 @@
 #include "config.h"
 
-#include <cerrno>
-#include <cmath>
 #include <cstdlib>
 #include <thread>
+
+#include <CLI/CLI.hpp>
 
 namespace pkbarrier::server {
 namespace {
 
-struct Setting {
-  const char* flag;  // without "--"
-  const char* env;
-  std::function<bool(const std::string&)> set;  // false: invalid value
-};
+constexpr char kName[] = "pkbarrier serve";
 
-bool ParseLong(const std::string& text, long min, long max, long* out) {
-  if (text.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  const long v = std::strtol(text.c_str(), &end, 10);
-  if (errno != 0 || *end != '\0' || v < min || v > max) return false;
-  *out = v;
-  return true;
+// A flag bound to a field: its unit (shown as the value's name), description, default
+// (the field's value when added), range or set, and environment variable.
+template <typename T>
+CLI::Option* Flag(CLI::App& app, const std::string& name, T* field, const char* unit, const std::string& description,
+                  const char* env) {
+  return app.add_option("--" + name, *field, description)->type_name(unit)->envname(env)->capture_default_str();
 }
 
-bool ParseDouble(const std::string& text, double min, double max, double* out) {
-  if (text.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (errno != 0 || *end != '\0' || !std::isfinite(v) || v < min || v > max) return false;
-  *out = v;
-  return true;
+// Every flag of `pkbarrier serve`, in one place; the environment variables are those of
+// earlier versions. Ranges: CLI::Range (inclusive).
+void AddFlags(CLI::App& app, ServerConfig* c) {
+  Flag(app, "host", &c->host, "ADDRESS", "address to bind; 0.0.0.0 accepts connections from other hosts", "PKB_HOST")
+      ->check(CLI::Validator([](std::string& s) { return s.empty() ? std::string("must not be empty") : std::string(); },
+                             "", "NONEMPTY"));
+  Flag(app, "port", &c->port, "PORT", "TCP port; 0 picks a free one (logged after bind)", "PKB_PORT")
+      ->check(CLI::Range(0, 65535));
+  Flag(app, "workers", &c->workers, "THREADS", "numerical worker threads; 0: one per core", "PKB_WORKERS")
+      ->check(CLI::Range(0, 1024));
+  Flag(app, "http-threads", &c->http_threads, "THREADS",
+       "HTTP connection threads; each keep-alive connection holds one, long-polls and streams at most half of them",
+       "PKB_HTTP_THREADS")
+      ->check(CLI::Range(2, 1024));
+  Flag(app, "queue-capacity", &c->queue_capacity, "OPERATIONS",
+       "queued (not yet running) operations; beyond it submissions answer 429", "PKB_QUEUE_CAPACITY")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
+  Flag(app, "max-body-bytes", &c->max_body_bytes, "BYTES", "largest request body; 413 beyond it", "PKB_MAX_BODY_BYTES")
+      ->check(CLI::Range(std::size_t{1024}, std::size_t{1} << 30));
+  Flag(app, "operation-ttl-s", &c->operation_ttl_s, "SECONDS", "how long a finished operation stays readable",
+       "PKB_OPERATION_TTL_S")
+      ->check(CLI::Range(0.0, 1e7));
+  Flag(app, "deadline-s", &c->deadline_s, "SECONDS", "longest run of one operation; then it fails with a deadline problem",
+       "PKB_DEADLINE_S")
+      ->check(CLI::Range(0.001, 1e6));
+  Flag(app, "cache-bytes", &c->cache_bytes, "BYTES", "result cache budget (result JSON and core objects)",
+       "PKB_CACHE_BYTES")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{1} << 40));
+  Flag(app, "grace-s", &c->grace_s, "SECONDS",
+       "on SIGTERM/SIGINT, how long running operations may take to finish before they are cancelled", "PKB_GRACE_S")
+      ->check(CLI::Range(0.0, 3600.0));
+  Flag(app, "keep-alive-s", &c->keep_alive_s, "SECONDS",
+       "idle keep-alive connections are closed after this (it delays shutdown by as much)", "PKB_KEEP_ALIVE_S")
+      ->check(CLI::Range(1, 3600));
+  Flag(app, "log-level", &c->log_level, "LEVEL", "the log level (JSON lines on stderr)", "PKB_LOG_LEVEL")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
 }
 
-std::vector<Setting> Settings(ServerConfig* c) {
-  auto int_setting = [](int* field, long min, long max) {
-    return [field, min, max](const std::string& s) {
-      long v = 0;
-      if (!ParseLong(s, min, max, &v)) return false;
-      *field = static_cast<int>(v);
-      return true;
-    };
-  };
-  auto size_setting = [](std::size_t* field, long min, long max) {
-    return [field, min, max](const std::string& s) {
-      long v = 0;
-      if (!ParseLong(s, min, max, &v)) return false;
-      *field = static_cast<std::size_t>(v);
-      return true;
-    };
-  };
-  auto double_setting = [](double* field, double min, double max) {
-    return [field, min, max](const std::string& s) { return ParseDouble(s, min, max, field); };
-  };
-  return {
-      {"host", "PKB_HOST",
-       [c](const std::string& s) {
-         if (s.empty()) return false;
-         c->host = s;
-         return true;
-       }},
-      {"port", "PKB_PORT", int_setting(&c->port, 0, 65535)},
-      {"workers", "PKB_WORKERS", int_setting(&c->workers, 0, 1024)},
-      {"http-threads", "PKB_HTTP_THREADS", int_setting(&c->http_threads, 2, 1024)},
-      {"queue-capacity", "PKB_QUEUE_CAPACITY", size_setting(&c->queue_capacity, 1, 1000000)},
-      {"max-body-bytes", "PKB_MAX_BODY_BYTES", size_setting(&c->max_body_bytes, 1024, 1L << 30)},
-      {"operation-ttl-s", "PKB_OPERATION_TTL_S", double_setting(&c->operation_ttl_s, 0.0, 1e7)},
-      {"deadline-s", "PKB_DEADLINE_S", double_setting(&c->deadline_s, 0.001, 1e6)},
-      {"cache-bytes", "PKB_CACHE_BYTES", size_setting(&c->cache_bytes, 0, 1L << 40)},
-      {"grace-s", "PKB_GRACE_S", double_setting(&c->grace_s, 0.0, 3600.0)},
-      {"keep-alive-s", "PKB_KEEP_ALIVE_S", int_setting(&c->keep_alive_s, 1, 3600)},
-      {"log-level", "PKB_LOG_LEVEL",
-       [c](const std::string& s) {
-         static const char* const kLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
-         for (const char* l : kLevels) {
-           if (s == l) {
-             c->log_level = s;
-             return true;
-           }
-         }
-         return false;
-       }},
-  };
+std::unique_ptr<CLI::App> MakeApp(ServerConfig* config) {
+  auto app = std::make_unique<CLI::App>(
+      "Runs the HTTP service. Each flag may also be set by its environment variable (Env:); a flag wins.", kName);
+  app->get_formatter()->column_width(40);
+  AddFlags(*app, config);
+  app->footer("On SIGTERM/SIGINT the service drains: readiness and new work answer 503, running\n"
+              "operations get --grace-s to finish, then are cancelled, and the process exits 0.");
+  return app;
+}
+
+// CLI11 names the flag of a bad value; when that value came from the flag's environment
+// variable, say so.
+std::string Explain(const CLI::App& app, const std::vector<std::string>& args, const CLI::ParseError& e) {
+  std::string message = e.what();
+  for (const CLI::Option* opt : app.get_options()) {
+    const std::string flag = opt->get_name();
+    if (opt->get_envname().empty() || message.rfind(flag + ":", 0) != 0) continue;
+    bool given = false;
+    for (const std::string& a : args) given = given || a == flag || a.rfind(flag + "=", 0) == 0;
+    const char* value = std::getenv(opt->get_envname().c_str());
+    if (!given && value != nullptr) {
+      message = "invalid value for " + opt->get_envname() + "='" + value + "': " + message;
+    }
+  }
+  return message;
 }
 
 }  // namespace
@@ -108,50 +106,22 @@ nlohmann::json ServerConfig::ToJson() const {
           {"log_level", log_level}};
 }
 
-std::string ServerConfigUsage() {
-  ServerConfig defaults;
-  std::string text =
-      "usage: pkbarrier serve [--FLAG VALUE | --FLAG=VALUE]...\n"
-      "Each flag may also be set by its environment variable; flags win.\n";
-  for (const Setting& s : Settings(&defaults)) {
-    text += std::string("  --") + s.flag + "  (" + s.env + ")\n";
+api::Expected<ServeCommandLine, std::string> ParseServeCommandLine(const std::vector<std::string>& args) {
+  ServeCommandLine line;
+  auto app = MakeApp(&line.config);
+  try {
+    app->parse(std::vector<std::string>(args.rbegin(), args.rend()));  // CLI11 takes them reversed
+  } catch (const CLI::CallForHelp&) {
+    line.help = true;
+  } catch (const CLI::ParseError& e) {
+    return api::MakeUnexpected(Explain(*app, args, e));
   }
-  return text;
+  return line;
 }
 
-std::optional<std::string> ParseServerConfig(const std::vector<std::string>& args,
-                                             const std::function<const char*(const char*)>& getenv,
-                                             ServerConfig* config) {
-  const std::vector<Setting> settings = Settings(config);
-  for (const Setting& s : settings) {
-    const char* value = getenv ? getenv(s.env) : nullptr;
-    if (value != nullptr && !s.set(value)) {
-      return std::string("invalid value for ") + s.env + ": '" + value + "'";
-    }
-  }
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& arg = args[i];
-    if (arg.rfind("--", 0) != 0) return "unexpected argument '" + arg + "'";
-    std::string name = arg.substr(2), value;
-    const std::size_t eq = name.find('=');
-    bool has_value = false;
-    if (eq != std::string::npos) {
-      value = name.substr(eq + 1);
-      name = name.substr(0, eq);
-      has_value = true;
-    }
-    const Setting* found = nullptr;
-    for (const Setting& s : settings) {
-      if (name == s.flag) found = &s;
-    }
-    if (found == nullptr) return "unknown flag '--" + name + "'";
-    if (!has_value) {
-      if (i + 1 >= args.size()) return "flag '--" + name + "' needs a value";
-      value = args[++i];
-    }
-    if (!found->set(value)) return "invalid value for --" + name + ": '" + value + "'";
-  }
-  return std::nullopt;
+std::string ServeUsage() {
+  ServerConfig defaults;
+  return MakeApp(&defaults)->help();
 }
 
 }  // namespace pkbarrier::server

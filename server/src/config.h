@@ -1,15 +1,17 @@
-// Configuration of `pkbarrier serve`: environment variables (PKB_*) overridden by flags.
-// Plain value type.
+// Configuration of `pkbarrier serve`: environment variables (PKB_*) overridden by flags,
+// read by CLI11 (config.cc declares each flag once: description, unit, default, range,
+// variable). ServerConfig is a plain value type; the functions are reentrant but read the
+// process environment.
 #ifndef PKBARRIER_SERVER_CONFIG_H_
 #define PKBARRIER_SERVER_CONFIG_H_
 
 #include <cstddef>
-#include <functional>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "pkbarrier/api/expected.h"
 
 namespace pkbarrier::server {
 
@@ -50,15 +52,22 @@ struct ServerConfig {
   nlohmann::json ToJson() const;
 };
 
-// Reads the environment through `getenv` (nullptr when unset) then the flags
-// (`--name value` or `--name=value`). Returns the error message for an unknown flag or
-// an invalid value, or nullopt on success.
-// The flags and their environment variables, for `pkbarrier serve --help`.
-std::string ServerConfigUsage();
+// What the command line of `pkbarrier serve` says: the configuration, or that --help
+// (or -h) was asked for.
+struct ServeCommandLine {
+  ServerConfig config;
+  bool help = false;
+};
 
-std::optional<std::string> ParseServerConfig(const std::vector<std::string>& args,
-                                             const std::function<const char*(const char*)>& getenv,
-                                             ServerConfig* config);
+// Reads the environment variables (PKB_*) and then `args` (`--name value` or
+// `--name=value`); a flag wins over its variable. Each value is checked against its range.
+// The error is a message that names the flag or the variable: an unknown flag, a missing
+// value, or a value that is not a number or out of range.
+api::Expected<ServeCommandLine, std::string> ParseServeCommandLine(const std::vector<std::string>& args);
+
+// `pkbarrier serve --help`: every flag with its description, unit, default, range and
+// environment variable.
+std::string ServeUsage();
 
 }  // namespace pkbarrier::server
 

@@ -9,6 +9,16 @@ inline constexpr int kExitNotOk = 1;         // the analysis ran; status != "ok"
 inline constexpr int kExitBadInput = 2;      // unreadable, malformed or invalid request; bad usage
 inline constexpr int kExitInternalError = 3; // a bug in pkbarrier
 
+// The exit codes as `pkbarrier help` and `pkbarrier analyze --help` describe them.
+inline constexpr char kExitCodes[] =
+    "exit codes of analyze:\n"
+    "  0  the analysis ran and its status is \"ok\"\n"
+    "  1  the analysis ran but its status is not \"ok\" (the result, with status and message,\n"
+    "     is still printed)\n"
+    "  2  bad input: unreadable file, malformed JSON or an invalid request (one line per\n"
+    "     violation on stderr, an RFC 9457 problem document on stdout), or bad usage\n"
+    "  3  internal error (a bug in pkbarrier)\n";
+
 }  // namespace pkbarrier::cli
 
 #endif  // PKBARRIER_SERVER_EXIT_CODES_H_

@@ -1,8 +1,9 @@
 // pkbarrier: the command-line entry point, a subcommand dispatcher.
 //   pkbarrier analyze [FILE|-]   run one analysis request (JSON) and print the result
+//                                (analyze_command.h; --help)
 //   pkbarrier --version          print the code and schema versions
 //   pkbarrier help               print usage
-//   pkbarrier serve [flags]      run the HTTP service (serve_command.h)
+//   pkbarrier serve [flags]      run the HTTP service (serve_command.h; --help lists the flags)
 #include <iostream>
 #include <string>
 #include <vector>
@@ -14,26 +15,17 @@
 
 namespace {
 
-constexpr const char kUsage[] =
+const std::string kUsage = std::string(
     "usage: pkbarrier <command> [arguments]\n"
     "\n"
     "commands:\n"
     "  analyze [FILE|-]  read an analysis request (JSON) from FILE, or stdin when FILE is '-'\n"
     "                    or absent, run it and print the result JSON on stdout\n"
-    "  serve [flags]     run the HTTP service (default 127.0.0.1:8080); flags and PKB_*\n"
-    "                    environment variables: --host --port --workers --http-threads\n"
-    "                    --queue-capacity --max-body-bytes --operation-ttl-s --deadline-s\n"
-    "                    --cache-bytes --grace-s --keep-alive-s --log-level\n"
+    "  serve [flags]     run the HTTP service (default 127.0.0.1:8080); `pkbarrier serve --help`\n"
+    "                    lists its flags with their units, defaults and PKB_* environment variables\n"
     "  help              print this help\n"
     "  --version         print the version\n"
-    "\n"
-    "exit codes of analyze:\n"
-    "  0  the analysis ran and its status is \"ok\"\n"
-    "  1  the analysis ran but its status is not \"ok\" (the result, with status and message,\n"
-    "     is still printed)\n"
-    "  2  bad input: unreadable file, malformed JSON or an invalid request (one line per\n"
-    "     violation on stderr, an RFC 9457 problem document on stdout), or bad usage\n"
-    "  3  internal error (a bug in pkbarrier)\n";
+    "\n") + pkbarrier::cli::kExitCodes;
 
 }  // namespace
 
@@ -45,10 +37,6 @@ int main(int argc, char** argv) {
     return pkbarrier::cli::kExitBadInput;
   }
   const std::string& command = args[0];
-  if (command == "analyze" && args.size() == 2 && (args[1] == "--help" || args[1] == "-h")) {
-    std::cout << kUsage;  // not a request file named --help
-    return pkbarrier::cli::kExitOk;
-  }
   if (command == "analyze") {
     return pkbarrier::cli::RunAnalyzeCommand({args.begin() + 1, args.end()}, std::cin, std::cout, std::cerr);
   }

@@ -4,7 +4,6 @@
 #include <signal.h>
 
 #include <atomic>
-#include <cstdlib>
 #include <ctime>
 #include <iostream>
 #include <thread>
@@ -14,6 +13,7 @@
 
 #include "analysis_service.h"
 #include "config.h"
+#include "exit_codes.h"
 #include "http_server.h"
 #include "pkbarrier/api/version.h"
 
@@ -33,15 +33,16 @@ std::shared_ptr<spdlog::logger> MakeJsonLogger(const std::string& name, const st
 }
 
 int RunServeCommand(const std::vector<std::string>& args) {
-  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
-    std::cout << ServerConfigUsage();
-    return 0;
+  const auto line = ParseServeCommandLine(args);
+  if (!line) {
+    std::cerr << "pkbarrier serve: " << line.error() << "\n(pkbarrier serve --help lists the flags)\n";
+    return cli::kExitBadInput;
   }
-  ServerConfig config;
-  if (auto error = ParseServerConfig(args, [](const char* n) { return std::getenv(n); }, &config)) {
-    std::cerr << "pkbarrier serve: " << *error << '\n';
-    return 2;
+  if (line.value().help) {
+    std::cout << ServeUsage();
+    return cli::kExitOk;
   }
+  const ServerConfig& config = line.value().config;
   // Block the termination signals in every thread; one thread waits for them.
   sigset_t signals;
   sigemptyset(&signals);

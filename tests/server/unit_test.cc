@@ -1,8 +1,12 @@
 // Unit tests of the server's building blocks (no HTTP).
-#include <gtest/gtest.h>
+#include <stdlib.h>
 
 #include <regex>
 #include <set>
+#include <utility>
+#include <vector>
+
+#include <gtest/gtest.h>
 
 #include "config.h"
 #include "job_queue.h"
@@ -21,23 +25,38 @@ TEST(Sha256, KnownVectors) {
   EXPECT_EQ(Sha256Hex(std::string(1000000, 'a')), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
 }
 
+// Sets environment variables for the scope of a test (CLI11 reads the real environment).
+class ScopedEnv {
+ public:
+  explicit ScopedEnv(std::vector<std::pair<std::string, std::string>> vars) : vars_(std::move(vars)) {
+    for (const auto& [name, value] : vars_) ::setenv(name.c_str(), value.c_str(), 1);
+  }
+  ~ScopedEnv() {
+    for (const auto& [name, value] : vars_) ::unsetenv(name.c_str());
+  }
+
+ private:
+  std::vector<std::pair<std::string, std::string>> vars_;
+};
+
 TEST(Config, FlagsWinOverEnvironment) {
-  ServerConfig c;
-  auto env = [](const char* n) -> const char* {
-    if (std::string(n) == "PKB_PORT") return "9000";
-    if (std::string(n) == "PKB_HOST") return "0.0.0.0";
-    return nullptr;
-  };
-  EXPECT_FALSE(ParseServerConfig({"--port", "0", "--workers=3"}, env, &c));
-  EXPECT_EQ(c.port, 0);
-  EXPECT_EQ(c.host, "0.0.0.0");
-  EXPECT_EQ(c.workers, 3);
-  EXPECT_TRUE(ParseServerConfig({"--port", "70000"}, env, &c));
-  EXPECT_TRUE(ParseServerConfig({"--bogus", "1"}, env, &c));
-  ServerConfig d;
-  EXPECT_FALSE(ParseServerConfig({}, nullptr, &d));
-  EXPECT_EQ(d.host, "127.0.0.1");
-  EXPECT_EQ(d.port, 8080);
+  {
+    ScopedEnv env({{"PKB_PORT", "9000"}, {"PKB_HOST", "0.0.0.0"}});
+    const auto parsed = ParseServeCommandLine({"--port", "0", "--workers=3"});
+    ASSERT_TRUE(parsed) << parsed.error();
+    const ServerConfig& c = parsed.value().config;
+    EXPECT_EQ(c.port, 0);
+    EXPECT_EQ(c.host, "0.0.0.0");
+    EXPECT_EQ(c.workers, 3);
+    EXPECT_FALSE(ParseServeCommandLine({"--port", "70000"}));
+    EXPECT_FALSE(ParseServeCommandLine({"--bogus", "1"}));
+  }
+  const auto defaults = ParseServeCommandLine({});
+  ASSERT_TRUE(defaults);
+  EXPECT_EQ(defaults.value().config.host, "127.0.0.1");
+  EXPECT_EQ(defaults.value().config.port, 8080);
+  EXPECT_FALSE(defaults.value().help);
+  EXPECT_TRUE(ParseServeCommandLine({"--port", "1", "--help"}).value().help);
 }
 
 TEST(JobQueue, BoundedAllOrNothing) {
