@@ -86,12 +86,8 @@ TEST(Metrics, FamiliesFollowThePrometheusConventions) {
   const std::string body = ScrapeAfterTraffic(s);
   std::map<std::string, std::string> types;  // family → TYPE
   std::set<std::string> helped;
-  std::size_t start = 0;
-  while (start < body.size()) {
-    std::size_t end = body.find('\n', start);
-    if (end == std::string::npos) end = body.size();
-    const std::string line = body.substr(start, end - start);
-    start = end + 1;
+  std::istringstream lines(body);
+  for (std::string line; std::getline(lines, line);) {
     std::istringstream words(line);
     std::string hash, keyword, family, rest;
     words >> hash >> keyword >> family;

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -184,12 +185,8 @@ struct MetricSample {
 // The samples of an exposition (comment lines skipped; label values unescaped).
 inline std::vector<MetricSample> ParseMetrics(const std::string& text) {
   std::vector<MetricSample> samples;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    const std::string line = text.substr(start, end - start);
-    start = end + 1;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
     if (line.empty() || line[0] == '#') continue;
     MetricSample s;
     std::size_t i = line.find_first_of("{ ");
