@@ -47,6 +47,7 @@ add_library(pkbarrier_api
   src/constant_velocity_model.cc
   src/variable_velocity_model.cc
   src/analysis.cc
+  src/batch.cc
 )
 add_library(pkbarrier::api ALIAS pkbarrier_api)
 target_include_directories(pkbarrier_api PUBLIC

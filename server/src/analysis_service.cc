@@ -10,10 +10,6 @@
 namespace pkbarrier::server {
 namespace {
 
-nlohmann::json Problem(const std::string& type, const std::string& title, int status, const std::string& detail) {
-  return {{"type", "https://pkbarrier.dev/problems/" + type}, {"title", title}, {"status", status}, {"detail", detail}};
-}
-
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
 }  // namespace
@@ -72,7 +68,7 @@ SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::strin
   if (it != inflight_.end()) {
     out.kind = SubmitOutcome::Kind::kJoined;
     out.op = it->second;
-    metrics_->Inc("pkbarrier_singleflight_joins_total");
+    metrics_->CountSingleFlightJoin();
     return out;
   }
   auto op = NewOperationLocked(analysis, request_id);
@@ -182,8 +178,7 @@ void AnalysisService::Shutdown(Clock::duration grace) {
     std::size_t cancelled = 0;
     for (const auto& op : store_->Active()) {
       op->RequestCancel(Operation::CancelReason::kShutdown);
-      op->Fail(OperationState::kCancelled,
-               Problem("shutdown", "Service shutting down", 503, "the service stopped before the operation finished"));
+      op->Fail({OperationError::Reason::kShutdown, 0.0, {}});
       ++cancelled;
     }
     for (auto& t : workers_) t.join();
@@ -240,8 +235,7 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
     running_.insert(op);
   }
   const OperationSnapshot started = op->Snapshot();
-  metrics_->Observe("pkbarrier_queue_wait_seconds",
-                    std::chrono::duration<double>(started.start_time - started.create_time).count());
+  metrics_->ObserveQueueWait(std::chrono::duration<double>(started.start_time - started.create_time).count());
   busy_.fetch_add(1);
   spdlog::logger& log = *options_.logger;
   log.info(nlohmann::json{{"event", "operation_started"}, {"operation", op->id()}, {"kind", op->kind()},
@@ -270,18 +264,17 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
     }
     api::AnalysisResult result = analyze_with_(op->analysis(), run, given, &produced);
     if (op->cancel_token().IsCancelled() || result.status == Status::kCancelled) {
-      const auto reason = op->cancel_reason();
-      if (reason == Operation::CancelReason::kDeadline) {
-        publish = [op, p = Problem("deadline", "Deadline exceeded", 504,
-                         "the analysis ran longer than the deadline of " + std::to_string(options_.deadline_s) + " s")] { op->Fail(OperationState::kFailed, p); };
-        outcome = "deadline";
-      } else if (reason == Operation::CancelReason::kShutdown) {
-        publish = [op, p = Problem("shutdown", "Service shutting down", 503, "the service stopped before the operation finished")] { op->Fail(OperationState::kCancelled, p); };
-        outcome = "cancelled";
-      } else {
-        publish = [op, p = Problem("cancelled", "Operation cancelled", 409, "the operation was cancelled by a client")] { op->Fail(OperationState::kCancelled, p); };
-        outcome = "cancelled";
+      OperationError error;
+      switch (op->cancel_reason()) {
+        case Operation::CancelReason::kDeadline:
+          error = {OperationError::Reason::kDeadline, options_.deadline_s, {}};
+          break;
+        case Operation::CancelReason::kShutdown: error.reason = OperationError::Reason::kShutdown; break;
+        case Operation::CancelReason::kClient:
+        case Operation::CancelReason::kNone: error.reason = OperationError::Reason::kCancelledByClient; break;
       }
+      outcome = error.reason == OperationError::Reason::kDeadline ? "deadline" : "cancelled";
+      publish = [op, error] { op->Fail(error); };
     } else {
       auto cached = std::make_shared<CachedResult>();
       cached->body = api::DumpJson(result.document, -1);
@@ -300,17 +293,16 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
     log.error(nlohmann::json{{"event", "operation_internal_error"}, {"operation", op->id()},
                              {"request_id", op->request_id()}, {"what", e.what()}}
                   .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-    publish = [op, p = api::InternalProblem("internal error while computing the analysis (request id " + op->request_id() + ")")] { op->Fail(OperationState::kFailed, p); };
+    publish = [op] { op->Fail({OperationError::Reason::kInternal, 0.0, op->request_id()}); };
     outcome = "internal_error";
   } catch (...) {
     log.error(nlohmann::json{{"event", "operation_internal_error"}, {"operation", op->id()}}.dump());
-    publish = [op] { op->Fail(OperationState::kFailed, api::InternalProblem("internal error while computing the analysis")); };
+    publish = [op] { op->Fail({OperationError::Reason::kInternal, 0.0, {}}); };
     outcome = "internal_error";
   }
   busy_.fetch_sub(1);
   const double seconds = Seconds(Clock::now() - start);
-  metrics_->Observe("pkbarrier_operation_duration_seconds", seconds);
-  metrics_->Inc("pkbarrier_computations_total", {{"kind", op->kind()}, {"outcome", outcome}});
+  metrics_->ObserveOperation(op->kind(), outcome, seconds);
   log.info(nlohmann::json{{"event", "operation_finished"}, {"operation", op->id()}, {"outcome", outcome},
                           {"seconds", seconds}, {"request_id", op->request_id()}}
                .dump());
@@ -352,23 +344,23 @@ void AnalysisService::WatchdogLoop() {
           ++it;
         }
       }
-      if (n > 0) metrics_->Inc("pkbarrier_operations_expired_total", {}, static_cast<double>(n));
+      if (n > 0) metrics_->CountExpiredOperations(n);
     }
   }
 }
 
 void RegisterServiceMetrics(Metrics* metrics, const AnalysisService& service) {
   const AnalysisService* svc = &service;
-  metrics->Gauge("pkbarrier_queue_depth", "Operations waiting in the queue.",
-                 [svc] { return static_cast<double>(svc->QueueDepth()); });
-  metrics->Gauge("pkbarrier_busy_workers", "Workers running an operation.",
-                 [svc] { return static_cast<double>(svc->BusyWorkers()); });
-  metrics->Gauge("pkbarrier_cache_hits", "Result cache hits since start (a partition's dependencies included).",
-                 [svc] { return static_cast<double>(svc->cache().Hits()); });
-  metrics->Gauge("pkbarrier_cache_misses", "Result cache misses since start (a partition's dependencies included).",
-                 [svc] { return static_cast<double>(svc->cache().Misses()); });
-  metrics->Gauge("pkbarrier_cache_bytes", "Bytes held by the result cache (documents and core objects).",
-                 [svc] { return static_cast<double>(svc->cache().Bytes()); });
+  metrics->AddGauge("pkbarrier_queue_depth", "Operations waiting in the queue.",
+                    [svc] { return static_cast<double>(svc->QueueDepth()); });
+  metrics->AddGauge("pkbarrier_busy_workers", "Workers running an operation.",
+                    [svc] { return static_cast<double>(svc->BusyWorkers()); });
+  metrics->AddCounter("pkbarrier_cache_hits_total", "Result cache hits since start (a partition's dependencies included).",
+                      [svc] { return static_cast<double>(svc->cache().Hits()); });
+  metrics->AddCounter("pkbarrier_cache_misses_total", "Result cache misses since start (a partition's dependencies included).",
+                      [svc] { return static_cast<double>(svc->cache().Misses()); });
+  metrics->AddGauge("pkbarrier_cache_bytes", "Bytes held by the result cache (documents and core objects).",
+                    [svc] { return static_cast<double>(svc->cache().Bytes()); });
 }
 
 }  // namespace pkbarrier::server

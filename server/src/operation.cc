@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <ctime>
 
+#include "problems.h"
+
 namespace pkbarrier::server {
 
 const char* OperationStateToString(OperationState state) {
@@ -14,6 +16,10 @@ const char* OperationStateToString(OperationState state) {
     case OperationState::kCancelled: return "cancelled";
   }
   return "unknown";
+}
+
+OperationState OperationError::state() const {
+  return reason == Reason::kDeadline || reason == Reason::kInternal ? OperationState::kFailed : OperationState::kCancelled;
 }
 
 std::string FormatTime(WallClock::time_point t) {
@@ -77,12 +83,12 @@ void Operation::Succeed(std::shared_ptr<const CachedResult> result) {
   ChangedLocked();
 }
 
-void Operation::Fail(OperationState state, nlohmann::json problem) {
+void Operation::Fail(OperationError error) {
   std::lock_guard<std::mutex> lock(mu_);
   if (s_.done()) return;
-  s_.state = state;
+  s_.state = error.state();
   s_.end_time = WallClock::now();
-  s_.error = std::move(problem);
+  s_.error = std::move(error);
   ChangedLocked();
 }
 
@@ -94,10 +100,7 @@ OperationSnapshot Operation::RequestCancel(CancelReason reason) {
   if (s_.state == OperationState::kQueued) {
     s_.state = OperationState::kCancelled;
     s_.end_time = WallClock::now();
-    s_.error = nlohmann::json{{"type", "https://pkbarrier.dev/problems/cancelled"},
-                              {"title", "Operation cancelled"},
-                              {"status", 409},
-                              {"detail", "the operation was cancelled before it started"}};
+    s_.error = OperationError{OperationError::Reason::kCancelledBeforeStart, 0.0, {}};
     ChangedLocked();
   }
   return s_;
@@ -144,7 +147,7 @@ nlohmann::json Operation::MetadataJson(const OperationSnapshot& s) const {
 
 std::string Operation::ToJsonText(const OperationSnapshot& s) const {
   nlohmann::json op = {{"name", "operations/" + id_}, {"done", s.done()}, {"metadata", MetadataJson(s)}};
-  if (s.done() && s.error) op["error"] = *s.error;
+  if (s.done() && s.error) op["error"] = problems::OperationProblem(*s.error).document;
   std::string text = op.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (s.done() && !s.error && s.result) {
     text.pop_back();  // '}'

@@ -34,13 +34,31 @@ const char* OperationStateToString(OperationState state);
 using Clock = std::chrono::steady_clock;
 using WallClock = std::chrono::system_clock;
 
+// Why an operation ended without a result: typed here, rendered as its RFC 9457 problem
+// document by the HTTP layer (problems::OperationProblem), which alone picks the codes.
+struct OperationError {
+  enum class Reason {
+    kCancelledBeforeStart,  // a client cancelled it while it was queued
+    kCancelledByClient,     // a client cancelled it while it ran
+    kDeadline,              // it ran past the deadline of deadline_s
+    kShutdown,              // the service stopped before it finished
+    kInternal,              // a bug: an exception escaped the computation
+  };
+  Reason reason = Reason::kInternal;
+  double deadline_s = 0.0;   // kDeadline
+  std::string request_id;    // kInternal: the request that submitted it (for the log)
+  // The state the operation ends in: cancelled for the cancellations and the shutdown,
+  // failed otherwise.
+  OperationState state() const;
+};
+
 // A consistent copy of an operation's mutable part.
 struct OperationSnapshot {
   OperationState state = OperationState::kQueued;
   double progress = 0.0;
   WallClock::time_point create_time, start_time, end_time;
   bool started = false;
-  std::optional<nlohmann::json> error;            // when failed / cancelled
+  std::optional<OperationError> error;            // when failed / cancelled
   // When succeeded: the cached result (its compact JSON and typed status), shared with the
   // cache — not a copy.
   std::shared_ptr<const CachedResult> result;
@@ -70,7 +88,7 @@ class Operation {
   bool MarkRunning(Clock::time_point deadline);
   void SetProgress(double fraction);
   void Succeed(std::shared_ptr<const CachedResult> result);
-  void Fail(OperationState state, nlohmann::json problem);
+  void Fail(OperationError error);
   // Why the cancel token fired: a client cancel or the deadline.
   enum class CancelReason { kNone, kClient, kDeadline, kShutdown };
   // Requests cancellation; a queued operation is done at once. Returns the new snapshot.

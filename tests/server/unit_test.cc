@@ -1,30 +1,53 @@
 // Unit tests of the server's building blocks (no HTTP).
+#include <stdlib.h>
+
+#include <regex>
+#include <set>
+#include <utility>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "config.h"
 #include "job_queue.h"
 #include "result_cache.h"
+#include "routes/route_table.h"
 
 namespace pkbarrier::server {
 namespace {
 
+// Sets environment variables for the scope of a test (CLI11 reads the real environment).
+class ScopedEnv {
+ public:
+  explicit ScopedEnv(std::vector<std::pair<std::string, std::string>> vars) : vars_(std::move(vars)) {
+    for (const auto& [name, value] : vars_) ::setenv(name.c_str(), value.c_str(), 1);
+  }
+  ~ScopedEnv() {
+    for (const auto& [name, value] : vars_) ::unsetenv(name.c_str());
+  }
+
+ private:
+  std::vector<std::pair<std::string, std::string>> vars_;
+};
+
 TEST(Config, FlagsWinOverEnvironment) {
-  ServerConfig c;
-  auto env = [](const char* n) -> const char* {
-    if (std::string(n) == "PKB_PORT") return "9000";
-    if (std::string(n) == "PKB_HOST") return "0.0.0.0";
-    return nullptr;
-  };
-  EXPECT_FALSE(ParseServerConfig({"--port", "0", "--workers=3"}, env, &c));
-  EXPECT_EQ(c.port, 0);
-  EXPECT_EQ(c.host, "0.0.0.0");
-  EXPECT_EQ(c.workers, 3);
-  EXPECT_TRUE(ParseServerConfig({"--port", "70000"}, env, &c));
-  EXPECT_TRUE(ParseServerConfig({"--bogus", "1"}, env, &c));
-  ServerConfig d;
-  EXPECT_FALSE(ParseServerConfig({}, nullptr, &d));
-  EXPECT_EQ(d.host, "127.0.0.1");
-  EXPECT_EQ(d.port, 8080);
+  {
+    ScopedEnv env({{"PKB_PORT", "9000"}, {"PKB_HOST", "0.0.0.0"}});
+    const auto parsed = ParseServeCommandLine({"--port", "0", "--workers=3"});
+    ASSERT_TRUE(parsed) << parsed.error();
+    const ServerConfig& c = parsed.value().config;
+    EXPECT_EQ(c.port, 0);
+    EXPECT_EQ(c.host, "0.0.0.0");
+    EXPECT_EQ(c.workers, 3);
+    EXPECT_FALSE(ParseServeCommandLine({"--port", "70000"}));
+    EXPECT_FALSE(ParseServeCommandLine({"--bogus", "1"}));
+  }
+  const auto defaults = ParseServeCommandLine({});
+  ASSERT_TRUE(defaults);
+  EXPECT_EQ(defaults.value().config.host, "127.0.0.1");
+  EXPECT_EQ(defaults.value().config.port, 8080);
+  EXPECT_FALSE(defaults.value().help);
+  EXPECT_TRUE(ParseServeCommandLine({"--port", "1", "--help"}).value().help);
 }
 
 TEST(JobQueue, BoundedAllOrNothing) {
@@ -53,6 +76,30 @@ TEST(LruResultCache, EvictsLeastRecentlyUsedByBytes) {
   EXPECT_FALSE(cache.Peek("big"));
   EXPECT_EQ(cache.Hits(), 3u);
   EXPECT_EQ(cache.Misses(), 1u);
+}
+
+// The one route table drives httplib's patterns, the Allow header and the route labels:
+// they agree for every route, and each path matches one route only.
+TEST(RouteTable, PatternsTemplatesAndAllowAgree) {
+  std::set<std::string> templates;
+  for (const Route& route : RouteTable()) {
+    EXPECT_TRUE(templates.insert(route.path_template).second) << route.path_template;
+    const std::string path = std::regex_replace(route.path_template, std::regex(R"(\{[a-z]+\})"), "abc123");
+    EXPECT_TRUE(std::regex_match(path, std::regex(route.HttplibPattern()))) << path;
+    EXPECT_TRUE(route.Matches(path)) << path;
+    EXPECT_EQ(FindRoute(path), &route) << path;
+    const std::string allow = route.Allow();
+    EXPECT_EQ(allow.substr(allow.size() - 7), "OPTIONS") << allow;
+    for (const Endpoint& e : route.endpoints) EXPECT_NE(allow.find(MethodToString(e.method)), std::string::npos);
+  }
+  EXPECT_EQ(FindRoute("/v1/operations/abc:cancel")->path_template, "/v1/operations/{id}:cancel");
+  EXPECT_EQ(FindRoute("/v1/operations/abc/events")->path_template, "/v1/operations/{id}/events");
+  EXPECT_EQ(FindRoute("/v1/results/abc")->Allow(), "GET, HEAD, OPTIONS");
+  EXPECT_EQ(FindRoute("/v1/batches")->Allow(), "POST, OPTIONS");
+  EXPECT_EQ(FindRoute("/v1/operations/"), nullptr);  // a parameter is never empty
+  EXPECT_EQ(FindRoute("/openapi-json"), nullptr);    // '.' is literal in the pattern too
+  EXPECT_FALSE(std::regex_match("/openapi-json", std::regex(FindRoute("/openapi.json")->HttplibPattern())));
+  EXPECT_EQ(FindRoute("/v2/nothing"), nullptr);
 }
 
 }  // namespace
