@@ -4,7 +4,9 @@
 // file with Redocly CLI; this test keeps it honest against the C++ contract.
 #include "pkbarrier/api/openapi.h"
 
+#include <cmath>
 #include <fstream>
+#include <map>
 #include <iterator>
 #include <set>
 #include <string>
@@ -14,6 +16,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "pkbarrier/api/options.h"
 #include "pkbarrier/api/request.h"
 #include "pkbarrier/api/validation.h"
 #include "pkbarrier/api/version.h"
@@ -202,6 +205,84 @@ TEST(OpenApiTest, DefaultsMatchTheCore) {
   const GameRequest game;
   EXPECT_EQ(def("Game", "altitude_ft"), game.altitude_ft);
   EXPECT_EQ(def("Game", "model"), VelocityModelToString(game.model));
+}
+
+// Every option table (api/src/option_tables.cc: the rows that read, default and write each
+// option) agrees with the schema that documents it: each row is a property of its type,
+// with the table's bounds (the union over the models when a table differs by model), its
+// choices, and its default (the constant-velocity one); required rows are required.
+TEST(OpenApiTest, OptionTablesMatchTheirSchemas) {
+  using options::OptionType;
+  struct Union {
+    options::OptionInfo row;  // the first (constant-velocity) row, its bounds widened
+  };
+  std::map<std::pair<std::string, std::string>, Union> rows;
+  std::vector<std::pair<std::string, std::string>> order;
+  for (const options::DocumentedOptions& table : options::DocumentedOptionTables()) {
+    ASSERT_TRUE(Document().contains(json::json_pointer(table.schema_pointer))) << table.schema_pointer;
+    for (const options::OptionInfo& row : table.rows) {
+      const auto key = std::make_pair(table.schema_pointer, row.name);
+      auto it = rows.find(key);
+      if (it == rows.end()) {
+        rows.emplace(key, Union{row});
+        order.push_back(key);
+        continue;
+      }
+      options::Bounds& b = it->second.row.bounds;
+      if (row.bounds.lo < b.lo || (row.bounds.lo == b.lo && !row.bounds.lo_open)) {
+        b.lo = row.bounds.lo;
+        b.lo_open = row.bounds.lo_open;
+      }
+      if (row.bounds.hi > b.hi || (row.bounds.hi == b.hi && !row.bounds.hi_open)) {
+        b.hi = row.bounds.hi;
+        b.hi_open = row.bounds.hi_open;
+      }
+    }
+  }
+  EXPECT_GE(order.size(), 50u);  // every option set of the contract
+  for (const auto& key : order) {
+    const options::OptionInfo& row = rows.at(key).row;
+    const std::string where = key.first + " " + row.name;
+    const json& schema = Document().at(json::json_pointer(key.first));
+    if (!schema.at("properties").contains(row.name)) {
+      ADD_FAILURE() << where << " is not in the schema";
+      continue;
+    }
+    const json& p = schema.at("properties").at(row.name);
+    switch (row.type) {
+      case OptionType::kNumber: EXPECT_EQ(p.value("type", ""), "number") << where; break;
+      case OptionType::kInteger: EXPECT_EQ(p.value("type", ""), "integer") << where; break;
+      case OptionType::kBoolean: EXPECT_EQ(p.value("type", ""), "boolean") << where; break;
+      case OptionType::kChoice: {
+        EXPECT_EQ(p.value("type", ""), "string") << where;
+        ASSERT_TRUE(p.contains("enum")) << where;
+        EXPECT_EQ(p.at("enum").get<std::set<std::string>>(), std::set<std::string>(row.choices.begin(), row.choices.end()))
+            << where;
+        break;
+      }
+    }
+    if (row.type == OptionType::kNumber || row.type == OptionType::kInteger) {
+      const options::Bounds& b = row.bounds;
+      if (std::isfinite(b.lo)) {
+        const char* name = b.lo_open ? "exclusiveMinimum" : "minimum";
+        EXPECT_TRUE(p.contains(name) && p.at(name).get<double>() == b.lo) << where << ": " << name << " " << b.lo;
+      } else {
+        EXPECT_FALSE(p.contains("minimum") || p.contains("exclusiveMinimum")) << where;
+      }
+      if (std::isfinite(b.hi)) {
+        const char* name = b.hi_open ? "exclusiveMaximum" : "maximum";
+        EXPECT_TRUE(p.contains(name) && p.at(name).get<double>() == b.hi) << where << ": " << name << " " << b.hi;
+      } else {
+        EXPECT_FALSE(p.contains("maximum") || p.contains("exclusiveMaximum")) << where;
+      }
+    }
+    if (row.required) {
+      EXPECT_TRUE(schema.contains("required") && schema.at("required").get<std::set<std::string>>().count(row.name))
+          << where << " is required";
+    } else {
+      EXPECT_TRUE(p.contains("default") && p.at("default") == row.default_value) << where << ": default " << row.default_value;
+    }
+  }
 }
 
 // The request examples in the document are requests the parser accepts.

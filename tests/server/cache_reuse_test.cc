@@ -180,6 +180,35 @@ TEST(Server, VariableVelocitySimulateFromOtherStartSpeedsReusesTheValueFunction)
   EXPECT_EQ(direct["trajectory"]["speeds"]["pursuer_ft_s"][0], 800.0);
 }
 
+// Following requests from the route to core: each resolves its game exactly once, at
+// validation (api::GameResolutionCount counts every GameModel built from a request). The
+// worker, its dependencies (the value function's request at other start speeds, the
+// partition's dispersal and band), the cache and the response reuse the resolved game.
+TEST(Server, EachRequestResolvesItsGameOnce) {
+  TestServer s;
+  auto c = s.Client();
+  const std::string vv_region =
+      R"({"kind":"capture_region","game":{"model":"variable_velocity","pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},)"
+      R"("target":{"pk":0.5555555555555556,"boresight_tolerance_deg":10}},)"
+      R"("grid":{"x_ft":{"min":-9000,"max":-1000,"nodes":9},"y_ft":{"min":-6000,"max":6000,"nodes":9},"psi_nodes":13,)"
+      R"("pursuer_speed_ft_s":{"min":700,"max":930,"nodes":5},"evader_speed_ft_s":{"min":650,"max":900,"nodes":5}},)"
+      R"("horizon_s":2,"output":{"isosurface":false}})";
+  const std::string partition =
+      R"({"kind":"partition","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780}},"band":{"nu":[-0.5,0.0,0.2]}})";
+  for (const std::string& body : {vv_region, partition}) {
+    const std::uint64_t before = api::GameResolutionCount();
+    auto r = PostJson(c, "/v1/analyses", body, {{"Prefer", "wait=60"}});
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body.substr(0, 300);
+    EXPECT_EQ(api::GameResolutionCount() - before, 1u) << body;
+    // A cache hit is validated (and so resolved) once more, and nothing else.
+    const std::uint64_t again = api::GameResolutionCount();
+    auto hit = PostJson(c, "/v1/analyses", body, {});
+    ASSERT_TRUE(hit);
+    EXPECT_EQ(hit->status, 200);
+    EXPECT_EQ(api::GameResolutionCount() - again, 1u);
+  }
+}
 
 }  // namespace
 }  // namespace pkbarrier::server
