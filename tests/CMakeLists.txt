@@ -7,9 +7,8 @@ function(pkb_add_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main pkb_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_definitions(${name} PRIVATE
-    PKB_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
-    PKB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  # Everything a test reads lives in the repository (tests/data, with its source noted).
+  target_compile_definitions(${name} PRIVATE PKB_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()
 

@@ -1,5 +1,5 @@
 // air3D ("game of two identical cars") against Merz's analytic barrier (issue 4's headline
-// oracle; shared/reference/merz/README.md). Coordinates as in the README / ToolboxLS air3D.m:
+// oracle; tests/data/merz/README.md). Coordinates as in the README / ToolboxLS air3D.m:
 // x ∈ [−6, 20], y ∈ [−10, 10], ψ ∈ [0, 2π) periodic, v_a = v_b = 5, |a|, |b| ≤ 1, capture
 // radius 5. The CSV holds barrier points for ψ ∈ [π, 2π]; the other half follows by the
 // symmetry (x, y, ψ) → (x, −y, 2π − ψ). The computed V should vanish at every barrier point.
@@ -33,7 +33,7 @@ struct BarrierPoint {
 };
 
 std::vector<BarrierPoint> LoadMerzPoints() {
-  const std::string path = std::string(PKB_SHARED_DIR) + "/reference/merz/merz_barrier_points_psi_pi_to_2pi.csv";
+  const std::string path = std::string(PKB_TEST_DATA_DIR) + "/merz/merz_barrier_points_psi_pi_to_2pi.csv";
   std::ifstream in(path);
   EXPECT_TRUE(in.good()) << "cannot open " << path;
   std::vector<BarrierPoint> points;

@@ -10,7 +10,7 @@
 //   α_X = |Vp cos ψ − Ve| + ω_emax |Y|,  α_Y = Vp |sin ψ| + ω_emax |X|,  α_ψ = ω_pmax + ω_emax.
 //
 // The classic air3D "game of two identical cars" (Merz 1972; ToolboxLS air3D.m; the oracle in
-// shared/reference/merz/) is the same game in the coordinates (x, y, ψ):
+// tests/data/merz/) is the same game in the coordinates (x, y, ψ):
 //   ẋ = −v_a + v_b cos ψ + a y,  ẏ = v_b sin ψ − a x,  ψ̇ = b − a,
 // with a the evader's turn rate (maximises) and b the pursuer's (minimises): X ↔ x, Y ↔ y,
 // Vp ↔ v_b, Ve ↔ v_a, ω_e ↔ a, ω_p ↔ b (FromAir3d).
