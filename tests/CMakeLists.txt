@@ -22,3 +22,8 @@ endif()
 if(PKB_BUILD_API AND PKB_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)
   add_subdirectory(server)
 endif()
+
+# The layering (docs/ARCHITECTURE.md): server -> api -> core, checked on the includes.
+add_test(NAME Architecture.LayersPointOneWay
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/architecture/layers.cmake)
+set_tests_properties(Architecture.LayersPointOneWay PROPERTIES LABELS "architecture")
