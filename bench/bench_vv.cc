@@ -1,11 +1,11 @@
 // Variable-velocity benchmarks (issue 5; bench/RESULTS.md records the figures):
 //   one 60 s VV backward trajectory at rtol 1e-10   ≤ 1 ms
-// and, for scale, the whole VV dispersal analysis (the ν search of vv_dispersal.h).
+// and, for scale, the whole VV dispersal analysis (the ν search of vv/dispersal.h).
 // Run: build/bench/bench_vv --benchmark_repetitions=15 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include "pkbarrier/endpoints.h"
-#include "pkbarrier/vv_dispersal.h"
+#include "pkbarrier/vv/dispersal.h"
 
 namespace pkbarrier {
 namespace {

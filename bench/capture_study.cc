@@ -27,7 +27,7 @@
 #include "pkbarrier/capture/vv_capture_region.h"
 #include "pkbarrier/game.h"
 #include "pkbarrier/partition.h"
-#include "pkbarrier/vv_game.h"
+#include "pkbarrier/vv/game.h"
 
 namespace {
 

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <string>
 
-#include "pkbarrier/vv_dispersal.h"
+#include "pkbarrier/vv/dispersal.h"
 
 int main(int argc, char** argv) {
   using namespace pkbarrier;

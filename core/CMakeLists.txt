@@ -11,10 +11,12 @@ add_library(pkbarrier_core
   src/cvode_session.cc
   src/dispersal.cc
   src/partition.cc
-  src/vv_game.cc
-  src/vv_backward.cc
-  src/vv_dispersal.cc
-  src/vv_partition.cc
+  # The variable-velocity game (thesis ch. VI): its own dynamics, integrator arcs and
+  # dispersal search; the rest of its concepts are shared with the CV files above.
+  src/vv/game.cc
+  src/vv/backward.cc
+  src/vv/dispersal.cc
+  src/vv/partition.cc
   src/levelset/grid.cc
   src/levelset/derivatives.cc
   src/levelset/hamiltonian.cc
@@ -32,6 +34,9 @@ add_library(pkbarrier_core
 )
 add_library(pkbarrier::core ALIAS pkbarrier_core)
 target_include_directories(pkbarrier_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# The private headers of src/ (cvode_session.h, bracketing.h, …) for the sources in its
+# subfolders (src/vv/, src/levelset/).
+target_include_directories(pkbarrier_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(pkbarrier_core PUBLIC cxx_std_17)
 # The level-set kernels are compiled for AVX-512, AVX2 and baseline x86-64 alike
 # (levelset/simd_clones.h); AVX-512 brings FMA, which GCC would contract a·b + c into. Off, so

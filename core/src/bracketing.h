@@ -1,5 +1,5 @@
 // Private to core: the bracketing the ch. V searches (dispersal.cc: the tangency ν and
-// the switch time) and the VV ν search (vv_dispersal.cc) share: following an end-point
+// the switch time) and the VV ν search (vv/dispersal.cc) share: following an end-point
 // branch from one ν sample to the next, and the sign-change tests. Pure; thread-safe.
 #ifndef PKBARRIER_CORE_SRC_BRACKETING_H_
 #define PKBARRIER_CORE_SRC_BRACKETING_H_

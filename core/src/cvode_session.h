@@ -1,5 +1,5 @@
 // Private to core: the CVODE machinery the CV and VV backward integrators share
-// (backward.cc, vv_backward.cc): one SUNContext with an Adams–Moulton CVODE instance and
+// (backward.cc, vv/backward.cc): one SUNContext with an Adams–Moulton CVODE instance and
 // its fixed-point nonlinear solver, the state, dense-output and tolerance vectors, the
 // error handler, lean serial N_Vector operations, the schedule of a planned singular arc
 // (SPEC §4: enter at t_s, dwell Δ, exit), and the step loop with its bookkeeping

@@ -1,4 +1,4 @@
-// What the CV (partition.cc) and VV (vv_partition.cc) partitions share: the rule of the
+// What the CV (partition.cc) and VV (vv/partition.cc) partitions share: the rule of the
 // band's ν list, the heading band binned in p and the p–q projection closed along the
 // contour. Internal to core.
 #ifndef PKBARRIER_CORE_SRC_PARTITION_GEOMETRY_H_

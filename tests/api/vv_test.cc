@@ -9,7 +9,7 @@
 
 #include "pkbarrier/api/analysis.h"
 #include "pkbarrier/api/request.h"
-#include "pkbarrier/vv_game.h"
+#include "pkbarrier/vv/game.h"
 #include "api_test_util.h"
 #include "test_util.h"
 

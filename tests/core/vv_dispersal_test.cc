@@ -1,4 +1,4 @@
-#include "pkbarrier/vv_dispersal.h"
+#include "pkbarrier/vv/dispersal.h"
 
 #include <cmath>
 

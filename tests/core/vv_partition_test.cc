@@ -1,4 +1,4 @@
-#include "pkbarrier/vv_partition.h"
+#include "pkbarrier/vv/partition.h"
 
 #include <cmath>
 #include <iostream>
@@ -55,7 +55,7 @@ TEST(VvPartitionTest, WithoutThrustAndDragReproducesTheChapterFiveNuFamilyCrossi
   const VvPartitionResult vv = ComputeVvPartition(ZeroSpeedDynamicsGame(), vo);
   ASSERT_EQ(vv.status, Status::kOk) << vv.message;
   PartitionOptions co;
-  co.singular_family_samples = 0;  // not traced by the VV partition (vv_partition.h)
+  co.singular_family_samples = 0;  // not traced by the VV partition (vv/partition.h)
   const PartitionResult cv = ComputePartition(ChapterFiveGame(), co);
   ASSERT_EQ(cv.status, Status::kOk) << cv.message;
 

@@ -2,7 +2,7 @@
 #ifndef PKBARRIER_TESTS_CORE_VV_TEST_UTIL_H_
 #define PKBARRIER_TESTS_CORE_VV_TEST_UTIL_H_
 
-#include "pkbarrier/vv_game.h"
+#include "pkbarrier/vv/game.h"
 
 namespace pkbarrier::testing {
 

@@ -13,7 +13,7 @@
 #include "pkbarrier/capture/capture_region.h"
 #include "pkbarrier/capture/engagement.h"
 #include "pkbarrier/capture/vv_capture_region.h"
-#include "pkbarrier/vv_game.h"
+#include "pkbarrier/vv/game.h"
 #include "test_util.h"
 
 namespace pkbarrier::capture {

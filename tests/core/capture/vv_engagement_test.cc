@@ -6,7 +6,7 @@
 
 #include "../vv_test_util.h"
 #include "pkbarrier/capture/engagement.h"
-#include "pkbarrier/vv_game.h"
+#include "pkbarrier/vv/game.h"
 #include "test_util.h"
 
 namespace pkbarrier::capture {

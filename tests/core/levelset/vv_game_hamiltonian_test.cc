@@ -13,7 +13,7 @@
 #include "pkbarrier/capture/capture_region.h"
 #include "pkbarrier/levelset/cv_game_hamiltonian.h"
 #include "pkbarrier/levelset/vv_game_hamiltonian.h"
-#include "pkbarrier/vv_game.h"
+#include "pkbarrier/vv/game.h"
 
 namespace pkbarrier::levelset {
 namespace {

@@ -11,7 +11,7 @@
 #include "pkbarrier/capture/vv_capture_region.h"
 #include "pkbarrier/dispersal.h"
 #include "pkbarrier/endpoints.h"
-#include "pkbarrier/vv_dispersal.h"
+#include "pkbarrier/vv/dispersal.h"
 
 #include "pkbarrier/run_context.h"
 #include "pkbarrier/api/request.h"

@@ -39,7 +39,7 @@
 #include "pkbarrier/levelset/cv_game_hamiltonian.h"
 #include "pkbarrier/run_context.h"
 #include "pkbarrier/status.h"
-#include "pkbarrier/vv_game.h"
+#include "pkbarrier/vv/game.h"
 
 namespace pkbarrier::capture {
 

@@ -22,7 +22,7 @@
 #include "pkbarrier/levelset/grid.h"
 #include "pkbarrier/levelset/level_set_solver.h"
 #include "pkbarrier/run_context.h"
-#include "pkbarrier/vv_game.h"
+#include "pkbarrier/vv/game.h"
 
 namespace pkbarrier::capture {
 

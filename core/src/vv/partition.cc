@@ -1,4 +1,4 @@
-#include "pkbarrier/vv_partition.h"
+#include "pkbarrier/vv/partition.h"
 
 #include <algorithm>
 #include <cmath>
@@ -17,7 +17,7 @@ std::string Ft(double v) {
   return os.str();
 }
 
-// The first q = 0 crossing more than min_time_s before t_f (vv_dispersal.cc's cut).
+// The first q = 0 crossing more than min_time_s before t_f (vv/dispersal.cc's cut).
 const VvTrajectoryEvent* FirstCrossingAfter(const VvTrajectory& tr, double min_time_s) {
   for (const VvTrajectoryEvent& e : tr.events) {
     if (e.kind == VvEventKind::kQCrossing && e.point.t_s < -min_time_s) return &e;
@@ -112,7 +112,7 @@ VvPartitionResult ComputeVvPartition(const VvGame& game, const VvPartitionOption
     cp.ahead_of_x_ds = cp.p_ft >= result.x_ds_p_ft;
     cp.within_interval = result.interval_bounded_by_x_ds && cp.p_ft >= result.x_ds_p_ft && cp.p_ft <= result.front_p_ft;
     result.crossings.push_back(cp);
-    cp.mirrored = true;  // the mirror keeps the speeds (vv_game.h, VvMirrorState)
+    cp.mirrored = true;  // the mirror keeps the speeds (vv/game.h, VvMirrorState)
     cp.relative_heading_rad = -cp.relative_heading_rad;
     result.crossings.push_back(cp);
   };

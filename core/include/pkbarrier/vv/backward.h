@@ -1,5 +1,5 @@
 // Backward integration of the VV game's states and costates with SUNDIALS CVODE
-// (thesis ch. VI; SPEC §5; the control law of vv_game.h).
+// (thesis ch. VI; SPEC §5; the control law of vv/game.h).
 //
 // Time runs from t_f = 0 down to negative t. CVODE integrates x1..x6 and λ3..λ6
 // (λ1, λ2 are constant, as in the CV game, and are parameters of the right-hand side).
@@ -7,7 +7,7 @@
 // root of H_u = 0, or (P, only when its H is linear in u_p) the singular dash u_p = 0 —
 // and the right-hand side reads the current arc, never a sign or a clip. CVODE's root
 // finding locates where an arc stops being optimal (the switching margins of
-// vv_game.h cross zero: a bound reached or left, or a bang-bang switch), where a speed
+// vv/game.h cross zero: a bound reached or left, or a bang-bang switch), where a speed
 // crosses its aircraft's corner speed (u_max(V) has a kink there), where q = 0, where
 // λ3 has an extremum, and where a speed leaves the model's validity (Mach > max_mach
 // at the altitude, or below the minimum speed): the integrator changes the arc or stops
@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "pkbarrier/backward.h"
-#include "pkbarrier/vv_game.h"
+#include "pkbarrier/vv/game.h"
 
 namespace pkbarrier {
 

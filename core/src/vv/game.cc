@@ -1,4 +1,4 @@
-#include "pkbarrier/vv_game.h"
+#include "pkbarrier/vv/game.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "pkbarrier/vv_backward.h"
+#include "pkbarrier/vv/backward.h"
 
 #include <algorithm>
 #include <array>

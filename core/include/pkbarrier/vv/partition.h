@@ -14,7 +14,7 @@
 //
 // What does not carry over:
 // - There is no singular-arc family: with drag P's H is strictly convex in u_p wherever
-//   λ5 < 0 (vv_dispersal.h), so the band is traced by the ν family alone. (With V̇ ≡ 0
+//   λ5 < 0 (vv/dispersal.h), so the band is traced by the ν family alone. (With V̇ ≡ 0
 //   the CV game's singular family exists but is not traced here: the ν-family crossings
 //   then reproduce the CV partition's, those with from_singular_arc == false.)
 // - Trajectories that leave the speed validity (out_of_domain) before crossing give no
@@ -32,7 +32,7 @@
 
 #include "pkbarrier/endpoints.h"
 #include "pkbarrier/partition.h"
-#include "pkbarrier/vv_dispersal.h"
+#include "pkbarrier/vv/dispersal.h"
 
 namespace pkbarrier {
 

@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "pkbarrier/dispersal.h"
-#include "pkbarrier/vv_backward.h"
+#include "pkbarrier/vv/backward.h"
 
 namespace pkbarrier {
 

@@ -124,7 +124,7 @@ VvState ToVvState(const State& x, double pursuer_speed_ft_s, double evader_speed
 VvCostate ToVvCostate(const Costate& lambda);
 
 // A player's control arc: on a bound, interior (H_u = 0), or P's singular arc u_p = 0
-// (exists only where P's H is linear in u_p, i.e. no drag: see vv_backward.h).
+// (exists only where P's H is linear in u_p, i.e. no drag: see vv/backward.h).
 enum class VvControlArc { kUpper, kLower, kInterior, kSingular };
 const char* VvControlArcToString(VvControlArc arc);
 
