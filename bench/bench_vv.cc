@@ -28,7 +28,7 @@ void BM_VvBackwardTrajectory60s(benchmark::State& state) {
     const VvTrajectory tr = integrator.Integrate(game, x, l, ep.controls, options);
     events = static_cast<long>(tr.events.size());
     steps = tr.steps;
-    full = full && tr.termination == VvTermination::kHorizon;
+    full = full && tr.termination == Termination::kHorizon;
     benchmark::DoNotOptimize(tr.samples.data());
   }
   if (!full) state.SkipWithError("the trajectory did not reach the 60 s horizon");

@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   if (!f) return 2;
   std::fprintf(f, "event,t_s,p_ft,q_ft,psi_rad,vp_ft_s,ve_ft_s,mach_p,mach_e,u_p,u_e,arc_p,arc_e,hamiltonian\n");
   for (const VvTrajectoryEvent& e : vv.trajectory.events) {
-    std::fprintf(f, "%s,", VvEventKindToString(e.kind));
+    std::fprintf(f, "%s,", EventKindToString(e.kind));
     row(e.point);
   }
   std::fclose(f);

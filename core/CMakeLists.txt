@@ -7,6 +7,7 @@ add_library(pkbarrier_core
   src/game.cc
   src/root_finding.cc
   src/endpoints.cc
+  src/trajectory.cc
   src/backward.cc
   src/cvode_session.cc
   src/dispersal.cc

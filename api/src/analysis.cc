@@ -118,9 +118,7 @@ json EndPointJson(const CvGame& game, const EndPoint& ep) {
 // VV: x and λ are 6-vectors: x5 = V_p, x6 = V_e (ft/s), λ5, λ6 (s/ft).
 
 const char* ToString(EventKind kind) { return EventKindToString(kind); }
-const char* ToString(VvEventKind kind) { return VvEventKindToString(kind); }
 const char* ToString(Termination t) { return TerminationToString(t); }
-const char* ToString(VvTermination t) { return VvTerminationToString(t); }
 
 // A sample's controls; VV adds the arcs and Mach numbers.
 void AddModelFields(const TrajectoryPoint& s, json* j) {

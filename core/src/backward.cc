@@ -35,31 +35,6 @@ const char* PursuerArcToString(PursuerArc arc) {
   return "unknown";
 }
 
-const char* EventKindToString(EventKind kind) {
-  switch (kind) {
-    case EventKind::kPursuerSwitch: return "pursuer_switch";
-    case EventKind::kEvaderSwitch: return "evader_switch";
-    case EventKind::kQCrossing: return "q_crossing";
-    case EventKind::kLambda3Maximum: return "lambda3_maximum";
-    case EventKind::kLambda3Minimum: return "lambda3_minimum";
-    case EventKind::kSingularArcEnter: return "singular_arc_enter";
-    case EventKind::kSingularArcExit: return "singular_arc_exit";
-  }
-  return "unknown";
-}
-
-const char* TerminationToString(Termination t) {
-  switch (t) {
-    case Termination::kHorizon: return "horizon";
-    case Termination::kQCrossing: return "q_crossing";
-    case Termination::kLambda3Maximum: return "lambda3_maximum";
-    case Termination::kLeftBox: return "left_box";
-    case Termination::kSolverFailure: return "solver_failure";
-    case Termination::kCancelled: return "cancelled";
-  }
-  return "unknown";
-}
-
 bool BackwardOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& msg) {
     if (error) *error = msg;
@@ -95,13 +70,6 @@ bool BackwardOptions::IsValid(std::string* error) const {
     }
   }
   return true;
-}
-
-const TrajectoryEvent* Trajectory::QCrossing(int k) const {
-  for (const TrajectoryEvent& e : events) {
-    if (e.kind == EventKind::kQCrossing && e.crossing_index == k) return &e;
-  }
-  return nullptr;
 }
 
 struct BackwardIntegrator::Impl {

@@ -25,6 +25,7 @@
 #include "pkbarrier/backward.h"  // SingularArcPlan
 #include "pkbarrier/run_context.h"
 #include "pkbarrier/status.h"
+#include "pkbarrier/trajectory.h"
 
 namespace pkbarrier::detail {
 
@@ -111,8 +112,8 @@ class SingularArcSchedule {
 inline constexpr std::size_t kMaxBackwardEvents = 20000;
 
 // One backward integration from t = 0 to −horizon_s: the trajectory being filled and the
-// CVODE step loop both integrators share. `Traj` is Trajectory or VvTrajectory (their
-// samples, events, status, termination and message); `Model` is the integrator's Impl,
+// CVODE step loop both integrators share. `Traj` is Trajectory or VvTrajectory (a
+// BasicTrajectory of trajectory.h); `Model` is the integrator's Impl,
 // which provides
 //   Point MakePoint(double t, const realtype* s) const;   the trajectory point at state s
 //   void Record(const Point& pt, Traj* traj) const;       the running maxima (every point)
@@ -125,10 +126,7 @@ inline constexpr std::size_t kMaxBackwardEvents = 20000;
 template <class Traj, class Model>
 class BackwardRun {
  public:
-  using Point = typename decltype(Traj::samples)::value_type;
-  using Event = typename decltype(Traj::events)::value_type;
-  using Kind = decltype(Event::kind);
-  using Term = decltype(Traj::termination);
+  using Point = typename Traj::PointType;
 
   BackwardRun(CvodeSession& cv, Model& model, const BackwardOptions& options, const RunContext& run,
               Traj& traj)
@@ -161,11 +159,11 @@ class BackwardRun {
     double next_sample = spacing > 0.0 ? -spacing : t_end_ - 1.0;
     while (!done_) {
       if (run_.Cancelled()) {
-        Fail(Term::kCancelled, Status::kCancelled, "cancelled");
+        Fail(Termination::kCancelled, Status::kCancelled, "cancelled");
         break;
       }
       if (traj_.steps >= options_.max_steps) {
-        Fail(Term::kSolverFailure, Status::kSolverFailure,
+        Fail(Termination::kSolverFailure, Status::kSolverFailure,
              "step limit max_steps = " + std::to_string(options_.max_steps) + " reached at t = " +
                  std::to_string(t_) + " s");
         break;
@@ -174,7 +172,7 @@ class BackwardRun {
       const int flag = CVode(cv_.cvode(), t_end_, cv_.y(), &t_ret, CV_ONE_STEP);
       ++traj_.steps;
       if (flag < 0) {
-        Fail(Term::kSolverFailure, Status::kSolverFailure,
+        Fail(Termination::kSolverFailure, Status::kSolverFailure,
              std::string("CVODE failed at t = ") + std::to_string(t_) + " s: " + CVodeGetReturnFlagName(flag) +
                  (cv_.last_error().empty() ? "" : " — " + cv_.last_error()));
         break;
@@ -189,16 +187,16 @@ class BackwardRun {
       if (flag == CV_ROOT_RETURN) {
         const int* found = cv_.RootsFound();
         if (traj_.events.size() > kMaxBackwardEvents) {
-          Fail(Term::kSolverFailure, Status::kSolverFailure,
+          Fail(Termination::kSolverFailure, Status::kSolverFailure,
                "more than " + std::to_string(kMaxBackwardEvents) + " events: " + chatter);
           break;
         }
         const bool reinit = on_roots(t_, found);
         if (reinit && !done_) Restart(t_);
       } else if (flag == CV_TSTOP_RETURN) {
-        if (!AdvancePlan(t_)) Stop(Term::kHorizon);
+        if (!AdvancePlan(t_)) Stop(Termination::kHorizon);
       }
-      if (t_ <= t_end_ && !done_) Stop(Term::kHorizon);
+      if (t_ <= t_end_ && !done_) Stop(Termination::kHorizon);
       if (!done_ && options_.horizon_s > 0.0) run_.Progress(std::min(1.0, -t_ / options_.horizon_s));
     }
     if (traj_.samples.back().t_s != t_) AddSample(MakePoint(t_));
@@ -210,16 +208,16 @@ class BackwardRun {
     model_.Record(pt, &traj_);
     traj_.samples.push_back(pt);
   }
-  void AddEvent(Kind kind, const Point& pt, int index = 0) {
+  void AddEvent(EventKind kind, const Point& pt, int index = 0) {
     model_.Record(pt, &traj_);
     traj_.events.push_back({kind, pt, index});
   }
   // Ends the run with `termination` (status unchanged).
-  void Stop(Term termination) {
+  void Stop(Termination termination) {
     traj_.termination = termination;
     done_ = true;
   }
-  void Fail(Term termination, Status status, const std::string& message) {
+  void Fail(Termination termination, Status status, const std::string& message) {
     traj_.status = status;
     traj_.message = message;
     Stop(termination);
@@ -231,12 +229,12 @@ class BackwardRun {
   bool Lambda3Extremum(const Point& pt, double curvature) {
     if (curvature < 0.0) {
       ++lambda3_maxima_;
-      AddEvent(Kind::kLambda3Maximum, pt, lambda3_maxima_);
+      AddEvent(EventKind::kLambda3Maximum, pt, lambda3_maxima_);
       if (options_.stop_at_lambda3_maximum > 0 && lambda3_maxima_ >= options_.stop_at_lambda3_maximum) {
-        Stop(Term::kLambda3Maximum);
+        Stop(Termination::kLambda3Maximum);
       }
     } else {
-      AddEvent(Kind::kLambda3Minimum, pt);
+      AddEvent(EventKind::kLambda3Minimum, pt);
     }
     if (!model_.pursuer_root_armed && plan_.after_arc()) {
       model_.pursuer_root_armed = true;
@@ -247,8 +245,8 @@ class BackwardRun {
   // A q = 0 root at t: counted for stop_at_q_crossing.
   void QCrossing(double t) {
     ++q_crossings_;
-    AddEvent(Kind::kQCrossing, MakePoint(t), q_crossings_);
-    if (options_.stop_at_q_crossing > 0 && q_crossings_ >= options_.stop_at_q_crossing) Stop(Term::kQCrossing);
+    AddEvent(EventKind::kQCrossing, MakePoint(t), q_crossings_);
+    if (options_.stop_at_q_crossing > 0 && q_crossings_ >= options_.stop_at_q_crossing) Stop(Termination::kQCrossing);
   }
   // The box roots (box_found: p_min, p_max, q_min, q_max): the box is the analysis
   // domain, so outside it the result has no answer (kOutOfDomain).
@@ -257,7 +255,7 @@ class BackwardRun {
     for (int i = 0; i < 4 && !done_; ++i) {
       if (box_found[i] == 0) continue;
       const Point pt = MakePoint(t);
-      Fail(Term::kLeftBox, Status::kOutOfDomain,
+      Fail(Termination::kLeftBox, Status::kOutOfDomain,
            std::string("the trajectory left the (p, q) domain box through ") + kSides[i] + " at t = " +
                std::to_string(t) + " s (p = " + std::to_string(pt.p_ft) + " ft, q = " + std::to_string(pt.q_ft) +
                " ft)");
@@ -270,12 +268,12 @@ class BackwardRun {
   bool AdvancePlan(double t) {
     auto enter = [&](double t_now) {
       model_.EnterSingularArc(cv_.state());
-      AddEvent(Kind::kSingularArcEnter, MakePoint(t_now));
+      AddEvent(EventKind::kSingularArcEnter, MakePoint(t_now));
     };
     auto exit = [&](double t_now) {
       model_.ExitSingularArc(cv_.state(), options_.singular_arc->exit_sign);
       model_.pursuer_root_armed = false;
-      AddEvent(Kind::kSingularArcExit, MakePoint(t_now));
+      AddEvent(EventKind::kSingularArcExit, MakePoint(t_now));
     };
     return plan_.AdvanceAndApply(t, enter, exit, [&](double t_now) { Restart(t_now); });
   }

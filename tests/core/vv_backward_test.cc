@@ -68,9 +68,9 @@ TEST(VvBackwardTest, WithoutThrustAndDragReproducesTheCvTrajectories) {
       // The same switches at the same times.
       std::vector<double> vv_switches, cv_switches;
       for (const auto& e : vv.events) {
-        if (e.kind == VvEventKind::kPursuerSwitch || e.kind == VvEventKind::kEvaderSwitch) vv_switches.push_back(e.point.t_s);
-        EXPECT_NE(e.kind, VvEventKind::kPursuerLeavesBound);  // no interior without drag
-        EXPECT_NE(e.kind, VvEventKind::kEvaderLeavesBound);
+        if (e.kind == EventKind::kPursuerSwitch || e.kind == EventKind::kEvaderSwitch) vv_switches.push_back(e.point.t_s);
+        EXPECT_NE(e.kind, EventKind::kPursuerLeavesBound);  // no interior without drag
+        EXPECT_NE(e.kind, EventKind::kEvaderLeavesBound);
       }
       for (const auto& e : ref.events) {
         if (e.kind == EventKind::kPursuerSwitch || e.kind == EventKind::kEvaderSwitch) cv_switches.push_back(e.point.t_s);
@@ -97,7 +97,7 @@ TEST(VvBackwardTest, ChapterSixTrajectoriesKeepHZeroAndHuZeroOnInteriorArcs) {
       o.common.horizon_s = 60.0;
       const VvTrajectory tr = Integrate(g, ep, o);
       // Every such trajectory ends on the horizon or where a speed leaves the model.
-      ASSERT_TRUE(tr.status == Status::kOk || tr.termination == VvTermination::kSpeedOutOfRange) << tr.message;
+      ASSERT_TRUE(tr.status == Status::kOk || tr.termination == Termination::kSpeedOutOfRange) << tr.message;
       EXPECT_LE(tr.max_abs_hamiltonian, kHamiltonianTolerance);
       EXPECT_LE(tr.max_interior_control_residual, kInteriorResidualTolerance);
       EXPECT_LE(tr.max_abs_rotation_invariant, kRotationInvariantTolerance);
@@ -121,7 +121,7 @@ TEST(VvBackwardTest, ChapterSixTrajectoriesKeepHZeroAndHuZeroOnInteriorArcs) {
         }
       }
       for (const VvTrajectoryEvent& e : tr.events) {
-        if (e.kind != VvEventKind::kPursuerLeavesBound && e.kind != VvEventKind::kPursuerReachesBound) continue;
+        if (e.kind != EventKind::kPursuerLeavesBound && e.kind != EventKind::kPursuerReachesBound) continue;
         ++bound_events;
         const VvSwitchingMargins m = VvMargins(g, e.point.x, e.point.lambda);
         const double scale = std::abs(e.point.lambda[2]) * g.gravity_ft_s2 / e.point.x[4];
@@ -158,7 +158,7 @@ TEST(VvBackwardTest, StopsWhereASpeedLeavesTheModel) {
   const VvTrajectory fast = Integrate(g, ep, o);
   // Backward from a 5 g turn the pursuer was faster: it reaches Mach 0.9 (933.2 ft/s).
   EXPECT_EQ(fast.status, Status::kOutOfDomain);
-  EXPECT_EQ(fast.termination, VvTermination::kSpeedOutOfRange);
+  EXPECT_EQ(fast.termination, Termination::kSpeedOutOfRange);
   EXPECT_NE(fast.message.find("pursuer"), std::string::npos) << fast.message;
   EXPECT_NE(fast.message.find("Mach"), std::string::npos) << fast.message;
   EXPECT_CLOSE(fast.final_point().x[4], g.pursuer.aircraft().MaxSpeed(), 1e-6);
@@ -168,7 +168,7 @@ TEST(VvBackwardTest, StopsWhereASpeedLeavesTheModel) {
   const EndPoint ep2 = EndPointsForNu(TerminalCvGame(g), HalfPlane::kUpper, -0.05).at(0);
   o.min_speed_ft_s = 720.0;
   const VvTrajectory slow = Integrate(g, ep2, o);
-  EXPECT_EQ(slow.termination, VvTermination::kSpeedOutOfRange);
+  EXPECT_EQ(slow.termination, Termination::kSpeedOutOfRange);
   EXPECT_NE(slow.message.find("evader"), std::string::npos) << slow.message;
   EXPECT_NE(slow.message.find("minimum speed"), std::string::npos) << slow.message;
   EXPECT_CLOSE(slow.final_point().x[5], 720.0, 1e-6);
@@ -182,7 +182,7 @@ TEST(VvBackwardTest, CornerSpeedCrossingsRestartTheIntegration) {
   const VvTrajectory tr = Integrate(g, ep, o);
   int corners = 0;
   for (const auto& e : tr.events) {
-    if (e.kind == VvEventKind::kPursuerCornerSpeed) {
+    if (e.kind == EventKind::kPursuerCornerSpeed) {
       ++corners;
       EXPECT_CLOSE(e.point.x[4], *g.pursuer.CornerSpeed(), 1e-6);
     }

@@ -58,7 +58,7 @@ TEST(VvDispersalTest, ChapterSixDispersalPointIsCoHeadingOnThePAxis) {
   EXPECT_LE(r.trajectory.max_abs_hamiltonian, kHamiltonianTolerance);
   EXPECT_LE(r.mirror.max_abs_hamiltonian, kHamiltonianTolerance);
   // Equal states at the meeting point: the mirror lands on the same (p, q, ψ, V_p, V_e).
-  EXPECT_EQ(r.mirror.termination, VvTermination::kQCrossing);
+  EXPECT_EQ(r.mirror.termination, Termination::kQCrossing);
   const VvTrajectoryPoint& m = r.mirror.final_point();
   EXPECT_CLOSE(m.p_ft, r.p_ft, 1e-5);
   EXPECT_CLOSE(m.x[4], r.x_ds[4], 1e-7);

@@ -221,7 +221,7 @@ TEST(VvPartitionTest, CrossingsAreMirrorSymmetric) {
     const VvTrajectory tr = integrator.Integrate(g, xm, lm, VvTerminalControls(g, xm, lm), bo);
     const VvTrajectoryEvent* e = nullptr;
     for (const VvTrajectoryEvent& ev : tr.events) {
-      if (ev.kind == VvEventKind::kQCrossing && ev.point.t_s < -o.dispersal.min_crossing_time_s) {
+      if (ev.kind == EventKind::kQCrossing && ev.point.t_s < -o.dispersal.min_crossing_time_s) {
         e = &ev;
         break;
       }

@@ -6,6 +6,7 @@
 // finding locates the zeros of the switching functions λ3 and λ4, the integrator
 // flips the arc there and restarts with CVodeReInit. sgn() never appears inside the
 // right-hand side. Adams–Moulton with the fixed-point nonlinear solver (non-stiff).
+// The trajectory it returns speaks trajectory.h's vocabulary, shared with the VV game.
 #ifndef PKBARRIER_BACKWARD_H_
 #define PKBARRIER_BACKWARD_H_
 
@@ -17,6 +18,7 @@
 #include "pkbarrier/game.h"
 #include "pkbarrier/run_context.h"
 #include "pkbarrier/status.h"
+#include "pkbarrier/trajectory.h"
 
 namespace pkbarrier {
 
@@ -68,57 +70,13 @@ struct BackwardOptions {
   bool IsValid(std::string* error) const;
 };
 
-enum class EventKind {
-  kPursuerSwitch,      // λ3 = 0: P's arc flips
-  kEvaderSwitch,       // λ4 = 0: E's arc flips
-  kQCrossing,          // q = 0
-  kLambda3Maximum,     // λ̇3 = 0 with λ3 at a maximum in backward time (the tangency search)
-  kLambda3Minimum,     // λ̇3 = 0 with λ3 at a minimum in backward time
-  kSingularArcEnter,
-  kSingularArcExit,
+// A CV trajectory (trajectory.h): its points carry the controls of their arc.
+struct CvPointControls {
+  double u_p = 0.0, u_e = 0.0;  // controls on the arc that reaches this point (±u_max or 0)
 };
-const char* EventKindToString(EventKind kind);
-
-struct TrajectoryPoint {
-  double t_s = 0.0;  // ≤ 0
-  State x;
-  Costate lambda;
-  double p_ft = 0.0, q_ft = 0.0;
-  double relative_heading_rad = 0.0;  // wrapped x3 − x4
-  double u_p = 0.0, u_e = 0.0;        // controls on the arc that reaches this point
-  double hamiltonian = 0.0;
-};
-
-struct TrajectoryEvent {
-  EventKind kind = EventKind::kPursuerSwitch;
-  TrajectoryPoint point;
-  int crossing_index = 0;  // kQCrossing / kLambda3Maximum: 1 for the first one
-};
-
-enum class Termination {
-  kHorizon,       // reached t = −horizon_s
-  kQCrossing,     // reached the requested q = 0 crossing
-  kLambda3Maximum,  // reached the requested maximum of λ3
-  kLeftBox,       // (p, q) left the domain box (status kOutOfDomain)
-  kSolverFailure,
-  kCancelled,
-};
-const char* TerminationToString(Termination termination);
-
-struct Trajectory {
-  Status status = Status::kOk;
-  Termination termination = Termination::kHorizon;
-  std::string message;
-  std::vector<TrajectoryPoint> samples;  // t_f first, decreasing t, final point last
-  std::vector<TrajectoryEvent> events;   // in the order met (decreasing t)
-  double max_abs_hamiltonian = 0.0;      // over samples and events
-  double max_abs_rotation_invariant = 0.0;
-  long steps = 0;  // CVODE one-step calls, all segments (internal steps + root returns)
-
-  const TrajectoryPoint& final_point() const { return samples.back(); }
-  // The k-th q = 0 crossing (1-based), or nullptr.
-  const TrajectoryEvent* QCrossing(int k) const;
-};
+using TrajectoryPoint = BasicTrajectoryPoint<State, Costate, CvPointControls>;
+using TrajectoryEvent = BasicTrajectoryEvent<TrajectoryPoint>;
+using Trajectory = BasicTrajectory<TrajectoryPoint>;
 
 // Integrates backward from (x(t_f), λ(t_f)) with the given initial arcs (those of
 // t_f⁻, see TerminalControls). Owns one SUNContext and one CVODE instance, reused

@@ -31,38 +31,6 @@ enum Root {
 
 }  // namespace
 
-const char* VvEventKindToString(VvEventKind kind) {
-  switch (kind) {
-    case VvEventKind::kPursuerSwitch: return "pursuer_switch";
-    case VvEventKind::kEvaderSwitch: return "evader_switch";
-    case VvEventKind::kPursuerLeavesBound: return "pursuer_leaves_bound";
-    case VvEventKind::kPursuerReachesBound: return "pursuer_reaches_bound";
-    case VvEventKind::kEvaderLeavesBound: return "evader_leaves_bound";
-    case VvEventKind::kEvaderReachesBound: return "evader_reaches_bound";
-    case VvEventKind::kPursuerCornerSpeed: return "pursuer_corner_speed";
-    case VvEventKind::kEvaderCornerSpeed: return "evader_corner_speed";
-    case VvEventKind::kQCrossing: return "q_crossing";
-    case VvEventKind::kLambda3Maximum: return "lambda3_maximum";
-    case VvEventKind::kLambda3Minimum: return "lambda3_minimum";
-    case VvEventKind::kSingularArcEnter: return "singular_arc_enter";
-    case VvEventKind::kSingularArcExit: return "singular_arc_exit";
-  }
-  return "unknown";
-}
-
-const char* VvTerminationToString(VvTermination t) {
-  switch (t) {
-    case VvTermination::kHorizon: return "horizon";
-    case VvTermination::kQCrossing: return "q_crossing";
-    case VvTermination::kLambda3Maximum: return "lambda3_maximum";
-    case VvTermination::kLeftBox: return "left_box";
-    case VvTermination::kSpeedOutOfRange: return "speed_out_of_range";
-    case VvTermination::kSolverFailure: return "solver_failure";
-    case VvTermination::kCancelled: return "cancelled";
-  }
-  return "unknown";
-}
-
 bool VvBackwardOptions::IsValid(std::string* error) const {
   if (!common.IsValid(error)) return false;
   if (!std::isfinite(atol_speed_ft_s) || atol_speed_ft_s <= 0.0) {
@@ -74,13 +42,6 @@ bool VvBackwardOptions::IsValid(std::string* error) const {
     return false;
   }
   return true;
-}
-
-const VvTrajectoryEvent* VvTrajectory::QCrossing(int k) const {
-  for (const VvTrajectoryEvent& e : events) {
-    if (e.kind == VvEventKind::kQCrossing && e.crossing_index == k) return &e;
-  }
-  return nullptr;
 }
 
 Controls VvTerminalControls(const VvGame& game, const VvState& x, const VvCostate& lambda) {
@@ -300,7 +261,7 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
     std::ostringstream os;
     os << "x5(t_f) = " << s[4] << " ft/s or x6(t_f) = " << s[5]
        << " ft/s is outside the model's speed range (min speed, Mach max_mach]";
-    out.Fail(VvTermination::kSpeedOutOfRange, Status::kOutOfDomain, os.str());
+    out.Fail(Termination::kSpeedOutOfRange, Status::kOutOfDomain, os.str());
     return traj;
   }
 
@@ -320,20 +281,20 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
           VvControlArc* arc;
           int upper, lower;
           bool capable;
-          VvEventKind switch_kind, leave_kind, reach_kind;
+          EventKind switch_kind, leave_kind, reach_kind;
         } players[] = {
             {&m.pursuer_arc, kPursuerUpper, kPursuerLower,
-             -l_now[4] > 0.0 && game.pursuer.DragConvexInControl(), VvEventKind::kPursuerSwitch,
-             VvEventKind::kPursuerLeavesBound, VvEventKind::kPursuerReachesBound},
+             -l_now[4] > 0.0 && game.pursuer.DragConvexInControl(), EventKind::kPursuerSwitch,
+             EventKind::kPursuerLeavesBound, EventKind::kPursuerReachesBound},
             {&m.evader_arc, kEvaderUpper, kEvaderLower, l_now[5] > 0.0 && game.evader.DragConvexInControl(),
-             VvEventKind::kEvaderSwitch, VvEventKind::kEvaderLeavesBound, VvEventKind::kEvaderReachesBound},
+             EventKind::kEvaderSwitch, EventKind::kEvaderLeavesBound, EventKind::kEvaderReachesBound},
         };
         for (PlayerArc& p : players) {
           const VvControlArc before = *p.arc;
           const VvControlArc after = Impl::NextArc(before, found[p.upper] != 0, found[p.lower] != 0, p.capable);
           if (after == before) continue;
           *p.arc = after;
-          const VvEventKind kind = before == VvControlArc::kInterior ? p.reach_kind
+          const EventKind kind = before == VvControlArc::kInterior ? p.reach_kind
                                    : after == VvControlArc::kInterior ? p.leave_kind
                                                                       : p.switch_kind;
           out.AddEvent(kind, out.MakePoint(t));
@@ -341,11 +302,11 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
         }
         if (found[kQ] != 0) out.QCrossing(t);
         if (found[kPursuerCorner] != 0) {
-          out.AddEvent(VvEventKind::kPursuerCornerSpeed, out.MakePoint(t));
+          out.AddEvent(EventKind::kPursuerCornerSpeed, out.MakePoint(t));
           reinit = true;  // u_max(V) and its slope jump: restart the multistep history
         }
         if (found[kEvaderCorner] != 0) {
-          out.AddEvent(VvEventKind::kEvaderCornerSpeed, out.MakePoint(t));
+          out.AddEvent(EventKind::kEvaderCornerSpeed, out.MakePoint(t));
           reinit = true;
         }
         out.LeftBox(t, found + kBoxPMin);
@@ -359,7 +320,7 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
           std::ostringstream os;
           os << kWhat[i - kPursuerSlow] << " (" << limit[i - kPursuerSlow] << " ft/s) at t = " << t
              << " s: the model is valid only within (min speed, Mach max_mach]";
-          out.Fail(VvTermination::kSpeedOutOfRange, Status::kOutOfDomain, os.str());
+          out.Fail(Termination::kSpeedOutOfRange, Status::kOutOfDomain, os.str());
         }
         return reinit;
       },

@@ -25,14 +25,6 @@ const EndPoint* Nearest(const std::vector<EndPoint>& points, double theta) {
   return best;
 }
 
-// The first q = 0 crossing more than min_crossing_time_s before t_f.
-const VvTrajectoryEvent* DispersalCrossing(const VvTrajectory& tr, double min_time_s) {
-  for (const VvTrajectoryEvent& e : tr.events) {
-    if (e.kind == VvEventKind::kQCrossing && e.point.t_s < -min_time_s) return &e;
-  }
-  return nullptr;
-}
-
 struct Crossing {
   double psi = kNaN;
   double theta = kNaN;
@@ -158,7 +150,8 @@ VvDispersalResult FindVvDispersalPoint(const VvGame& game, const VvDispersalOpti
     ++result.trajectories_integrated;
     c.theta = ep->theta_rad;
     c.end_point = ep;
-    const VvTrajectoryEvent* e = DispersalCrossing(tr, options.min_crossing_time_s);
+    // The first crossing more than min_crossing_time_s before t_f.
+    const VvTrajectoryEvent* e = tr.FirstQCrossingBefore(-options.min_crossing_time_s);
     if (!e) return c;
     c.psi = e->point.relative_heading_rad;
     c.index = e->crossing_index;

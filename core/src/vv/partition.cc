@@ -17,14 +17,6 @@ std::string Ft(double v) {
   return os.str();
 }
 
-// The first q = 0 crossing more than min_time_s before t_f (vv/dispersal.cc's cut).
-const VvTrajectoryEvent* FirstCrossingAfter(const VvTrajectory& tr, double min_time_s) {
-  for (const VvTrajectoryEvent& e : tr.events) {
-    if (e.kind == VvEventKind::kQCrossing && e.point.t_s < -min_time_s) return &e;
-  }
-  return nullptr;
-}
-
 }  // namespace
 
 bool VvPartitionOptions::IsValid(std::string* error) const {
@@ -87,7 +79,8 @@ VvPartitionResult ComputeVvPartition(const VvGame& game, const VvPartitionOption
     const VvState x = ToVvState(ep.x, g.pursuer_speed_tf_ft_s, g.evader_speed_tf_ft_s);
     const VvTrajectory tr = integrator.Integrate(g, x, ToVvCostate(ep.lambda), ep.controls, o, cancel_only);
     ++result.trajectories_integrated;
-    const VvTrajectoryEvent* e = FirstCrossingAfter(tr, min_time);
+    // The first crossing more than min_time before t_f (vv/dispersal.cc's cut).
+    const VvTrajectoryEvent* e = tr.FirstQCrossingBefore(-min_time);
     if (!e) {
       if (tr.status == Status::kOutOfDomain) {
         ++result.trajectories_out_of_domain;

@@ -12,7 +12,7 @@
 // λ3 has an extremum, and where a speed leaves the model's validity (Mach > max_mach
 // at the altitude, or below the minimum speed): the integrator changes the arc or stops
 // there and restarts CVODE with CVodeReInit. Adams–Moulton with the fixed-point
-// nonlinear solver, as backward.h.
+// nonlinear solver, as backward.h; the trajectory speaks trajectory.h's vocabulary.
 #ifndef PKBARRIER_VV_BACKWARD_H_
 #define PKBARRIER_VV_BACKWARD_H_
 
@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "pkbarrier/backward.h"
+#include "pkbarrier/trajectory.h"
 #include "pkbarrier/vv/game.h"
 
 namespace pkbarrier {
@@ -41,68 +42,23 @@ struct VvBackwardOptions {
   bool IsValid(std::string* error) const;
 };
 
-enum class VvEventKind {
-  kPursuerSwitch,        // P's bang-bang switch between bounds (its H not concave in u_p there)
-  kEvaderSwitch,
-  kPursuerLeavesBound,   // a bound to the interior root of H_u = 0
-  kPursuerReachesBound,  // the interior root reaches ±u_max(V)
-  kEvaderLeavesBound,
-  kEvaderReachesBound,
-  kPursuerCornerSpeed,   // x5 crosses the corner speed (u_max(V) has a kink)
-  kEvaderCornerSpeed,
-  kQCrossing,
-  kLambda3Maximum,       // as in backward.h (the singular-arc search)
-  kLambda3Minimum,
-  kSingularArcEnter,
-  kSingularArcExit,
+// A VV trajectory (trajectory.h; its events may be any EventKind, its termination
+// kSpeedOutOfRange too): its points carry the controls with their arcs and the Mach
+// numbers, its summary the residual of H_u = 0 and the speed ranges.
+struct VvPointFields {
+  VvControls controls;                         // on the arc that reaches this point
+  double pursuer_mach = 0.0, evader_mach = 0.0;  // of x5, x6 at the altitude
 };
-const char* VvEventKindToString(VvEventKind kind);
-
-enum class VvTermination {
-  kHorizon,
-  kQCrossing,
-  kLambda3Maximum,
-  kLeftBox,          // status kOutOfDomain
-  kSpeedOutOfRange,  // status kOutOfDomain: a speed left (min speed, max_mach · a]
-  kSolverFailure,
-  kCancelled,
-};
-const char* VvTerminationToString(VvTermination termination);
-
-struct VvTrajectoryPoint {
-  double t_s = 0.0;  // ≤ 0
-  VvState x;
-  VvCostate lambda;
-  double p_ft = 0.0, q_ft = 0.0;
-  double relative_heading_rad = 0.0;  // wrapped x3 − x4
-  VvControls controls;                // on the arc that reaches this point
-  double hamiltonian = 0.0;
-  double pursuer_mach = 0.0, evader_mach = 0.0;
-};
-
-struct VvTrajectoryEvent {
-  VvEventKind kind = VvEventKind::kPursuerSwitch;
-  VvTrajectoryPoint point;
-  int crossing_index = 0;  // kQCrossing / kLambda3Maximum: 1 for the first one
-};
-
-struct VvTrajectory {
-  Status status = Status::kOk;
-  VvTermination termination = VvTermination::kHorizon;
-  std::string message;
-  std::vector<VvTrajectoryPoint> samples;  // t_f first, decreasing t, final point last
-  std::vector<VvTrajectoryEvent> events;   // in the order met
-  double max_abs_hamiltonian = 0.0;        // over samples and events
-  double max_abs_rotation_invariant = 0.0;
+using VvTrajectoryPoint = BasicTrajectoryPoint<VvState, VvCostate, VvPointFields>;
+using VvTrajectoryEvent = BasicTrajectoryEvent<VvTrajectoryPoint>;
+struct VvTrajectoryExtras {
   // max |H_u| / (|λ_ψ| g / V) over samples on interior arcs: ≈ 0 (H_u = 0 there).
   double max_interior_control_residual = 0.0;
+  // The speeds' extremes over samples and events, ft/s.
   double min_pursuer_speed_ft_s = 0.0, max_pursuer_speed_ft_s = 0.0;
   double min_evader_speed_ft_s = 0.0, max_evader_speed_ft_s = 0.0;
-  long steps = 0;
-
-  const VvTrajectoryPoint& final_point() const { return samples.back(); }
-  const VvTrajectoryEvent* QCrossing(int k) const;
 };
+using VvTrajectory = BasicTrajectory<VvTrajectoryPoint, VvTrajectoryExtras>;
 
 // The controls at t_f⁻ for a VV end point: λ5 = λ6 = 0 there, so they are the CV ones
 // (TerminalControls of endpoints.h) at the end speeds x5(t_f), x6(t_f).
