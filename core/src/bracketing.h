@@ -1,11 +1,14 @@
 // Private to core: the bracketing the ch. V searches (dispersal.cc: the tangency ν and
 // the switch time) and the VV ν search (vv/dispersal.cc) share: following an end-point
-// branch from one ν sample to the next, and the sign-change tests. Pure; thread-safe.
+// branch from one ν sample to the next (and to a refined ν), and the sign-change tests.
+// Pure; thread-safe.
 #ifndef PKBARRIER_CORE_SRC_BRACKETING_H_
 #define PKBARRIER_CORE_SRC_BRACKETING_H_
 
 #include <cmath>
 #include <vector>
+
+#include "pkbarrier/endpoints.h"
 
 namespace pkbarrier::detail {
 
@@ -26,6 +29,16 @@ const Sample* NextOnBranch(const std::vector<Sample>& column, double theta) {
     }
   }
   return b;
+}
+
+// The end point of `points` (those of one ν) whose contour angle is nearest `theta` (rad;
+// the first of equals): the branch a search follows as it refines ν. nullptr when empty.
+inline const EndPoint* NearestEndPoint(const std::vector<EndPoint>& points, double theta) {
+  const EndPoint* best = nullptr;
+  for (const EndPoint& ep : points) {
+    if (!best || std::abs(ep.theta_rad - theta) < std::abs(best->theta_rad - theta)) best = &ep;
+  }
+  return best;
 }
 
 // True when neighbouring samples f_a, f_b are both finite and of opposite sign.

@@ -24,14 +24,6 @@ std::string Num(double v) {
   return os.str();
 }
 
-const EndPoint* NearestEndPoint(const std::vector<EndPoint>& points, double theta) {
-  const EndPoint* best = nullptr;
-  for (const EndPoint& ep : points) {
-    if (!best || std::abs(ep.theta_rad - theta) < std::abs(best->theta_rad - theta)) best = &ep;
-  }
-  return best;
-}
-
 BackwardOptions SearchOptions(const DispersalOptions& options, double horizon_s) {
   BackwardOptions o = options.integration;
   o.horizon_s = horizon_s;
@@ -66,7 +58,7 @@ double FirstLambda3Maximum(const CvGame& game, double nu, double theta_hint,
                            const DispersalOptions& options, BackwardIntegrator* integrator,
                            SingularArcCandidate* candidate, std::string* failure) {
   const std::vector<EndPoint> points = EndPointsForNu(game, HalfPlane::kUpper, nu, options.end_points);
-  const EndPoint* ep = NearestEndPoint(points, theta_hint);
+  const EndPoint* ep = detail::NearestEndPoint(points, theta_hint);
   if (!ep) return kNaN;
   BackwardOptions o = SearchOptions(options, options.search_horizon_s);
   o.pursuer_switching = false;  // G is defined with P's arc held (smooth in ν)
@@ -95,7 +87,6 @@ double FirstLambda3Maximum(const CvGame& game, double nu, double theta_hint,
     candidate->kelley_ok = candidate->kelley_cosine < -1.0 + 1e-6;
   }
   return pt.lambda[2];
-  return kNaN;
 }
 
 DispersalResult FindDispersalPoint(const CvGame& game, const DispersalOptions& options,
@@ -147,7 +138,7 @@ DispersalResult FindDispersalPoint(const CvGame& game, const DispersalOptions& o
       SingularArcCandidate c;
       if (!r.converged || !std::isfinite(FirstLambda3Maximum(game, r.x, hint, options, &integrator, &c))) continue;
       const std::vector<EndPoint> eps = EndPointsForNu(game, HalfPlane::kUpper, r.x, options.end_points);
-      const EndPoint* ep = NearestEndPoint(eps, c.theta_rad);
+      const EndPoint* ep = detail::NearestEndPoint(eps, c.theta_rad);
       EndPoint classified = *ep;
       ClassifyEndPoint(game, options.end_points, &classified);
       c.end_point_spurious = classified.spurious;
@@ -178,7 +169,7 @@ DispersalResult FindDispersalPoint(const CvGame& game, const DispersalOptions& o
   result.arc = *chosen;
   {
     const std::vector<EndPoint> eps = EndPointsForNu(game, HalfPlane::kUpper, chosen->nu, options.end_points);
-    result.end_point = *NearestEndPoint(eps, chosen->theta_rad);
+    result.end_point = *detail::NearestEndPoint(eps, chosen->theta_rad);
     ClassifyEndPoint(game, options.end_points, &result.end_point);
   }
   const EndPoint& ep = result.end_point;

@@ -24,23 +24,32 @@ double BupResidual(const CvGame& game, double x1, double x2) {
          x2 * game.pursuer_speed_ft_s * game.evader_speed_ft_s / (game.gravity_ft_s2 * game.pursuer_u_max);
 }
 
-std::vector<double> PartitionOptions::DefaultBandNus() {
+std::vector<double> PartitionBandOptions::DefaultBandNus() {
   std::vector<double> nus;
   for (int i = 0; i <= 68; ++i) nus.push_back(-3.0 + 0.05 * i);
   return nus;
 }
 
-bool PartitionOptions::IsValid(std::string* error) const {
+bool PartitionBandOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
     if (error) *error = m;
     return false;
   };
-  if (!detail::BandNusValid(band_nus, error)) return false;
-  if (singular_family_samples < 0 || singular_family_samples > 10000) {
-    return fail("singular_family_samples must be within [0, 10000]");
+  if (band_nus.size() > 10000) return fail("band_nus must hold at most 10000 values");
+  for (double nu : band_nus) {
+    if (!std::isfinite(nu)) return fail("band_nus must be finite");
   }
   if (band_bins < 1 || band_bins > 10000) return fail("band_bins must be within [1, 10000]");
   if (!PositiveFinite(band_horizon_s)) return fail("band_horizon_s must be > 0");
+  return true;
+}
+
+bool PartitionOptions::IsValid(std::string* error) const {
+  if (!PartitionBandOptions::IsValid(error)) return false;
+  if (singular_family_samples < 0 || singular_family_samples > 10000) {
+    if (error) *error = "singular_family_samples must be within [0, 10000]";
+    return false;
+  }
   return dispersal.IsValid(error);
 }
 
@@ -83,10 +92,7 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
     cp.relative_heading_rad = c->point.relative_heading_rad;
     cp.t_s = c->point.t_s;
     cp.within_interval = cp.p_ft >= result.rear_p_ft && cp.p_ft <= result.front_p_ft;
-    result.crossings.push_back(cp);
-    cp.mirrored = true;
-    cp.relative_heading_rad = -cp.relative_heading_rad;
-    result.crossings.push_back(cp);
+    detail::AddWithMirror(cp, &result.crossings);
   };
   const std::size_t total = options.band_nus.size() + 2 * static_cast<std::size_t>(options.singular_family_samples);
   std::size_t done = 0;
@@ -162,13 +168,7 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
   result.band = detail::BandBins<HeadingBandBin>(result.crossings, result.rear_p_ft, result.front_p_ft,
                                                  options.band_bins, [](HeadingBandBin&, const CrossingPoint&, bool) {});
 
-  // The p–q projection (Fig 10): trajectory 1 from its end point to x_DS, the mirror
-  // back to its end point, and the contour arc through the front vertex.
-  for (const TrajectoryPoint& s : ds.trajectory.samples) result.projection.push_back({s.p_ft, s.q_ft});
-  for (auto it = ds.mirror.samples.rbegin(); it != ds.mirror.samples.rend(); ++it) {
-    result.projection.push_back({it->p_ft, it->q_ft});
-  }
-  detail::CloseProjectionOnContour(game.target, ds.end_point.theta_rad, &result.projection);
+  result.projection = detail::PqProjection(game.target, ds);  // Fig 10
   run.Progress(1.0);
   return result;
 }

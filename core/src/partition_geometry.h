@@ -1,28 +1,25 @@
-// What the CV (partition.cc) and VV (vv/partition.cc) partitions share: the rule of the
-// band's ν list, the heading band binned in p and the p–q projection closed along the
-// contour. Internal to core.
+// What the CV (partition.cc) and VV (vv/partition.cc) partitions share: a crossing with
+// its mirror, the heading band binned in p and the p–q projection closed along the
+// contour. Internal to core; pure, thread-safe.
 #ifndef PKBARRIER_CORE_SRC_PARTITION_GEOMETRY_H_
 #define PKBARRIER_CORE_SRC_PARTITION_GEOMETRY_H_
 
 #include <algorithm>
 #include <cmath>
-#include <string>
 #include <vector>
 
 #include "pkbarrier/partition.h"
 
 namespace pkbarrier::detail {
 
-// The rule of a band's ν list (PartitionOptions, VvPartitionOptions): at most 10000
-// finite values.
-inline bool BandNusValid(const std::vector<double>& nus, std::string* error) {
-  const char* rule = nullptr;
-  if (nus.size() > 10000) rule = "band_nus must hold at most 10000 values";
-  for (double nu : nus) {
-    if (!rule && !std::isfinite(nu)) rule = "band_nus must be finite";
-  }
-  if (rule && error) *error = rule;
-  return rule == nullptr;
+// Appends a computed crossing and its mirror image (p, −ψ; a VV crossing keeps its speeds,
+// vv/game.h VvMirrorState).
+template <class Crossing>
+void AddWithMirror(Crossing crossing, std::vector<Crossing>* crossings) {
+  crossings->push_back(crossing);
+  crossing.mirrored = true;
+  crossing.relative_heading_rad = -crossing.relative_heading_rad;
+  crossings->push_back(crossing);
 }
 
 // The band: `bins` equal bins in p over [lo, hi] (the last one ends exactly at hi); each
@@ -76,6 +73,20 @@ inline void CloseProjectionOnContour(const TerminalContour& target, double theta
     polygon->push_back({-a * std::cos(th), kk * a * std::sin(th)});
   }
   if (SignedArea2(*polygon) < 0.0) std::reverse(polygon->begin(), polygon->end());
+}
+
+// The p–q projection (Fig 10) of an x_DS result (a BasicDispersalResult, either game):
+// trajectory 1 from its end point to x_DS, the mirror back to its end point, and the
+// contour arc through the front vertex.
+template <class Dispersal>
+std::vector<PqPoint> PqProjection(const TerminalContour& target, const Dispersal& ds) {
+  std::vector<PqPoint> polygon;
+  for (const auto& s : ds.trajectory.samples) polygon.push_back({s.p_ft, s.q_ft});
+  for (auto it = ds.mirror.samples.rbegin(); it != ds.mirror.samples.rend(); ++it) {
+    polygon.push_back({it->p_ft, it->q_ft});
+  }
+  CloseProjectionOnContour(target, ds.end_point.theta_rad, &polygon);
+  return polygon;
 }
 
 }  // namespace pkbarrier::detail

@@ -71,22 +71,33 @@ struct DispersalPoint {
   State x;            // x(t0) on trajectory 1 (q(t_f) > 0)
 };
 
-struct DispersalResult {
+// What an x_DS result holds in either game (DispersalResult here, VvDispersalResult of
+// vv/dispersal.h): the status, the end point of trajectory 1, the two trajectories from t_f
+// to x_DS and their costates there, the influence functions ΔJ̄ = λ(t0)ᵀ Δx(t0) (C-20).
+// `Traj` is the game's trajectory (trajectory.h), `EBody` its E-body costate.
+template <class Traj, class EBody>
+struct BasicDispersalResult {
+  using CostateType = typename Traj::PointType::CostateType;
+
   Status status = Status::kOk;
   std::string message;
+  EndPoint end_point;               // trajectory 1's end point (q(t_f) > 0)
+  CostateType lambda_t0;            // trajectory 1, x frame
+  CostateType lambda_t0_mirror;     // trajectory 2 (the mirror), x frame
+  EBody lambda_t0_ebody;            // trajectory 1, (p, q, ψ) frame (VV: and the speeds)
+  EBody lambda_t0_ebody_mirror;
+  Traj trajectory;                  // t_f → x_DS, trajectory 1
+  Traj mirror;                      // t_f → x_DS, trajectory 2 (integrated, not mirrored)
+  int trajectories_integrated = 0;  // work done by the searches
+};
+
+// The ch. V result: the singular arc used, the switch time on it and x_DS.
+struct DispersalResult : BasicDispersalResult<Trajectory, EBodyCostate> {
   std::vector<SingularArcCandidate> candidates;  // every tangency found
   SingularArcCandidate arc;                      // the one used
-  EndPoint end_point;                            // trajectory 1's end point (q(t_f) > 0)
   double dwell_s = 0.0;                          // time on the singular arc
   int exit_sign = 0;                             // P's control leaving the arc, ±1
   DispersalPoint x_ds;
-  Costate lambda_t0;                 // trajectory 1, x frame
-  Costate lambda_t0_mirror;          // trajectory 2 (the mirror), x frame
-  EBodyCostate lambda_t0_ebody;      // trajectory 1, (p, q, ψ) frame
-  EBodyCostate lambda_t0_ebody_mirror;
-  Trajectory trajectory;             // t_f → x_DS, trajectory 1
-  Trajectory mirror;                 // t_f → x_DS, trajectory 2 (integrated, not mirrored)
-  int trajectories_integrated = 0;   // work done by the searches
 };
 
 // G(ν) of step 1 for the end point nearest `theta_hint_rad`; NaN where no maximum occurs

@@ -30,31 +30,46 @@ BupCircle ClassicalBupCircle(const CvGame& game);
 // LHS of (4-13) at (x1, x2): zero on the circle.
 double BupResidual(const CvGame& game, double x1_ft, double x2_ft);
 
-struct PartitionOptions {
-  DispersalOptions dispersal;
+// The band's settings, the same in both games (PartitionOptions, VvPartitionOptions of
+// vv/partition.h).
+struct PartitionBandOptions {
   // ν values of the end points whose trajectories trace the band (the thesis's range).
   std::vector<double> band_nus = DefaultBandNus();
-  // Singular-arc family: this many dwell samples in [0, dispersal.max_dwell_s] per sign.
-  int singular_family_samples = 41;
-  // Band resolution: crossings are binned in p with this many bins over [rear, front].
+  // Band resolution: crossings are binned in p with this many bins (over [rear, front] in
+  // the CV game; the VV range is in vv/partition.h).
   int band_bins = 40;
   // Backward horizon for the band trajectories, s.
   double band_horizon_s = 60.0;
 
   static std::vector<double> DefaultBandNus();  // −3 … 0.4 step 0.05
+  // band_nus: at most 10000 finite values; band_bins within [1, 10000]; band_horizon_s > 0.
   bool IsValid(std::string* error) const;
 };
 
-struct CrossingPoint {
+struct PartitionOptions : PartitionBandOptions {
+  DispersalOptions dispersal;
+  // Singular-arc family: this many dwell samples in [0, dispersal.max_dwell_s] per sign.
+  int singular_family_samples = 41;
+
+  bool IsValid(std::string* error) const;
+};
+
+// The first q = 0 crossing of a band trajectory: a starting point on the p axis whose
+// relative heading is on the band's edge. What both games record (CrossingPoint here,
+// VvCrossingPoint of vv/partition.h adds the speeds).
+struct PAxisCrossing {
   double p_ft = 0.0;
   double relative_heading_rad = 0.0;
-  double t_s = 0.0;            // time of the crossing (< 0)
-  double nu = 0.0;
+  double t_s = 0.0;              // time of the crossing (< 0)
+  double nu = 0.0;               // of the end point the trajectory starts from
   int branch = 0;
+  bool mirrored = false;         // the (p, −ψ) image of a computed crossing
+  bool within_interval = false;  // p in the p-axis interval [x_DS, x_PB] (VV: when it is bounded)
+};
+
+struct CrossingPoint : PAxisCrossing {
   bool from_singular_arc = false;
   double dwell_s = 0.0;        // singular family only
-  bool mirrored = false;       // the (p, −ψ) image of a computed crossing
-  bool within_interval = false;  // p in [rear_p_ft, front_p_ft]
 };
 
 struct HeadingBandBin {
@@ -68,18 +83,25 @@ struct PqPoint {
   double p_ft = 0.0, q_ft = 0.0;
 };
 
-struct PartitionResult {
+// What a p-axis partition holds in either game (PartitionResult here, VvPartitionResult of
+// vv/partition.h): the status, the x_DS result it starts from, the front end x_PB, the
+// crossings (each followed by its mirror), the band binned in p and the p–q projection.
+template <class Dispersal, class Crossing, class Bin>
+struct BasicPartitionResult {
   Status status = Status::kOk;
   std::string message;
-  DispersalResult dispersal;
-  double rear_p_ft = 0.0;   // x_DS
+  Dispersal dispersal;
   double front_p_ft = 0.0;  // x_PB = +a
-  std::vector<CrossingPoint> crossings;
-  int crossings_outside_interval = 0;  // the thesis claims none lie behind x_DS
-  std::vector<HeadingBandBin> band;
-  std::vector<PqPoint> projection;     // closed polygon, counter-clockwise
+  std::vector<Crossing> crossings;
+  int crossings_outside_interval = 0;  // computed ones (mirrors not counted)
+  std::vector<Bin> band;
+  std::vector<PqPoint> projection;  // closed polygon, counter-clockwise
+  int trajectories_integrated = 0;  // band trajectories (not the dispersal's)
+};
+
+struct PartitionResult : BasicPartitionResult<DispersalResult, CrossingPoint, HeadingBandBin> {
+  double rear_p_ft = 0.0;  // x_DS; the thesis claims no crossing lies behind it
   BupCircle bup;
-  int trajectories_integrated = 0;
 };
 
 // `dispersal` and `band_end_points`, when given, are reused instead of recomputed: they

@@ -17,14 +17,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // another crossing, not a zero.
 constexpr double kJumpRad = M_PI / 2.0;
 
-const EndPoint* Nearest(const std::vector<EndPoint>& points, double theta) {
-  const EndPoint* best = nullptr;
-  for (const EndPoint& ep : points) {
-    if (!best || std::abs(ep.theta_rad - theta) < std::abs(best->theta_rad - theta)) best = &ep;
-  }
-  return best;
-}
-
 struct Crossing {
   double psi = kNaN;
   double theta = kNaN;
@@ -140,7 +132,7 @@ VvDispersalResult FindVvDispersalPoint(const VvGame& game, const VvDispersalOpti
   auto crossing_at = [&](double nu, double theta_hint, std::vector<EndPoint>* store) {
     Crossing c;
     *store = EndPointsForNu(cv, HalfPlane::kUpper, nu, options.end_points);
-    const EndPoint* ep = Nearest(*store, theta_hint);
+    const EndPoint* ep = detail::NearestEndPoint(*store, theta_hint);
     if (!ep) return c;
     VvBackwardOptions o = search;
     // Enough crossings to pass the end point's own neighbourhood.

@@ -24,10 +24,8 @@ bool VvPartitionOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (!detail::BandNusValid(band_nus, error)) return false;
+  if (!PartitionBandOptions::IsValid(error)) return false;
   if (end_speeds.size() > 1000) return fail("end_speeds must hold at most 1000 pairs");
-  if (band_bins < 1 || band_bins > 10000) return fail("band_bins must be within [1, 10000]");
-  if (!std::isfinite(band_horizon_s) || band_horizon_s <= 0.0) return fail("band_horizon_s must be > 0");
   if (!std::isfinite(band_sample_spacing_s) || band_sample_spacing_s < 0.0) {
     return fail("band_sample_spacing_s must be finite and >= 0");
   }
@@ -104,10 +102,7 @@ VvPartitionResult ComputeVvPartition(const VvGame& game, const VvPartitionOption
     cp.max_abs_hamiltonian = tr.max_abs_hamiltonian;
     cp.ahead_of_x_ds = cp.p_ft >= result.x_ds_p_ft;
     cp.within_interval = result.interval_bounded_by_x_ds && cp.p_ft >= result.x_ds_p_ft && cp.p_ft <= result.front_p_ft;
-    result.crossings.push_back(cp);
-    cp.mirrored = true;  // the mirror keeps the speeds (vv/game.h, VvMirrorState)
-    cp.relative_heading_rad = -cp.relative_heading_rad;
-    result.crossings.push_back(cp);
+    detail::AddWithMirror(cp, &result.crossings);
   };
   auto cancelled = [&]() {
     if (!run.Cancelled()) return false;
@@ -183,12 +178,7 @@ VvPartitionResult ComputeVvPartition(const VvGame& game, const VvPartitionOption
   if (result.interval_bounded_by_x_ds) {
     msg << "the p-axis interval is [x_DS, x_PB]; " << result.crossings_outside_interval << " of " << computed
         << " crossings lie outside it";
-    // The p–q projection (Fig 10), closed as the CV one (partition.h).
-    for (const VvTrajectoryPoint& s : ds.trajectory.samples) result.projection.push_back({s.p_ft, s.q_ft});
-    for (auto it = ds.mirror.samples.rbegin(); it != ds.mirror.samples.rend(); ++it) {
-      result.projection.push_back({it->p_ft, it->q_ft});
-    }
-    detail::CloseProjectionOnContour(game.target, ds.end_point.theta_rad, &result.projection);
+    result.projection = detail::PqProjection(game.target, ds);  // Fig 10, as the CV one
   } else {
     msg << "no p-axis interval is bounded by x_DS and no p-q projection is drawn; ";
     if (computed > 0) {

@@ -70,25 +70,17 @@ struct VvDispersalCandidate {
   bool end_point_spurious = false;
 };
 
-struct VvDispersalResult {
-  Status status = Status::kOk;
-  std::string message;
+// The VV result: the fields of every x_DS result (dispersal.h: end point, trajectories,
+// λ(t0) — here with λ5, λ6, the speed influence functions) and how it was found.
+struct VvDispersalResult : BasicDispersalResult<VvTrajectory, VvEBodyCostate> {
   VvDispersalMethod method = VvDispersalMethod::kNuSearch;
   DispersalResult singular_arc;                  // kSingularArc: the ch. V search's result
   std::vector<VvDispersalCandidate> candidates;  // kNuSearch: every root of F
-  double nu = 0.0;
-  EndPoint end_point;  // trajectory 1's end point (q(t_f) > 0), at the end speeds
+  double nu = 0.0;                               // of the end point (at the end speeds)
   double t0_s = 0.0;
   double p_ft = 0.0, q_ft = 0.0;
   double relative_heading_rad = 0.0;
-  VvState x_ds;                       // x(t0) on trajectory 1
-  VvCostate lambda_t0;                // trajectory 1, x frame: the influence functions (C-20)
-  VvCostate lambda_t0_mirror;         // trajectory 2
-  VvEBodyCostate lambda_t0_ebody;     // trajectory 1 in (p, q, ψ) and the speeds
-  VvEBodyCostate lambda_t0_ebody_mirror;
-  VvTrajectory trajectory;            // t_f → x_DS, trajectory 1
-  VvTrajectory mirror;                // t_f → x_DS, trajectory 2 (integrated, not mirrored)
-  int trajectories_integrated = 0;
+  VvState x_ds;  // x(t0) on trajectory 1
 };
 
 // Chooses the method from the game (kSingularArc iff neither player has speed dynamics

@@ -42,17 +42,13 @@ struct VvEndSpeeds {
   double evader_ft_s = 0.0;
 };
 
-struct VvPartitionOptions {
+// The band's ν list, bins and horizon as in the CV game (PartitionBandOptions, with its
+// defaults); the bins cover the range of the header comment.
+struct VvPartitionOptions : PartitionBandOptions {
   VvDispersalOptions dispersal;
-  // ν values of the end points whose trajectories trace the band (the CV default).
-  std::vector<double> band_nus = PartitionOptions::DefaultBandNus();
   // The end-speed pairs whose end points trace the band; empty = the game's own pair
   // only. Each pair must be valid end speeds of the game (VvGame::IsValid).
   std::vector<VvEndSpeeds> end_speeds;
-  // Crossings are binned in p with this many bins (see the header comment for the range).
-  int band_bins = 40;
-  // Backward horizon for the band trajectories, s.
-  double band_horizon_s = 60.0;
   // Dense output of the band trajectories (their max |H| covers these samples), s;
   // 0 = t_f, the events and the final point only.
   double band_sample_spacing_s = 0.0;
@@ -60,20 +56,14 @@ struct VvPartitionOptions {
   bool IsValid(std::string* error) const;
 };
 
-struct VvCrossingPoint {
-  double p_ft = 0.0;
-  double relative_heading_rad = 0.0;
+// A VV crossing (t_s < −min_crossing_time_s): the 4-D starting point (p, ψ, V_p, V_e).
+struct VvCrossingPoint : PAxisCrossing {
   double pursuer_speed_ft_s = 0.0;  // x5 at the crossing
-  double evader_speed_ft_s = 0.0;   // x6
-  double t_s = 0.0;                 // time of the crossing (< −min_crossing_time_s)
-  double nu = 0.0;
-  int branch = 0;
+  double evader_speed_ft_s = 0.0;   // x6 (the mirror keeps both)
   VvEndSpeeds end_speeds;           // x5, x6 at t_f of its end point
   double hamiltonian = 0.0;         // H at the crossing
   double max_abs_hamiltonian = 0.0; // of its trajectory (samples and events)
-  bool mirrored = false;            // the (p, −ψ, V_p, V_e) image of a computed crossing
   bool ahead_of_x_ds = false;       // p ≥ x_DS
-  bool within_interval = false;     // interval_bounded_by_x_ds and p in [x_DS, x_PB]
 };
 
 struct VvHeadingBandBin : HeadingBandBin {
@@ -81,30 +71,22 @@ struct VvHeadingBandBin : HeadingBandBin {
   double evader_speed_min_ft_s = 0.0, evader_speed_max_ft_s = 0.0;
 };
 
-struct VvPartitionResult {
-  Status status = Status::kOk;
-  std::string message;
-  VvDispersalResult dispersal;
+// The fields of every p-axis partition (partition.h; crossings_outside_interval and the
+// projection only when the interval is bounded) and the VV accounting.
+struct VvPartitionResult : BasicPartitionResult<VvDispersalResult, VvCrossingPoint, VvHeadingBandBin> {
   double x_ds_p_ft = 0.0;
-  double front_p_ft = 0.0;  // x_PB = +a
   // x_DS ≤ x_PB: the p-axis interval [x_DS, x_PB] of ch. V. Otherwise no interval is
   // claimed and band_p_* is the range of the crossings.
   bool interval_bounded_by_x_ds = false;
   double band_p_min_ft = 0.0, band_p_max_ft = 0.0;  // the binned p range
-  std::vector<VvCrossingPoint> crossings;           // each followed by its mirror
-  // Computed crossings (mirrors not counted) behind (p < x_DS) and ahead of x_DS, and,
-  // when the interval is bounded, outside [x_DS, x_PB].
+  // Computed crossings (mirrors not counted) behind (p < x_DS) and ahead of x_DS.
   int crossings_behind_x_ds = 0;
   int crossings_ahead_of_x_ds = 0;
-  int crossings_outside_interval = 0;
   // Band trajectories without a point: left the speed validity (or the domain) before
   // crossing; reached the horizon without crossing; failed in the solver.
   int trajectories_out_of_domain = 0;
   int trajectories_without_crossing = 0;
   int trajectories_failed = 0;
-  std::vector<VvHeadingBandBin> band;
-  std::vector<PqPoint> projection;  // closed, counter-clockwise; empty unless bounded
-  int trajectories_integrated = 0;  // band trajectories (not the dispersal's)
 };
 
 // `dispersal` and `band_end_points`, when given, are reused instead of recomputed: they
