@@ -72,23 +72,13 @@ bool BackwardOptions::IsValid(std::string* error) const {
   return true;
 }
 
-struct BackwardIntegrator::Impl {
+struct BackwardIntegrator::Impl : detail::BackwardModelCommon {
   detail::CvodeSession session{kDim, kNumRoots, &Impl::Rhs, &Impl::Roots, this};
 
   // The arc the right-hand side reads (set between segments only).
   const CvGame* game = nullptr;
-  double lambda1 = 0.0, lambda2 = 0.0;
   PursuerArc pursuer_arc = PursuerArc::kPositive;
   double evader_sign = 1.0;
-  bool pursuer_switching = true;
-  // Whether the λ3 root may switch P's arc now. Disarmed before a planned singular arc
-  // (the tangency search established λ3 < 0 up to the tangency; the graze itself is
-  // not a switch) and after leaving one until λ3's next extremum: λ3 leaves zero like
-  // −|(λ1, λ2)| g u_p τ²/2 (consistent with u_p, SPEC §4) and is monotone until λ̇3 = 0,
-  // so it cannot cross zero before then; arming earlier would switch on round-off.
-  bool pursuer_root_armed = true;
-  PqBox box;
-  bool has_box = false;
 
   double PursuerControl() const {
     switch (pursuer_arc) {
@@ -125,11 +115,8 @@ struct BackwardIntegrator::Impl {
     gout[0] = bang && self->pursuer_switching && self->pursuer_root_armed ? s[4] : 1.0;
     gout[1] = s[5];
     gout[2] = pq.q_ft;
-    gout[3] = bang ? self->lambda1 * std::sin(s[2]) - self->lambda2 * std::cos(s[2]) : 1.0;
-    gout[4] = self->has_box ? pq.p_ft - self->box.p_min_ft : 1.0;
-    gout[5] = self->has_box ? self->box.p_max_ft - pq.p_ft : 1.0;
-    gout[6] = self->has_box ? pq.q_ft - self->box.q_min_ft : 1.0;
-    gout[7] = self->has_box ? self->box.q_max_ft - pq.q_ft : 1.0;
+    gout[3] = bang ? self->Lambda3Rate(s[2]) : 1.0;
+    self->BoxRoots(pq, gout + 4);
     return 0;
   }
 
@@ -181,21 +168,15 @@ Trajectory BackwardIntegrator::Integrate(const CvGame& game, const State& x_tf,
   detail::CvodeSession& cv = m.session;
   m.game = &game;
   cv.Begin(run);
-  m.pursuer_switching = options.pursuer_switching;
-  m.has_box = options.box.has_value();
-  if (m.has_box) m.box = *options.box;
   m.pursuer_arc = controls_tf.pursuer < 0.0 ? PursuerArc::kNegative : PursuerArc::kPositive;
   m.evader_sign = controls_tf.evader < 0.0 ? -1.0 : 1.0;
 
   realtype* s = cv.state();
   realtype* tol = cv.abstol();
   for (int i = 0; i < 4; ++i) s[i] = x_tf[i];
-  m.lambda1 = lambda_tf[0];
-  m.lambda2 = lambda_tf[1];
   s[4] = lambda_tf[2];
   s[5] = lambda_tf[3];
-  tol[0] = tol[1] = options.atol_position_ft;
-  tol[2] = tol[3] = options.atol_heading_rad;
+  m.Configure(options, lambda_tf[0], lambda_tf[1], tol);
   for (int i = 4; i < kDim; ++i) tol[i] = options.atol_costate;
 
   Trajectory traj;
@@ -206,9 +187,7 @@ Trajectory BackwardIntegrator::Integrate(const CvGame& game, const State& x_tf,
         bool reinit = false;
         if (found[3] != 0) {
           const TrajectoryPoint pt = out.MakePoint(t);
-          // d²λ3/dτ² in backward time τ = −t is g u_p (λ1 cos x3 + λ2 sin x3): < 0 at a maximum.
-          reinit = out.Lambda3Extremum(
-              pt, game.gravity_ft_s2 * pt.u_p * (m.lambda1 * std::cos(s[2]) + m.lambda2 * std::sin(s[2])));
+          reinit = out.Lambda3Extremum(pt, m.Lambda3Curvature(game.gravity_ft_s2, pt.u_p, s[2]));
         }
         if (found[0] != 0) {
           out.AddEvent(EventKind::kPursuerSwitch, out.MakePoint(t));

@@ -2,16 +2,17 @@
 // (backward.cc, vv/backward.cc): one SUNContext with an Adams–Moulton CVODE instance and
 // its fixed-point nonlinear solver, the state, dense-output and tolerance vectors, the
 // error handler, lean serial N_Vector operations, the schedule of a planned singular arc
-// (SPEC §4: enter at t_s, dwell Δ, exit), and the step loop with its bookkeeping
-// (BackwardRun).
+// (SPEC §4: enter at t_s, dwell Δ, exit), what the two models share (BackwardModelCommon),
+// and the step loop with its bookkeeping (BackwardRun).
 //
 // Thread-safety: a CvodeSession is used by one thread at a time (it is an integrator's
-// workspace); SingularArcSchedule is a plain value; a BackwardRun is one integration's
-// local state.
+// workspace); SingularArcSchedule and BackwardModelCommon are plain values; a BackwardRun
+// is one integration's local state.
 #ifndef PKBARRIER_CORE_SRC_CVODE_SESSION_H_
 #define PKBARRIER_CORE_SRC_CVODE_SESSION_H_
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -22,7 +23,7 @@
 #include <sundials/sundials_context.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
-#include "pkbarrier/backward.h"  // SingularArcPlan
+#include "pkbarrier/backward.h"  // BackwardOptions, SingularArcPlan
 #include "pkbarrier/run_context.h"
 #include "pkbarrier/status.h"
 #include "pkbarrier/trajectory.h"
@@ -106,6 +107,50 @@ class SingularArcSchedule {
   bool planned_ = false;
   double t_end_ = 0.0, t_enter_ = 0.0, t_exit_ = 0.0;
   int stage_ = 2;  // 0: before the arc, 1: on it, 2: after it (or no plan)
+};
+
+// What the two integrators' models (their Impl) share besides the step loop: λ1, λ2
+// (constant along every extremal, 5-2 / 6-2, so parameters of the right-hand side, not
+// integrated), P's switching flags, the domain box, and the root functions and λ3 terms
+// the two games write alike. Set between segments only; read by the root functions.
+struct BackwardModelCommon {
+  double lambda1 = 0.0, lambda2 = 0.0;
+  bool pursuer_switching = true;
+  // Whether the λ3 root may switch P's arc now. Disarmed before a planned singular arc
+  // (the tangency search established λ3 < 0 up to the tangency; the graze itself is
+  // not a switch) and after leaving one until λ3's next extremum: λ3 leaves zero like
+  // −|(λ1, λ2)| g u_p τ²/2 (consistent with u_p, SPEC §4) and is monotone until λ̇3 = 0,
+  // so it cannot cross zero before then; arming earlier would switch on round-off.
+  bool pursuer_root_armed = true;
+  PqBox box;
+  bool has_box = false;
+
+  // Per integration: P's switching and the box of `options`, λ1 and λ2 of λ(t_f), and
+  // the absolute tolerances of x1..x4 at abstol[0..3] (positions, then headings).
+  void Configure(const BackwardOptions& options, double lambda1_tf, double lambda2_tf, realtype* abstol) {
+    pursuer_switching = options.pursuer_switching;
+    has_box = options.box.has_value();
+    if (has_box) box = *options.box;
+    lambda1 = lambda1_tf;
+    lambda2 = lambda2_tf;
+    abstol[0] = abstol[1] = options.atol_position_ft;
+    abstol[2] = abstol[3] = options.atol_heading_rad;
+  }
+  // The box roots at the E-body position pq into gout[0..3] (p_min, p_max, q_min, q_max;
+  // > 0 inside, ft), 1 without a box.
+  void BoxRoots(const EBodyPosition& pq, realtype* gout) const {
+    gout[0] = has_box ? pq.p_ft - box.p_min_ft : 1.0;
+    gout[1] = has_box ? box.p_max_ft - pq.p_ft : 1.0;
+    gout[2] = has_box ? pq.q_ft - box.q_min_ft : 1.0;
+    gout[3] = has_box ? box.q_max_ft - pq.q_ft : 1.0;
+  }
+  // λ̇3 / V_p = λ1 sin x3 − λ2 cos x3 (5-2; VV: λ̇3 / x5), the root of λ3's extrema.
+  double Lambda3Rate(double x3) const { return lambda1 * std::sin(x3) - lambda2 * std::cos(x3); }
+  // d²λ3/dτ² in backward time τ = −t at λ̇3 = 0: g u_p (λ1 cos x3 + λ2 sin x3), < 0 at a
+  // maximum (BackwardRun::Lambda3Extremum's curvature).
+  double Lambda3Curvature(double gravity_ft_s2, double u_p, double x3) const {
+    return gravity_ft_s2 * u_p * (lambda1 * std::cos(x3) + lambda2 * std::sin(x3));
+  }
 };
 
 // A guard against chattering switches: no optimal trajectory here has this many events.

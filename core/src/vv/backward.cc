@@ -53,20 +53,13 @@ Controls VvTerminalControls(const VvGame& game, const VvState& x, const VvCostat
   return TerminalControls(cv, x.head<4>(), lambda.head<4>());
 }
 
-struct VvBackwardIntegrator::Impl {
+struct VvBackwardIntegrator::Impl : detail::BackwardModelCommon {
   detail::CvodeSession session{kDim, kNumRoots, &Impl::Rhs, &Impl::Roots, this};
 
   // What the right-hand side and the root functions read (set between segments only).
   const VvGame* game = nullptr;
-  double lambda1 = 0.0, lambda2 = 0.0;
   VvControlArc pursuer_arc = VvControlArc::kUpper;
   VvControlArc evader_arc = VvControlArc::kUpper;
-  bool pursuer_switching = true;
-  // As in backward.cc: disarmed before a planned singular arc and after leaving one
-  // until λ3's next extremum (λ3 leaves zero monotonically until then).
-  bool pursuer_root_armed = true;
-  PqBox box;
-  bool has_box = false;
   double pursuer_min_speed = 0.0, pursuer_max_speed = 0.0;
   double evader_min_speed = 0.0, evader_max_speed = 0.0;
   double pursuer_corner = 0.0, evader_corner = 0.0;
@@ -120,11 +113,8 @@ struct VvBackwardIntegrator::Impl {
     gout[kEvaderLower] = m.evader_lower;
     const EBodyPosition pq = ToEBody(self->game->target.model, s[0], s[1], s[3]);
     gout[kQ] = pq.q_ft;
-    gout[kLambda3Rate] = singular ? 1.0 : self->lambda1 * std::sin(s[2]) - self->lambda2 * std::cos(s[2]);
-    gout[kBoxPMin] = self->has_box ? pq.p_ft - self->box.p_min_ft : 1.0;
-    gout[kBoxPMax] = self->has_box ? self->box.p_max_ft - pq.p_ft : 1.0;
-    gout[kBoxQMin] = self->has_box ? pq.q_ft - self->box.q_min_ft : 1.0;
-    gout[kBoxQMax] = self->has_box ? self->box.q_max_ft - pq.q_ft : 1.0;
+    gout[kLambda3Rate] = singular ? 1.0 : self->Lambda3Rate(s[2]);
+    self->BoxRoots(pq, gout + kBoxPMin);
     gout[kPursuerSlow] = s[4] - self->pursuer_min_speed;
     gout[kPursuerFast] = self->pursuer_max_speed - s[4];
     gout[kEvaderSlow] = s[5] - self->evader_min_speed;
@@ -222,9 +212,6 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
   detail::CvodeSession& cv = m.session;
   m.game = &game;
   cv.Begin(run);
-  m.pursuer_switching = common.pursuer_switching;
-  m.has_box = common.box.has_value();
-  if (m.has_box) m.box = *common.box;
   m.pursuer_arc = controls_tf.pursuer < 0.0 ? VvControlArc::kLower : VvControlArc::kUpper;
   m.evader_arc = controls_tf.evader < 0.0 ? VvControlArc::kLower : VvControlArc::kUpper;
   auto min_speed = [&](const VvPlayer& p) {
@@ -242,11 +229,8 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
   realtype* s = cv.state();
   realtype* tol = cv.abstol();
   for (int i = 0; i < 6; ++i) s[i] = x_tf[i];
-  m.lambda1 = lambda_tf[0];
-  m.lambda2 = lambda_tf[1];
   for (int i = 0; i < 4; ++i) s[6 + i] = lambda_tf[2 + i];
-  tol[0] = tol[1] = common.atol_position_ft;
-  tol[2] = tol[3] = common.atol_heading_rad;
+  m.Configure(common, lambda_tf[0], lambda_tf[1], tol);
   tol[4] = tol[5] = options.atol_speed_ft_s;
   for (int i = 6; i < kDim; ++i) tol[i] = common.atol_costate;
 
@@ -271,9 +255,7 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
         const VvCostate l_now = m.L(s);
         if (found[kLambda3Rate] != 0) {
           const VvTrajectoryPoint pt = out.MakePoint(t);
-          // d²λ3/dτ² = g u_p (λ1 cos x3 + λ2 sin x3) at λ̇3 = 0, as in backward.cc.
-          reinit = out.Lambda3Extremum(pt, game.gravity_ft_s2 * pt.controls.pursuer *
-                                               (m.lambda1 * std::cos(s[2]) + m.lambda2 * std::sin(s[2])));
+          reinit = out.Lambda3Extremum(pt, m.Lambda3Curvature(game.gravity_ft_s2, pt.controls.pursuer, s[2]));
         }
         // Arc changes. The interior is reachable only where the player's H is strictly
         // concave (P: convex) in its control: κ = s λ_V > 0 with convex drag.
