@@ -26,6 +26,8 @@ add_library(pkbarrier_core
   src/levelset/numerical_hamiltonian.cc
   src/levelset/time_integration.cc
   src/levelset/slab_pool.cc
+  src/levelset/level_set_options.cc
+  src/levelset/lax_friedrichs_rhs.cc
   src/levelset/level_set_solver.cc
   src/capture/capture_target.cc
   src/capture/capture_region.cc
@@ -44,7 +46,7 @@ target_compile_features(pkbarrier_core PUBLIC cxx_std_17)
 # that every clone rounds as the baseline does: the same results on every machine.
 set_source_files_properties(
   src/levelset/derivatives.cc src/levelset/cv_game_hamiltonian.cc src/levelset/vv_game_hamiltonian.cc
-  src/levelset/level_set_solver.cc
+  src/levelset/lax_friedrichs_rhs.cc src/levelset/level_set_solver.cc
   PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(pkbarrier_core
   PUBLIC Eigen3::Eigen
