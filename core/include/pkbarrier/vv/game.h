@@ -128,9 +128,8 @@ VvCostate ToVvCostate(const Costate& lambda);
 enum class VvControlArc { kUpper, kLower, kInterior, kSingular };
 const char* VvControlArcToString(VvControlArc arc);
 
-struct VvControls {
-  double pursuer = 0.0;
-  double evader = 0.0;
+// The players' controls u_p, u_e (game.h's Controls) and the arcs they are flown on.
+struct VvControls : Controls {
   VvControlArc pursuer_arc = VvControlArc::kUpper;
   VvControlArc evader_arc = VvControlArc::kUpper;
 };
