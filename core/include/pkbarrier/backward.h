@@ -71,10 +71,10 @@ struct BackwardOptions {
 };
 
 // A CV trajectory (trajectory.h): its points carry the controls of their arc.
-struct CvPointControls {
+struct CvPointFields {
   double u_p = 0.0, u_e = 0.0;  // controls on the arc that reaches this point (±u_max or 0)
 };
-using TrajectoryPoint = BasicTrajectoryPoint<State, Costate, CvPointControls>;
+using TrajectoryPoint = BasicTrajectoryPoint<State, Costate, CvPointFields>;
 using TrajectoryEvent = BasicTrajectoryEvent<TrajectoryPoint>;
 using Trajectory = BasicTrajectory<TrajectoryPoint>;
 

@@ -46,7 +46,7 @@ struct VvBackwardOptions {
 // kSpeedOutOfRange too): its points carry the controls with their arcs and the Mach
 // numbers, its summary the residual of H_u = 0 and the speed ranges.
 struct VvPointFields {
-  VvControls controls;                         // on the arc that reaches this point
+  VvControls controls;                           // on the arc that reaches this point
   double pursuer_mach = 0.0, evader_mach = 0.0;  // of x5, x6 at the altitude
 };
 using VvTrajectoryPoint = BasicTrajectoryPoint<VvState, VvCostate, VvPointFields>;
