@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "pkbarrier/vv_dispersal.h"
+#include "pkbarrier/vv/dispersal.h"
 
 namespace pkbarrier::api::options {
 namespace {

@@ -121,11 +121,6 @@ json EndPointJson(const CvGame& game, const EndPoint& ep) {
             {"pk_increases", ep.forward.pk_increases}}}};
 }
 
-const char* ToString(EventKind kind) { return EventKindToString(kind); }
-const char* ToString(VvEventKind kind) { return VvEventKindToString(kind); }
-const char* ToString(Termination t) { return TerminationToString(t); }
-const char* ToString(VvTermination t) { return VvTerminationToString(t); }
-
 void AddModelFields(const TrajectoryPoint& s, json* j) {
   (*j)["u_p"] = N(s.u_p, "sample.u_p");
   (*j)["u_e"] = N(s.u_e, "sample.u_e");

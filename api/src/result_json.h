@@ -13,8 +13,8 @@
 #include "pkbarrier/dispersal.h"
 #include "pkbarrier/endpoints.h"
 #include "pkbarrier/partition.h"
-#include "pkbarrier/vv_backward.h"
-#include "pkbarrier/vv_game.h"
+#include "pkbarrier/vv/backward.h"
+#include "pkbarrier/vv/game.h"
 #include "pkbarrier/api/json_output.h"
 #include "pkbarrier/api/request.h"
 
@@ -31,17 +31,14 @@ nlohmann::json LevelSetGameJson(const CvGame& terminal, const GameRequest& game)
 
 nlohmann::json EndPointJson(const CvGame& game, const EndPoint& end_point);
 
-// A sample's, event's and trajectory's fields; the model's own fields (VV: arcs, Mach
-// numbers, the interior-control residual and the speed range) come from AddModelFields,
-// written where they always stood (fields are checked for finiteness in order).
+// A sample's, event's and trajectory's fields (one vocabulary, trajectory.h); the model's own
+// fields (VV: arcs, Mach numbers, the interior-control residual and the speed range) come
+// from AddModelFields, written where they always stood (fields are checked for finiteness in
+// order).
 void AddModelFields(const TrajectoryPoint& s, nlohmann::json* j);
 void AddModelFields(const VvTrajectoryPoint& s, nlohmann::json* j);
 void AddModelFields(const Trajectory& t, nlohmann::json* j);
 void AddModelFields(const VvTrajectory& t, nlohmann::json* j);
-const char* ToString(EventKind kind);
-const char* ToString(VvEventKind kind);
-const char* ToString(Termination t);
-const char* ToString(VvTermination t);
 
 template <class Point>
 nlohmann::json SampleJson(const Point& s) {
@@ -59,7 +56,7 @@ nlohmann::json SampleJson(const Point& s) {
 template <class Event>
 nlohmann::json EventJson(const Event& e) {
   const auto& s = e.point;
-  return {{"kind", ToString(e.kind)},
+  return {{"kind", EventKindToString(e.kind)},
           {"t_s", N(s.t_s, "event.t_s")},
           {"p_ft", N(s.p_ft, "event.p_ft")},
           {"q_ft", N(s.q_ft, "event.q_ft")},
@@ -76,7 +73,7 @@ nlohmann::json TrajectoryJson(const Traj& t) {
   for (const auto& s : t.samples) samples.push_back(SampleJson(s));
   for (const auto& e : t.events) events.push_back(EventJson(e));
   nlohmann::json j = {{"status", StatusToString(t.status)},
-                      {"termination", ToString(t.termination)},
+                      {"termination", TerminationToString(t.termination)},
                       {"message", t.message},
                       {"max_abs_hamiltonian", N(t.max_abs_hamiltonian, "trajectory.max_abs_hamiltonian")},
                       {"max_abs_rotation_invariant", N(t.max_abs_rotation_invariant, "trajectory.max_abs_rotation_invariant")}};

@@ -8,9 +8,9 @@
 #include "kinds.h"
 #include "pkbarrier/api/errors.h"
 #include "pkbarrier/capture/vv_capture_region.h"
-#include "pkbarrier/vv_backward.h"
-#include "pkbarrier/vv_dispersal.h"
-#include "pkbarrier/vv_partition.h"
+#include "pkbarrier/vv/backward.h"
+#include "pkbarrier/vv/dispersal.h"
+#include "pkbarrier/vv/partition.h"
 #include "result_json.h"
 
 namespace pkbarrier::api {

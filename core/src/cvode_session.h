@@ -1,17 +1,18 @@
 // Private to core: the CVODE machinery the CV and VV backward integrators share
-// (backward.cc, vv_backward.cc): one SUNContext with an Adams–Moulton CVODE instance and
+// (backward.cc, vv/backward.cc): one SUNContext with an Adams–Moulton CVODE instance and
 // its fixed-point nonlinear solver, the state, dense-output and tolerance vectors, the
 // error handler, lean serial N_Vector operations, the schedule of a planned singular arc
-// (SPEC §4: enter at t_s, dwell Δ, exit), and the step loop with its bookkeeping
-// (BackwardRun).
+// (SPEC §4: enter at t_s, dwell Δ, exit), what the two models share (BackwardModelCommon),
+// and the step loop with its bookkeeping (BackwardRun).
 //
 // Thread-safety: a CvodeSession is used by one thread at a time (it is an integrator's
-// workspace); SingularArcSchedule is a plain value; a BackwardRun is one integration's
-// local state.
+// workspace); SingularArcSchedule and BackwardModelCommon are plain values; a BackwardRun
+// is one integration's local state.
 #ifndef PKBARRIER_CORE_SRC_CVODE_SESSION_H_
 #define PKBARRIER_CORE_SRC_CVODE_SESSION_H_
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -22,9 +23,10 @@
 #include <sundials/sundials_context.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
-#include "pkbarrier/backward.h"  // SingularArcPlan
+#include "pkbarrier/backward.h"  // BackwardOptions, SingularArcPlan
 #include "pkbarrier/run_context.h"
 #include "pkbarrier/status.h"
+#include "pkbarrier/trajectory.h"
 
 namespace pkbarrier::detail {
 
@@ -107,12 +109,56 @@ class SingularArcSchedule {
   int stage_ = 2;  // 0: before the arc, 1: on it, 2: after it (or no plan)
 };
 
+// What the two integrators' models (their Impl) share besides the step loop: λ1, λ2
+// (constant along every extremal, 5-2 / 6-2, so parameters of the right-hand side, not
+// integrated), P's switching flags, the domain box, and the root functions and λ3 terms
+// the two games write alike. Set between segments only; read by the root functions.
+struct BackwardModelCommon {
+  double lambda1 = 0.0, lambda2 = 0.0;
+  bool pursuer_switching = true;
+  // Whether the λ3 root may switch P's arc now. Disarmed before a planned singular arc
+  // (the tangency search established λ3 < 0 up to the tangency; the graze itself is
+  // not a switch) and after leaving one until λ3's next extremum: λ3 leaves zero like
+  // −|(λ1, λ2)| g u_p τ²/2 (consistent with u_p, SPEC §4) and is monotone until λ̇3 = 0,
+  // so it cannot cross zero before then; arming earlier would switch on round-off.
+  bool pursuer_root_armed = true;
+  PqBox box;
+  bool has_box = false;
+
+  // Per integration: P's switching and the box of `options`, λ1 and λ2 of λ(t_f), and
+  // the absolute tolerances of x1..x4 at abstol[0..3] (positions, then headings).
+  void Configure(const BackwardOptions& options, double lambda1_tf, double lambda2_tf, realtype* abstol) {
+    pursuer_switching = options.pursuer_switching;
+    has_box = options.box.has_value();
+    if (has_box) box = *options.box;
+    lambda1 = lambda1_tf;
+    lambda2 = lambda2_tf;
+    abstol[0] = abstol[1] = options.atol_position_ft;
+    abstol[2] = abstol[3] = options.atol_heading_rad;
+  }
+  // The box roots at the E-body position pq into gout[0..3] (p_min, p_max, q_min, q_max;
+  // > 0 inside, ft), 1 without a box.
+  void BoxRoots(const EBodyPosition& pq, realtype* gout) const {
+    gout[0] = has_box ? pq.p_ft - box.p_min_ft : 1.0;
+    gout[1] = has_box ? box.p_max_ft - pq.p_ft : 1.0;
+    gout[2] = has_box ? pq.q_ft - box.q_min_ft : 1.0;
+    gout[3] = has_box ? box.q_max_ft - pq.q_ft : 1.0;
+  }
+  // λ̇3 / V_p = λ1 sin x3 − λ2 cos x3 (5-2; VV: λ̇3 / x5), the root of λ3's extrema.
+  double Lambda3Rate(double x3) const { return lambda1 * std::sin(x3) - lambda2 * std::cos(x3); }
+  // d²λ3/dτ² in backward time τ = −t at λ̇3 = 0: g u_p (λ1 cos x3 + λ2 sin x3), < 0 at a
+  // maximum (BackwardRun::Lambda3Extremum's curvature).
+  double Lambda3Curvature(double gravity_ft_s2, double u_p, double x3) const {
+    return gravity_ft_s2 * u_p * (lambda1 * std::cos(x3) + lambda2 * std::sin(x3));
+  }
+};
+
 // A guard against chattering switches: no optimal trajectory here has this many events.
 inline constexpr std::size_t kMaxBackwardEvents = 20000;
 
 // One backward integration from t = 0 to −horizon_s: the trajectory being filled and the
-// CVODE step loop both integrators share. `Traj` is Trajectory or VvTrajectory (their
-// samples, events, status, termination and message); `Model` is the integrator's Impl,
+// CVODE step loop both integrators share. `Traj` is Trajectory or VvTrajectory (a
+// BasicTrajectory of trajectory.h); `Model` is the integrator's Impl,
 // which provides
 //   Point MakePoint(double t, const realtype* s) const;   the trajectory point at state s
 //   void Record(const Point& pt, Traj* traj) const;       the running maxima (every point)
@@ -125,10 +171,7 @@ inline constexpr std::size_t kMaxBackwardEvents = 20000;
 template <class Traj, class Model>
 class BackwardRun {
  public:
-  using Point = typename decltype(Traj::samples)::value_type;
-  using Event = typename decltype(Traj::events)::value_type;
-  using Kind = decltype(Event::kind);
-  using Term = decltype(Traj::termination);
+  using Point = typename Traj::PointType;
 
   BackwardRun(CvodeSession& cv, Model& model, const BackwardOptions& options, const RunContext& run,
               Traj& traj)
@@ -161,11 +204,11 @@ class BackwardRun {
     double next_sample = spacing > 0.0 ? -spacing : t_end_ - 1.0;
     while (!done_) {
       if (run_.Cancelled()) {
-        Fail(Term::kCancelled, Status::kCancelled, "cancelled");
+        Fail(Termination::kCancelled, Status::kCancelled, "cancelled");
         break;
       }
       if (traj_.steps >= options_.max_steps) {
-        Fail(Term::kSolverFailure, Status::kSolverFailure,
+        Fail(Termination::kSolverFailure, Status::kSolverFailure,
              "step limit max_steps = " + std::to_string(options_.max_steps) + " reached at t = " +
                  std::to_string(t_) + " s");
         break;
@@ -174,7 +217,7 @@ class BackwardRun {
       const int flag = CVode(cv_.cvode(), t_end_, cv_.y(), &t_ret, CV_ONE_STEP);
       ++traj_.steps;
       if (flag < 0) {
-        Fail(Term::kSolverFailure, Status::kSolverFailure,
+        Fail(Termination::kSolverFailure, Status::kSolverFailure,
              std::string("CVODE failed at t = ") + std::to_string(t_) + " s: " + CVodeGetReturnFlagName(flag) +
                  (cv_.last_error().empty() ? "" : " — " + cv_.last_error()));
         break;
@@ -189,16 +232,16 @@ class BackwardRun {
       if (flag == CV_ROOT_RETURN) {
         const int* found = cv_.RootsFound();
         if (traj_.events.size() > kMaxBackwardEvents) {
-          Fail(Term::kSolverFailure, Status::kSolverFailure,
+          Fail(Termination::kSolverFailure, Status::kSolverFailure,
                "more than " + std::to_string(kMaxBackwardEvents) + " events: " + chatter);
           break;
         }
         const bool reinit = on_roots(t_, found);
         if (reinit && !done_) Restart(t_);
       } else if (flag == CV_TSTOP_RETURN) {
-        if (!AdvancePlan(t_)) Stop(Term::kHorizon);
+        if (!AdvancePlan(t_)) Stop(Termination::kHorizon);
       }
-      if (t_ <= t_end_ && !done_) Stop(Term::kHorizon);
+      if (t_ <= t_end_ && !done_) Stop(Termination::kHorizon);
       if (!done_ && options_.horizon_s > 0.0) run_.Progress(std::min(1.0, -t_ / options_.horizon_s));
     }
     if (traj_.samples.back().t_s != t_) AddSample(MakePoint(t_));
@@ -210,16 +253,16 @@ class BackwardRun {
     model_.Record(pt, &traj_);
     traj_.samples.push_back(pt);
   }
-  void AddEvent(Kind kind, const Point& pt, int index = 0) {
+  void AddEvent(EventKind kind, const Point& pt, int index = 0) {
     model_.Record(pt, &traj_);
     traj_.events.push_back({kind, pt, index});
   }
   // Ends the run with `termination` (status unchanged).
-  void Stop(Term termination) {
+  void Stop(Termination termination) {
     traj_.termination = termination;
     done_ = true;
   }
-  void Fail(Term termination, Status status, const std::string& message) {
+  void Fail(Termination termination, Status status, const std::string& message) {
     traj_.status = status;
     traj_.message = message;
     Stop(termination);
@@ -231,12 +274,12 @@ class BackwardRun {
   bool Lambda3Extremum(const Point& pt, double curvature) {
     if (curvature < 0.0) {
       ++lambda3_maxima_;
-      AddEvent(Kind::kLambda3Maximum, pt, lambda3_maxima_);
+      AddEvent(EventKind::kLambda3Maximum, pt, lambda3_maxima_);
       if (options_.stop_at_lambda3_maximum > 0 && lambda3_maxima_ >= options_.stop_at_lambda3_maximum) {
-        Stop(Term::kLambda3Maximum);
+        Stop(Termination::kLambda3Maximum);
       }
     } else {
-      AddEvent(Kind::kLambda3Minimum, pt);
+      AddEvent(EventKind::kLambda3Minimum, pt);
     }
     if (!model_.pursuer_root_armed && plan_.after_arc()) {
       model_.pursuer_root_armed = true;
@@ -247,8 +290,8 @@ class BackwardRun {
   // A q = 0 root at t: counted for stop_at_q_crossing.
   void QCrossing(double t) {
     ++q_crossings_;
-    AddEvent(Kind::kQCrossing, MakePoint(t), q_crossings_);
-    if (options_.stop_at_q_crossing > 0 && q_crossings_ >= options_.stop_at_q_crossing) Stop(Term::kQCrossing);
+    AddEvent(EventKind::kQCrossing, MakePoint(t), q_crossings_);
+    if (options_.stop_at_q_crossing > 0 && q_crossings_ >= options_.stop_at_q_crossing) Stop(Termination::kQCrossing);
   }
   // The box roots (box_found: p_min, p_max, q_min, q_max): the box is the analysis
   // domain, so outside it the result has no answer (kOutOfDomain).
@@ -257,7 +300,7 @@ class BackwardRun {
     for (int i = 0; i < 4 && !done_; ++i) {
       if (box_found[i] == 0) continue;
       const Point pt = MakePoint(t);
-      Fail(Term::kLeftBox, Status::kOutOfDomain,
+      Fail(Termination::kLeftBox, Status::kOutOfDomain,
            std::string("the trajectory left the (p, q) domain box through ") + kSides[i] + " at t = " +
                std::to_string(t) + " s (p = " + std::to_string(pt.p_ft) + " ft, q = " + std::to_string(pt.q_ft) +
                " ft)");
@@ -270,12 +313,12 @@ class BackwardRun {
   bool AdvancePlan(double t) {
     auto enter = [&](double t_now) {
       model_.EnterSingularArc(cv_.state());
-      AddEvent(Kind::kSingularArcEnter, MakePoint(t_now));
+      AddEvent(EventKind::kSingularArcEnter, MakePoint(t_now));
     };
     auto exit = [&](double t_now) {
       model_.ExitSingularArc(cv_.state(), options_.singular_arc->exit_sign);
       model_.pursuer_root_armed = false;
-      AddEvent(Kind::kSingularArcExit, MakePoint(t_now));
+      AddEvent(EventKind::kSingularArcExit, MakePoint(t_now));
     };
     return plan_.AdvanceAndApply(t, enter, exit, [&](double t_now) { Restart(t_now); });
   }

@@ -26,7 +26,7 @@
 #include "pkbarrier/levelset/level_set_solver.h"
 #include "pkbarrier/partition.h"
 #include "pkbarrier/target.h"
-#include "pkbarrier/vv_partition.h"
+#include "pkbarrier/vv/partition.h"
 
 namespace pkbarrier::api {
 

@@ -21,7 +21,7 @@
 #include "pkbarrier/capture/vv_capture_region.h"
 #include "pkbarrier/dispersal.h"
 #include "pkbarrier/endpoints.h"
-#include "pkbarrier/vv_dispersal.h"
+#include "pkbarrier/vv/dispersal.h"
 #include "pkbarrier/api/request.h"
 
 namespace pkbarrier::api {

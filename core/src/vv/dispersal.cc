@@ -1,4 +1,4 @@
-#include "pkbarrier/vv_dispersal.h"
+#include "pkbarrier/vv/dispersal.h"
 
 #include "bracketing.h"
 
@@ -16,22 +16,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // A sign change of the crossing heading larger than this is the ±π wrap or a jump to
 // another crossing, not a zero.
 constexpr double kJumpRad = M_PI / 2.0;
-
-const EndPoint* Nearest(const std::vector<EndPoint>& points, double theta) {
-  const EndPoint* best = nullptr;
-  for (const EndPoint& ep : points) {
-    if (!best || std::abs(ep.theta_rad - theta) < std::abs(best->theta_rad - theta)) best = &ep;
-  }
-  return best;
-}
-
-// The first q = 0 crossing more than min_crossing_time_s before t_f.
-const VvTrajectoryEvent* DispersalCrossing(const VvTrajectory& tr, double min_time_s) {
-  for (const VvTrajectoryEvent& e : tr.events) {
-    if (e.kind == VvEventKind::kQCrossing && e.point.t_s < -min_time_s) return &e;
-  }
-  return nullptr;
-}
 
 struct Crossing {
   double psi = kNaN;
@@ -148,7 +132,7 @@ VvDispersalResult FindVvDispersalPoint(const VvGame& game, const VvDispersalOpti
   auto crossing_at = [&](double nu, double theta_hint, std::vector<EndPoint>* store) {
     Crossing c;
     *store = EndPointsForNu(cv, HalfPlane::kUpper, nu, options.end_points);
-    const EndPoint* ep = Nearest(*store, theta_hint);
+    const EndPoint* ep = detail::NearestEndPoint(*store, theta_hint);
     if (!ep) return c;
     VvBackwardOptions o = search;
     // Enough crossings to pass the end point's own neighbourhood.
@@ -158,7 +142,8 @@ VvDispersalResult FindVvDispersalPoint(const VvGame& game, const VvDispersalOpti
     ++result.trajectories_integrated;
     c.theta = ep->theta_rad;
     c.end_point = ep;
-    const VvTrajectoryEvent* e = DispersalCrossing(tr, options.min_crossing_time_s);
+    // The first crossing more than min_crossing_time_s before t_f.
+    const VvTrajectoryEvent* e = tr.FirstQCrossingBefore(-options.min_crossing_time_s);
     if (!e) return c;
     c.psi = e->point.relative_heading_rad;
     c.index = e->crossing_index;

@@ -1,4 +1,4 @@
-#include "pkbarrier/vv_backward.h"
+#include "pkbarrier/vv/backward.h"
 
 #include <algorithm>
 #include <array>
@@ -31,38 +31,6 @@ enum Root {
 
 }  // namespace
 
-const char* VvEventKindToString(VvEventKind kind) {
-  switch (kind) {
-    case VvEventKind::kPursuerSwitch: return "pursuer_switch";
-    case VvEventKind::kEvaderSwitch: return "evader_switch";
-    case VvEventKind::kPursuerLeavesBound: return "pursuer_leaves_bound";
-    case VvEventKind::kPursuerReachesBound: return "pursuer_reaches_bound";
-    case VvEventKind::kEvaderLeavesBound: return "evader_leaves_bound";
-    case VvEventKind::kEvaderReachesBound: return "evader_reaches_bound";
-    case VvEventKind::kPursuerCornerSpeed: return "pursuer_corner_speed";
-    case VvEventKind::kEvaderCornerSpeed: return "evader_corner_speed";
-    case VvEventKind::kQCrossing: return "q_crossing";
-    case VvEventKind::kLambda3Maximum: return "lambda3_maximum";
-    case VvEventKind::kLambda3Minimum: return "lambda3_minimum";
-    case VvEventKind::kSingularArcEnter: return "singular_arc_enter";
-    case VvEventKind::kSingularArcExit: return "singular_arc_exit";
-  }
-  return "unknown";
-}
-
-const char* VvTerminationToString(VvTermination t) {
-  switch (t) {
-    case VvTermination::kHorizon: return "horizon";
-    case VvTermination::kQCrossing: return "q_crossing";
-    case VvTermination::kLambda3Maximum: return "lambda3_maximum";
-    case VvTermination::kLeftBox: return "left_box";
-    case VvTermination::kSpeedOutOfRange: return "speed_out_of_range";
-    case VvTermination::kSolverFailure: return "solver_failure";
-    case VvTermination::kCancelled: return "cancelled";
-  }
-  return "unknown";
-}
-
 bool VvBackwardOptions::IsValid(std::string* error) const {
   if (!common.IsValid(error)) return false;
   if (!std::isfinite(atol_speed_ft_s) || atol_speed_ft_s <= 0.0) {
@@ -76,13 +44,6 @@ bool VvBackwardOptions::IsValid(std::string* error) const {
   return true;
 }
 
-const VvTrajectoryEvent* VvTrajectory::QCrossing(int k) const {
-  for (const VvTrajectoryEvent& e : events) {
-    if (e.kind == VvEventKind::kQCrossing && e.crossing_index == k) return &e;
-  }
-  return nullptr;
-}
-
 Controls VvTerminalControls(const VvGame& game, const VvState& x, const VvCostate& lambda) {
   CvGame cv = TerminalCvGame(game);
   cv.pursuer_speed_ft_s = x[4];
@@ -92,20 +53,13 @@ Controls VvTerminalControls(const VvGame& game, const VvState& x, const VvCostat
   return TerminalControls(cv, x.head<4>(), lambda.head<4>());
 }
 
-struct VvBackwardIntegrator::Impl {
+struct VvBackwardIntegrator::Impl : detail::BackwardModelCommon {
   detail::CvodeSession session{kDim, kNumRoots, &Impl::Rhs, &Impl::Roots, this};
 
   // What the right-hand side and the root functions read (set between segments only).
   const VvGame* game = nullptr;
-  double lambda1 = 0.0, lambda2 = 0.0;
   VvControlArc pursuer_arc = VvControlArc::kUpper;
   VvControlArc evader_arc = VvControlArc::kUpper;
-  bool pursuer_switching = true;
-  // As in backward.cc: disarmed before a planned singular arc and after leaving one
-  // until λ3's next extremum (λ3 leaves zero monotonically until then).
-  bool pursuer_root_armed = true;
-  PqBox box;
-  bool has_box = false;
   double pursuer_min_speed = 0.0, pursuer_max_speed = 0.0;
   double evader_min_speed = 0.0, evader_max_speed = 0.0;
   double pursuer_corner = 0.0, evader_corner = 0.0;
@@ -159,11 +113,8 @@ struct VvBackwardIntegrator::Impl {
     gout[kEvaderLower] = m.evader_lower;
     const EBodyPosition pq = ToEBody(self->game->target.model, s[0], s[1], s[3]);
     gout[kQ] = pq.q_ft;
-    gout[kLambda3Rate] = singular ? 1.0 : self->lambda1 * std::sin(s[2]) - self->lambda2 * std::cos(s[2]);
-    gout[kBoxPMin] = self->has_box ? pq.p_ft - self->box.p_min_ft : 1.0;
-    gout[kBoxPMax] = self->has_box ? self->box.p_max_ft - pq.p_ft : 1.0;
-    gout[kBoxQMin] = self->has_box ? pq.q_ft - self->box.q_min_ft : 1.0;
-    gout[kBoxQMax] = self->has_box ? self->box.q_max_ft - pq.q_ft : 1.0;
+    gout[kLambda3Rate] = singular ? 1.0 : self->Lambda3Rate(s[2]);
+    self->BoxRoots(pq, gout + kBoxPMin);
     gout[kPursuerSlow] = s[4] - self->pursuer_min_speed;
     gout[kPursuerFast] = self->pursuer_max_speed - s[4];
     gout[kEvaderSlow] = s[5] - self->evader_min_speed;
@@ -261,9 +212,6 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
   detail::CvodeSession& cv = m.session;
   m.game = &game;
   cv.Begin(run);
-  m.pursuer_switching = common.pursuer_switching;
-  m.has_box = common.box.has_value();
-  if (m.has_box) m.box = *common.box;
   m.pursuer_arc = controls_tf.pursuer < 0.0 ? VvControlArc::kLower : VvControlArc::kUpper;
   m.evader_arc = controls_tf.evader < 0.0 ? VvControlArc::kLower : VvControlArc::kUpper;
   auto min_speed = [&](const VvPlayer& p) {
@@ -281,11 +229,8 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
   realtype* s = cv.state();
   realtype* tol = cv.abstol();
   for (int i = 0; i < 6; ++i) s[i] = x_tf[i];
-  m.lambda1 = lambda_tf[0];
-  m.lambda2 = lambda_tf[1];
   for (int i = 0; i < 4; ++i) s[6 + i] = lambda_tf[2 + i];
-  tol[0] = tol[1] = common.atol_position_ft;
-  tol[2] = tol[3] = common.atol_heading_rad;
+  m.Configure(common, lambda_tf[0], lambda_tf[1], tol);
   tol[4] = tol[5] = options.atol_speed_ft_s;
   for (int i = 6; i < kDim; ++i) tol[i] = common.atol_costate;
 
@@ -300,7 +245,7 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
     std::ostringstream os;
     os << "x5(t_f) = " << s[4] << " ft/s or x6(t_f) = " << s[5]
        << " ft/s is outside the model's speed range (min speed, Mach max_mach]";
-    out.Fail(VvTermination::kSpeedOutOfRange, Status::kOutOfDomain, os.str());
+    out.Fail(Termination::kSpeedOutOfRange, Status::kOutOfDomain, os.str());
     return traj;
   }
 
@@ -310,9 +255,7 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
         const VvCostate l_now = m.L(s);
         if (found[kLambda3Rate] != 0) {
           const VvTrajectoryPoint pt = out.MakePoint(t);
-          // d²λ3/dτ² = g u_p (λ1 cos x3 + λ2 sin x3) at λ̇3 = 0, as in backward.cc.
-          reinit = out.Lambda3Extremum(pt, game.gravity_ft_s2 * pt.controls.pursuer *
-                                               (m.lambda1 * std::cos(s[2]) + m.lambda2 * std::sin(s[2])));
+          reinit = out.Lambda3Extremum(pt, m.Lambda3Curvature(game.gravity_ft_s2, pt.controls.pursuer, s[2]));
         }
         // Arc changes. The interior is reachable only where the player's H is strictly
         // concave (P: convex) in its control: κ = s λ_V > 0 with convex drag.
@@ -320,20 +263,20 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
           VvControlArc* arc;
           int upper, lower;
           bool capable;
-          VvEventKind switch_kind, leave_kind, reach_kind;
+          EventKind switch_kind, leave_kind, reach_kind;
         } players[] = {
             {&m.pursuer_arc, kPursuerUpper, kPursuerLower,
-             -l_now[4] > 0.0 && game.pursuer.DragConvexInControl(), VvEventKind::kPursuerSwitch,
-             VvEventKind::kPursuerLeavesBound, VvEventKind::kPursuerReachesBound},
+             -l_now[4] > 0.0 && game.pursuer.DragConvexInControl(), EventKind::kPursuerSwitch,
+             EventKind::kPursuerLeavesBound, EventKind::kPursuerReachesBound},
             {&m.evader_arc, kEvaderUpper, kEvaderLower, l_now[5] > 0.0 && game.evader.DragConvexInControl(),
-             VvEventKind::kEvaderSwitch, VvEventKind::kEvaderLeavesBound, VvEventKind::kEvaderReachesBound},
+             EventKind::kEvaderSwitch, EventKind::kEvaderLeavesBound, EventKind::kEvaderReachesBound},
         };
         for (PlayerArc& p : players) {
           const VvControlArc before = *p.arc;
           const VvControlArc after = Impl::NextArc(before, found[p.upper] != 0, found[p.lower] != 0, p.capable);
           if (after == before) continue;
           *p.arc = after;
-          const VvEventKind kind = before == VvControlArc::kInterior ? p.reach_kind
+          const EventKind kind = before == VvControlArc::kInterior ? p.reach_kind
                                    : after == VvControlArc::kInterior ? p.leave_kind
                                                                       : p.switch_kind;
           out.AddEvent(kind, out.MakePoint(t));
@@ -341,11 +284,11 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
         }
         if (found[kQ] != 0) out.QCrossing(t);
         if (found[kPursuerCorner] != 0) {
-          out.AddEvent(VvEventKind::kPursuerCornerSpeed, out.MakePoint(t));
+          out.AddEvent(EventKind::kPursuerCornerSpeed, out.MakePoint(t));
           reinit = true;  // u_max(V) and its slope jump: restart the multistep history
         }
         if (found[kEvaderCorner] != 0) {
-          out.AddEvent(VvEventKind::kEvaderCornerSpeed, out.MakePoint(t));
+          out.AddEvent(EventKind::kEvaderCornerSpeed, out.MakePoint(t));
           reinit = true;
         }
         out.LeftBox(t, found + kBoxPMin);
@@ -359,7 +302,7 @@ VvTrajectory VvBackwardIntegrator::Integrate(const VvGame& game, const VvState& 
           std::ostringstream os;
           os << kWhat[i - kPursuerSlow] << " (" << limit[i - kPursuerSlow] << " ft/s) at t = " << t
              << " s: the model is valid only within (min speed, Mach max_mach]";
-          out.Fail(VvTermination::kSpeedOutOfRange, Status::kOutOfDomain, os.str());
+          out.Fail(Termination::kSpeedOutOfRange, Status::kOutOfDomain, os.str());
         }
         return reinit;
       },
