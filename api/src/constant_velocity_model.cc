@@ -21,16 +21,11 @@ bool HasUsableCandidate(const DispersalResult& d) {
   return false;
 }
 
-json CrossingJson(const CrossingPoint& c) {
-  return {{"p_ft", N(c.p_ft, "crossing.p_ft")},
-          {"relative_heading_rad", N(c.relative_heading_rad, "crossing.relative_heading_rad")},
-          {"t_s", N(c.t_s, "crossing.t_s")},
-          {"nu", N(c.nu, "crossing.nu")},
-          {"branch", c.branch},
-          {"from_singular_arc", c.from_singular_arc},
-          {"dwell_s", N(c.dwell_s, "crossing.dwell_s")},
-          {"mirrored", c.mirrored},
-          {"within_interval", c.within_interval}};
+json CvCrossingJson(const CrossingPoint& c) {
+  json j = CrossingJson(c);
+  j["from_singular_arc"] = c.from_singular_arc;
+  j["dwell_s"] = N(c.dwell_s, "crossing.dwell_s");
+  return j;
 }
 
 class CvValueFunction : public ValueFunctionView {
@@ -126,10 +121,9 @@ class ConstantVelocityModel : public GameModel {
                     AnalysisIntermediates* produced, json* out) const override {
     PartitionOptions options;
     options.dispersal = DispersalOptionsOf(r);
+    static_cast<PartitionBandOptions&>(options) = r.band.options;
     options.band_nus = r.band.nu.Values();
     options.singular_family_samples = r.band.singular_family_samples;
-    options.band_bins = r.band.bins;
-    options.band_horizon_s = r.band.horizon_s;
     std::shared_ptr<const DispersalResult> dispersal;
     const std::shared_ptr<const EndPointSet> end_points = PartitionInputs(
         given, produced, [&] { return FindDispersalPoint(game_, options.dispersal, run.Within(0.0, 0.4)); }, game_,
@@ -151,7 +145,7 @@ class ConstantVelocityModel : public GameModel {
     if (p.status != Status::kOk) return {p.status, p.message};  // the band and projection are incomplete or absent
     json band = json::array(), crossings = json::array();
     for (const HeadingBandBin& bin : p.band) band.push_back(BandBinJson(bin));
-    for (const CrossingPoint& c : p.crossings) crossings.push_back(CrossingJson(c));
+    for (const CrossingPoint& c : p.crossings) crossings.push_back(CvCrossingJson(c));
     (*out)["pq_projection"] = ProjectionJson(p.projection);
     (*out)["p_axis"] = {{"rear_p_ft", N(p.rear_p_ft, "p_axis.rear_p_ft")},
                         {"front_p_ft", N(p.front_p_ft, "p_axis.front_p_ft")},

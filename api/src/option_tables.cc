@@ -87,8 +87,8 @@ Table<BandRequest> MakeBandTable(VelocityModel model) {
   if (model == VelocityModel::kConstant) {
     t.push_back(Integer<B>("singular_family_samples", Member(&B::singular_family_samples), 0, 2000));
   }
-  t.push_back(Integer<B>("bins", Member(&B::bins), 1, 1000));
-  t.push_back(Number<B>("horizon_s", Member(&B::horizon_s), OpenClosed(0.0, 3600.0)));
+  t.push_back(Integer<B>("bins", [](auto& b) -> auto& { return b.options.band_bins; }, 1, 1000));
+  t.push_back(Number<B>("horizon_s", [](auto& b) -> auto& { return b.options.band_horizon_s; }, OpenClosed(0.0, 3600.0)));
   return t;
 }
 

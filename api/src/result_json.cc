@@ -189,6 +189,16 @@ json BandBinJson(const HeadingBandBin& bin) {
           {"heading_max_rad", N(bin.heading_max_rad, "band.heading_max_rad")}};
 }
 
+json CrossingJson(const PAxisCrossing& c) {
+  return {{"p_ft", N(c.p_ft, "crossing.p_ft")},
+          {"relative_heading_rad", N(c.relative_heading_rad, "crossing.relative_heading_rad")},
+          {"t_s", N(c.t_s, "crossing.t_s")},
+          {"nu", N(c.nu, "crossing.nu")},
+          {"branch", c.branch},
+          {"mirrored", c.mirrored},
+          {"within_interval", c.within_interval}};
+}
+
 json ProjectionJson(const std::vector<PqPoint>& polygon) {
   json projection = json::array();
   for (const PqPoint& q : polygon) {

@@ -104,6 +104,9 @@ nlohmann::json EBodyJson(const EBodyCostate& c);
 nlohmann::json CandidateJson(const SingularArcCandidate& c);
 nlohmann::json XdsJson(const DispersalPoint& x);
 nlohmann::json BandBinJson(const HeadingBandBin& bin);
+// A p-axis crossing's fields of both games; each model adds its own (CV: the singular-arc
+// family's; VV: the speeds, end speeds, H and whether it lies ahead of x_DS).
+nlohmann::json CrossingJson(const PAxisCrossing& c);
 nlohmann::json ProjectionJson(const std::vector<PqPoint>& polygon);
 
 }  // namespace pkbarrier::api

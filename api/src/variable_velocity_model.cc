@@ -55,20 +55,15 @@ json VvBandBinJson(const VvHeadingBandBin& bin) {
 }
 
 json VvCrossingJson(const VvCrossingPoint& c) {
-  return {{"p_ft", N(c.p_ft, "crossing.p_ft")},
-          {"relative_heading_rad", N(c.relative_heading_rad, "crossing.relative_heading_rad")},
-          {"pursuer_speed_ft_s", N(c.pursuer_speed_ft_s, "crossing.pursuer_speed_ft_s")},
-          {"evader_speed_ft_s", N(c.evader_speed_ft_s, "crossing.evader_speed_ft_s")},
-          {"t_s", N(c.t_s, "crossing.t_s")},
-          {"nu", N(c.nu, "crossing.nu")},
-          {"branch", c.branch},
-          {"pursuer_speed_tf_ft_s", N(c.end_speeds.pursuer_ft_s, "crossing.pursuer_speed_tf_ft_s")},
-          {"evader_speed_tf_ft_s", N(c.end_speeds.evader_ft_s, "crossing.evader_speed_tf_ft_s")},
-          {"hamiltonian", N(c.hamiltonian, "crossing.hamiltonian")},
-          {"max_abs_hamiltonian", N(c.max_abs_hamiltonian, "crossing.max_abs_hamiltonian")},
-          {"mirrored", c.mirrored},
-          {"ahead_of_x_ds", c.ahead_of_x_ds},
-          {"within_interval", c.within_interval}};
+  json j = CrossingJson(c);
+  j["pursuer_speed_ft_s"] = N(c.pursuer_speed_ft_s, "crossing.pursuer_speed_ft_s");
+  j["evader_speed_ft_s"] = N(c.evader_speed_ft_s, "crossing.evader_speed_ft_s");
+  j["pursuer_speed_tf_ft_s"] = N(c.end_speeds.pursuer_ft_s, "crossing.pursuer_speed_tf_ft_s");
+  j["evader_speed_tf_ft_s"] = N(c.end_speeds.evader_ft_s, "crossing.evader_speed_tf_ft_s");
+  j["hamiltonian"] = N(c.hamiltonian, "crossing.hamiltonian");
+  j["max_abs_hamiltonian"] = N(c.max_abs_hamiltonian, "crossing.max_abs_hamiltonian");
+  j["ahead_of_x_ds"] = c.ahead_of_x_ds;
+  return j;
 }
 
 // The 5-D value function and its 3-D slice at the start speeds (game.*.speed_ft_s).
@@ -191,10 +186,9 @@ class VariableVelocityModel : public GameModel {
                     AnalysisIntermediates* produced, json* out) const override {
     VvPartitionOptions options;
     options.dispersal = DispersalOptionsOf(r);
+    static_cast<PartitionBandOptions&>(options) = r.band.options;
     options.band_nus = r.band.nu.Values();
     options.end_speeds = r.band.end_speeds;
-    options.band_bins = r.band.bins;
-    options.band_horizon_s = r.band.horizon_s;
     std::shared_ptr<const VvDispersalResult> dispersal;
     const std::shared_ptr<const EndPointSet> end_points = PartitionInputs(
         given, produced, [&] { return FindVvDispersalPoint(game_, options.dispersal, run.Within(0.0, 0.4)); }, terminal_,

@@ -150,7 +150,7 @@ TEST(ParseAnalysisRequest, KindSpecificFields) {
   p["band"] = {{"nu", {{"min", -1}, {"max", 0}, {"count", 5}}}, {"bins", 10}};
   const Parsed rp = ParseOk(p);
   EXPECT_EQ(rp.band.nu.Values(), std::vector<double>({-1.0, -0.75, -0.5, -0.25, 0.0}));
-  EXPECT_EQ(rp.band.bins, 10);
+  EXPECT_EQ(rp.band.options.band_bins, 10);
 }
 
 // ---- rejected requests --------------------------------------------------------------------

@@ -129,8 +129,9 @@ struct BandRequest {
   // variable velocity only: the end-speed pairs whose end points trace the band; default
   // (and always filled in after validation) the game's own pair.
   std::vector<VvEndSpeeds> end_speeds;
-  int bins = PartitionOptions{}.band_bins;
-  double horizon_s = PartitionOptions{}.band_horizon_s;
+  // bins (band_bins), horizon_s (band_horizon_s); its band_nus are `nu`'s values, filled
+  // in when the partition runs (the request keeps the list's form).
+  PartitionBandOptions options;
 };
 
 // The level-set computation of kind capture_region (and the value function of simulate).
