@@ -60,8 +60,15 @@ std::string ScrapeAfterTraffic(TestServer& s) {
   EXPECT_EQ(PostJson(c, "/v1/analyses", kEndpoints)->status, 200);  // the cache hit
   EXPECT_EQ(c.Get("/v1/operations/nope")->status, 404);
   const std::map<std::string, std::string> not_found = {{"route", "/v1/operations/{id}"}, {"method", "GET"}, {"code", "404"}};
+  const std::map<std::string, std::string> posted = {{"route", "/v1/analyses"}, {"method", "POST"}, {"code", "200"}};
+  // The access log (and its counter) runs after each response is sent, on the connection's
+  // thread: wait until all three requests are counted, whatever their order.
+  auto counted = [&](const std::string& b) {
+    return MetricIn(b, "pkbarrier_http_requests_total", not_found) >= 1.0 &&
+           MetricIn(b, "pkbarrier_http_requests_total", posted) >= 2.0;
+  };
   std::string body = c.Get("/metrics")->body;
-  for (int i = 0; i < 100 && MetricIn(body, "pkbarrier_http_requests_total", not_found) == 0; ++i) {
+  for (int i = 0; i < 500 && !counted(body); ++i) {
     std::this_thread::sleep_for(10ms);
     body = c.Get("/metrics")->body;
   }
