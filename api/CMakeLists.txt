@@ -40,6 +40,7 @@ add_library(pkbarrier_api
   src/validation.cc
   src/canonical.cc
   src/resolved_analysis.cc
+  src/intermediates.cc
   src/game_model.cc
   src/result_json.cc
   src/endpoint_kinds.cc

@@ -10,7 +10,7 @@ RUN bash tools/install_deps.sh && PKB_BUILD_DIR=build bash tools/build.sh -DPKB_
 
 FROM debian:bookworm-slim
 RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libsundials-cvode6 libsundials-nvecserial6 libcpp-httplib0.11 libspdlog1.10 libprometheus-cpp-core1.0 curl ca-certificates \
+      libsundials-cvode6 libsundials-nvecserial6 libcpp-httplib0.11 libspdlog1.10 libprometheus-cpp-core1.0 libssl3 curl ca-certificates \
     && rm -rf /var/lib/apt/lists/* && useradd --system --uid 10001 pkbarrier
 COPY --from=build /src/build/server/pkbarrier /usr/local/bin/pkbarrier
 COPY --from=build /src/examples /usr/share/pkbarrier/examples

@@ -27,3 +27,12 @@ endif()
 add_test(NAME Architecture.LayersPointOneWay
          COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/architecture/layers.cmake)
 set_tests_properties(Architecture.LayersPointOneWay PROPERTIES LABELS "architecture")
+# docs/ARCHITECTURE.md's component diagram is the one the code draws (tools/architecture_diagram.py).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME Architecture.DiagramIsCurrent
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/architecture_diagram.py --check)
+  set_tests_properties(Architecture.DiagramIsCurrent PROPERTIES LABELS "architecture")
+else()
+  message(WARNING "python3 not found: Architecture.DiagramIsCurrent is not registered (tools/install_deps.sh installs it)")
+endif()

@@ -3,6 +3,8 @@
 # only what is missing (a second run is a no-op). Needs root (apt-get).
 #   libeigen3-dev libsundials-dev    core/ (linear algebra, CVODE)
 #   nlohmann-json3-dev               api/ (JSON contract)
+#   libssl-dev                       api/ (OpenSSL's libcrypto: SHA-256 of the canonical
+#                                    request, base64 of value grids; docs/DEPENDENCIES.md)
 #   libcpp-httplib-dev libspdlog-dev server/ (the HTTP service and its logs)
 #   prometheus-cpp-dev               server/ (the metrics: prometheus-cpp's core and its text
 #                                    serializer, served by our own /metrics route)
@@ -13,6 +15,8 @@
 #   libgtest-dev libgmock-dev        tests/ (GoogleTest)
 #   libbenchmark-dev                 bench/ (Google Benchmark)
 #   cmake g++ pkg-config             the build
+#   python3                          tests/ (Architecture.DiagramIsCurrent runs
+#                                    tools/architecture_diagram.py --check)
 #   wrk curl                         bench/http_bench.sh (HTTP benchmarks of `pkbarrier serve`)
 #   clang-14 libclang-rt-14-dev      tools/fuzz.sh (libFuzzer and the ASan/UBSan runtimes
 #                                    of clang 14: -fsanitize=fuzzer,address,undefined)
@@ -28,7 +32,7 @@
 #                                    npm ci (tools/build.sh) also installs plotly.js-dist-min,
 #                                    which the build embeds into the binary (the dashboard).
 set -euo pipefail
-packages=(cmake g++ make pkg-config libeigen3-dev libsundials-dev nlohmann-json3-dev
+packages=(cmake g++ make pkg-config python3 libeigen3-dev libsundials-dev nlohmann-json3-dev libssl-dev
   libcpp-httplib-dev libspdlog-dev prometheus-cpp-dev libcli11-dev prometheus
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev wrk curl chromium)

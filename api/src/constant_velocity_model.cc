@@ -201,7 +201,6 @@ class ConstantVelocityModel : public GameModel {
 
 std::shared_ptr<const GameModel> MakeConstantVelocityModel(const GameRequest& game, AircraftModel pursuer,
                                                           AircraftModel evader) {
-  CountGameResolution();
   return std::make_shared<const ConstantVelocityModel>(game, std::move(pursuer), std::move(evader));
 }
 

@@ -1,9 +1,21 @@
 // The model-independent level-set pieces (game_model.h).
 #include "pkbarrier/api/game_model.h"
 
+#include <utility>
+
 #include "pkbarrier/api/errors.h"
 
 namespace pkbarrier::api {
+
+std::shared_ptr<const GameModel> MakeGameModel(const GameRequest& game, AircraftModel pursuer, AircraftModel evader) {
+  std::shared_ptr<const GameModel> model;
+  switch (game.model) {
+    case VelocityModel::kConstant: model = MakeConstantVelocityModel(game, std::move(pursuer), std::move(evader)); break;
+    case VelocityModel::kVariable: model = MakeVariableVelocityModel(game, std::move(pursuer), std::move(evader)); break;
+  }
+  CountGameResolution();
+  return model;
+}
 
 capture::CaptureTarget ResolveCaptureTarget(const GameRequest& g, const CaptureComputationRequest& computation) {
   constexpr double kDegree = 3.14159265358979323846 / 180.0;

@@ -236,8 +236,7 @@ GameResolution ResolveGame(Checker& c, const json& doc, const GameRequest& g, co
   if (!state.all || !speeds_ok) return out;
   try {
     // Belt and braces: the resolved game must satisfy core's own checks.
-    out.model = vv ? MakeVariableVelocityModel(g, std::move(*pursuer), std::move(*evader))
-                   : MakeConstantVelocityModel(g, std::move(*pursuer), std::move(*evader));
+    out.model = MakeGameModel(g, std::move(*pursuer), std::move(*evader));
   } catch (const InternalError& e) {
     c.Add("/game", std::string("is not usable: ") + e.what());
   }

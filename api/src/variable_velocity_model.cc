@@ -308,7 +308,6 @@ class VariableVelocityModel : public GameModel {
 
 std::shared_ptr<const GameModel> MakeVariableVelocityModel(const GameRequest& game, AircraftModel pursuer,
                                                           AircraftModel evader) {
-  CountGameResolution();
   return std::make_shared<const VariableVelocityModel>(game, std::move(pursuer), std::move(evader));
 }
 

@@ -1,9 +1,6 @@
 #include "operation.h"
 
 #include <algorithm>
-#include <ctime>
-
-#include "problems.h"
 
 namespace pkbarrier::server {
 
@@ -20,18 +17,6 @@ const char* OperationStateToString(OperationState state) {
 
 OperationState OperationError::state() const {
   return reason == Reason::kDeadline || reason == Reason::kInternal ? OperationState::kFailed : OperationState::kCancelled;
-}
-
-std::string FormatTime(WallClock::time_point t) {
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count();
-  const std::time_t secs = static_cast<std::time_t>(ms / 1000);
-  std::tm tm{};
-  gmtime_r(&secs, &tm);
-  char buf[40];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-  char out[48];
-  std::snprintf(out, sizeof out, "%s.%03dZ", buf, static_cast<int>(ms % 1000));
-  return out;
 }
 
 Operation::Operation(std::string id, std::uint64_t sequence, std::shared_ptr<const api::ResolvedAnalysis> analysis,
@@ -131,31 +116,6 @@ OperationSnapshot Operation::WaitUntilDone(Clock::time_point until) const {
   std::unique_lock<std::mutex> lock(mu_);
   cv_.wait_until(lock, until, [&] { return s_.done(); });
   return s_;
-}
-
-nlohmann::json Operation::MetadataJson(const OperationSnapshot& s) const {
-  nlohmann::json m = {{"state", OperationStateToString(s.state)},
-                      {"progress", s.progress},
-                      {"kind", kind()},
-                      {"create_time", FormatTime(s.create_time)},
-                      {"result_hash", result_hash()}};
-  if (s.started) m["start_time"] = FormatTime(s.start_time);
-  if (s.done()) m["end_time"] = FormatTime(s.end_time);
-  if (!request_id_.empty()) m["request_id"] = request_id_;
-  return m;
-}
-
-std::string Operation::ToJsonText(const OperationSnapshot& s) const {
-  nlohmann::json op = {{"name", "operations/" + id_}, {"done", s.done()}, {"metadata", MetadataJson(s)}};
-  if (s.done() && s.error) op["error"] = problems::OperationProblem(*s.error).document;
-  std::string text = op.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  if (s.done() && !s.error && s.result) {
-    text.pop_back();  // '}'
-    text += ",\"response\":";
-    text += s.result->body;
-    text += '}';
-  }
-  return text;
 }
 
 }  // namespace pkbarrier::server

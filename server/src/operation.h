@@ -1,10 +1,7 @@
-// One long-running analysis (AIP-151 operation) and its JSON shape:
-//   {"name": "operations/{id}", "done": bool,
-//    "metadata": {"state", "progress", "kind", "create_time", "start_time", "end_time",
-//                 "result_hash", "request_id"},
-//    exactly one of "error" (an RFC 9457 problem) / "response" (the result document) when done}.
-// A result whose status is not "ok" (no_solution, out_of_domain, solver_failure) is a
-// *response*: the numerics answered, the document says why; only bugs, deadlines and
+// One long-running analysis (an AIP-151 operation): its resolved request, state, progress,
+// times, and either its cached result or why it has none (routes/operation_json.h renders
+// it). A result whose status is not "ok" (no_solution, out_of_domain, solver_failure) is a
+// result: the numerics answered, the document says why; only bugs, deadlines and
 // cancellation are errors.
 //
 // Thread-safe: every member function may be called from any thread (one mutex per
@@ -104,10 +101,6 @@ class Operation {
   // Wakes every waiter (used at shutdown).
   void Notify() const { cv_.notify_all(); }
 
-  // The AIP-151 JSON text of `snapshot` (splices the response text in without re-parsing).
-  std::string ToJsonText(const OperationSnapshot& snapshot) const;
-  nlohmann::json MetadataJson(const OperationSnapshot& snapshot) const;
-
  private:
   void ChangedLocked();
 
@@ -124,8 +117,6 @@ class Operation {
   std::optional<Clock::time_point> deadline_;
   std::optional<Clock::time_point> done_at_;
 };
-
-std::string FormatTime(WallClock::time_point t);  // RFC 3339 UTC, milliseconds
 
 }  // namespace pkbarrier::server
 

@@ -4,6 +4,7 @@
 #include "pkbarrier/api/validation.h"
 #include "response_body.h"
 #include "routes/handlers.h"
+#include "routes/operation_json.h"
 // After the headers that include Eigen: <resolv.h> (via httplib.h) defines the macro _res.
 #include <httplib.h>
 
@@ -70,7 +71,7 @@ void PostAnalysis(const RouteContext& ctx, const httplib::Request& req, httplib:
   }
   res.status = 202;
   res.set_header("Retry-After", "1");
-  SetBody(res, out.op->ToJsonText(snap), kJson);
+  SetBody(res, OperationJsonText(*out.op, snap), kJson);
 }
 
 }  // namespace pkbarrier::server

@@ -4,6 +4,7 @@
 #include "pkbarrier/api/problem.h"
 #include "response_body.h"
 #include "routes/handlers.h"
+#include "routes/operation_json.h"
 // After the headers that include Eigen: <resolv.h> (via httplib.h) defines the macro _res.
 #include <httplib.h>
 

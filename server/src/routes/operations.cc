@@ -5,6 +5,7 @@
 #include "pkbarrier/api/problem.h"
 #include "response_body.h"
 #include "routes/handlers.h"
+#include "routes/operation_json.h"
 // After the headers that include Eigen: <resolv.h> (via httplib.h) defines the macro _res.
 #include <httplib.h>
 
@@ -54,7 +55,7 @@ void ListOperations(const RouteContext& ctx, const httplib::Request& req, httpli
   std::string text = "{\"operations\":[";
   for (std::size_t i = 0; i < ops.size() && i < page_size; ++i) {
     if (i) text += ',';
-    text += ops[i]->ToJsonText(ops[i]->Snapshot());
+    text += OperationJsonText(*ops[i], ops[i]->Snapshot());
   }
   text += "]";
   if (ops.size() > page_size) text += ",\"next_page_token\":\"" + std::to_string(ops[page_size - 1]->sequence()) + "\"";
@@ -75,7 +76,7 @@ void GetOperation(const RouteContext& ctx, const httplib::Request& req, httplib:
     snap = ctx.LongPoll(*op, snap, *wait);
   }
   if (!snap.done()) res.set_header("Retry-After", "1");
-  SetBody(res, op->ToJsonText(snap), kJson);
+  SetBody(res, OperationJsonText(*op, snap), kJson);
 }
 
 void CancelOperation(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
@@ -88,7 +89,7 @@ void CancelOperation(const RouteContext& ctx, const httplib::Request& req, httpl
   const OperationSnapshot snap = op->RequestCancel(Operation::CancelReason::kClient);
   ctx.logger().info(Dump({{"event", "operation_cancel_requested"}, {"operation", op->id()},
                           {"request_id", res.get_header_value("X-Request-Id")}}));
-  SetBody(res, op->ToJsonText(snap), kJson);
+  SetBody(res, OperationJsonText(*op, snap), kJson);
 }
 
 void OperationEvents(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
@@ -113,12 +114,12 @@ void OperationEvents(const RouteContext& ctx, const httplib::Request& req, httpl
         std::string chunk;
         if (s.version != *seen) {
           *seen = s.version;
-          nlohmann::json data = {{"name", "operations/" + op->id()}, {"metadata", op->MetadataJson(s)}};
+          nlohmann::json data = {{"name", "operations/" + op->id()}, {"metadata", OperationMetadataJson(*op, s)}};
           chunk = "event: progress\ndata: " + Dump(data) + "\n\n";
         } else {
           chunk = ": keep-alive\n\n";
         }
-        if (s.done()) chunk += "event: done\ndata: " + op->ToJsonText(s) + "\n\n";
+        if (s.done()) chunk += "event: done\ndata: " + OperationJsonText(*op, s) + "\n\n";
         if (!sink.write(chunk.data(), chunk.size())) return false;
         if (s.done()) sink.done();
         return true;

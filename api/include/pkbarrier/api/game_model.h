@@ -21,7 +21,8 @@
 #include "pkbarrier/levelset/level_set_solver.h"
 #include "pkbarrier/run_context.h"
 #include "pkbarrier/status.h"
-#include "pkbarrier/api/resolved_analysis.h"
+#include "pkbarrier/api/intermediates.h"
+#include "pkbarrier/api/request.h"
 #include "pkbarrier/api/violation.h"
 
 namespace pkbarrier::api {
@@ -102,10 +103,12 @@ class GameModel {
   virtual std::shared_ptr<const GameModel> WithSpeeds(const GameRequest& game) const = 0;
 };
 
-// The model constructors (the two implementation files; readers::ResolveGame picks one):
-// `pursuer` and `evader` are the players' aircraft models, built once by the validation.
-// Each counts one resolution (CountGameResolution). Throw InternalError when core's checks
-// of the resolved game fail.
+// The game model of `game.model` (the one place the choice is made): `pursuer` and `evader`
+// are the players' aircraft models, built once by the validation (readers::ResolveGame).
+// Counts one resolution (CountGameResolution). Throws InternalError when core's checks of
+// the resolved game fail.
+std::shared_ptr<const GameModel> MakeGameModel(const GameRequest& game, AircraftModel pursuer, AircraftModel evader);
+// The implementations' constructors (constant_velocity_model.cc, variable_velocity_model.cc).
 std::shared_ptr<const GameModel> MakeConstantVelocityModel(const GameRequest& game, AircraftModel pursuer,
                                                           AircraftModel evader);
 std::shared_ptr<const GameModel> MakeVariableVelocityModel(const GameRequest& game, AircraftModel pursuer,

@@ -12,16 +12,11 @@
 #include <cstdint>
 #include <memory>
 #include <string>
-#include <variant>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "pkbarrier/capture/capture_region.h"
-#include "pkbarrier/capture/vv_capture_region.h"
-#include "pkbarrier/dispersal.h"
-#include "pkbarrier/endpoints.h"
-#include "pkbarrier/vv/dispersal.h"
+#include "pkbarrier/api/intermediates.h"
 #include "pkbarrier/api/request.h"
 
 namespace pkbarrier::api {
@@ -51,37 +46,6 @@ class ResolvedAnalysis {
   std::shared_ptr<const GameModel> model_;
   nlohmann::json canonical_;
   std::string hash_;
-};
-
-// Intermediate core results of the analysis DAG (endpoints → dispersal → partition;
-// a value function → capture_region outputs and simulate), shared between analyses
-// through the service's cache: one slot per kind of intermediate, holding the model's own
-// core type. Immutable once made; shared_ptr so a cache and several readers share one copy.
-template <class... T>
-using OneOf = std::variant<std::monostate, std::shared_ptr<const T>...>;
-using DispersalIntermediate = OneOf<DispersalResult, VvDispersalResult>;
-using ValueFunctionIntermediate = OneOf<capture::CaptureRegion, capture::VvCaptureRegion>;
-
-enum class IntermediateSlot { kEndPoints, kDispersal, kValueFunction };
-
-struct AnalysisIntermediates {
-  // Of kind endpoints, or a partition's band (with variable velocity: the end points of
-  // TerminalCvGame, i.e. the VV end points at the game's end speeds).
-  std::shared_ptr<const EndPointSet> end_points;
-  // Of kind dispersal, or a partition's.
-  DispersalIntermediate dispersal;
-  // Of kind capture_region, or the one a simulate's optimal strategy uses.
-  ValueFunctionIntermediate value_function;
-
-  bool Has(IntermediateSlot slot) const;
-  // Only `slot` of this (the others empty).
-  AnalysisIntermediates Pick(IntermediateSlot slot) const;
-  // Sets the slots `from` has.
-  void MergeFrom(const AnalysisIntermediates& from);
-  bool Empty() const;
-  // An estimate of the memory the intermediates hold (their trajectories, end points and
-  // values), bytes: for the cache's byte bound.
-  std::size_t Bytes() const;
 };
 
 // One intermediate result a request depends on: its own resolved request (whose hash is
