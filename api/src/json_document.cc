@@ -18,8 +18,7 @@ struct TooDeep {
 // and the nesting depth. One per parse: the parse is reentrant.
 class ParseTracker {
  public:
-  ParseTracker(int max_depth, std::vector<Violation>* duplicates)
-      : max_depth_(max_depth), duplicates_(duplicates) {}
+  ParseTracker(int max_depth, ViolationCollector* duplicates) : max_depth_(max_depth), duplicates_(duplicates) {}
 
   bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
     switch (event) {
@@ -34,9 +33,8 @@ class ParseTracker {
         Frame& f = frames_.back();
         f.pending_key = parsed.get<std::string>();
         if (!f.keys.insert(f.pending_key).second) {
-          duplicates_->push_back({AppendPointer(f.pointer, f.pending_key),
-                                  "duplicate key (each key may appear only once per object)",
-                                  nullptr});
+          duplicates_->Add(AppendPointer(f.pointer, f.pending_key),
+                           "duplicate key (each key may appear only once per object)");
         }
         break;
       }
@@ -68,7 +66,7 @@ class ParseTracker {
   }
 
   int max_depth_;
-  std::vector<Violation>* duplicates_;
+  ViolationCollector* duplicates_;  // capped: a body may repeat a key any number of times
   std::vector<Frame> frames_;
 };
 
@@ -106,7 +104,8 @@ Expected<json, std::vector<Violation>> ParseJsonDocument(std::string_view body, 
          json(body.size())}});
   }
   std::vector<Violation> duplicates;
-  ParseTracker tracker(limits.max_depth, &duplicates);
+  ViolationCollector collector(&duplicates);
+  ParseTracker tracker(limits.max_depth, &collector);
   json document;
   try {
     document = json::parse(body.begin(), body.end(),
@@ -126,7 +125,10 @@ Expected<json, std::vector<Violation>> ParseJsonDocument(std::string_view body, 
     return MakeUnexpected(
         std::vector<Violation>{{"", "malformed JSON: " + CleanMessage(e.what()), nullptr}});
   }
-  if (!duplicates.empty()) return MakeUnexpected(std::move(duplicates));
+  if (collector.total() > 0) {
+    collector.Finish();
+    return MakeUnexpected(std::move(duplicates));
+  }
   return document;
 }
 

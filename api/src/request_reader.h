@@ -22,8 +22,6 @@ namespace pkbarrier::api::request_reader {
 
 using nlohmann::json;
 
-inline constexpr std::size_t kMaxViolations = 100;
-
 inline std::string Num(double v) {
   std::ostringstream os;
   os.precision(10);
@@ -32,24 +30,7 @@ inline std::string Num(double v) {
 }
 
 // Collects violations, at most kMaxViolations of them (plus one saying how many more).
-class Checker {
- public:
-  explicit Checker(std::vector<Violation>* out) : out_(out) {}
-  void Add(std::string field, std::string rule, json value = nullptr) {
-    ++total_;
-    if (out_->size() < kMaxViolations) out_->push_back({std::move(field), std::move(rule), std::move(value)});
-  }
-  void Finish() {
-    if (total_ > kMaxViolations) {
-      out_->push_back({"", std::to_string(total_ - kMaxViolations) + " more violations not listed", nullptr});
-    }
-  }
-  std::size_t total() const { return total_; }
-
- private:
-  std::vector<Violation>* out_;
-  std::size_t total_ = 0;
-};
+using Checker = ViolationCollector;
 
 // An object being read: Get() marks keys as known; RejectUnknown() reports the others.
 class Object {

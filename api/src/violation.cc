@@ -4,8 +4,32 @@ namespace pkbarrier::api {
 namespace {
 
 constexpr std::size_t kMaxShownValueChars = 80;
+constexpr std::size_t kMaxEchoedStringBytes = 1000;
+constexpr std::size_t kMaxEchoedValues = 64;
+
+// Counts the values in `v` (itself included) into *count, stopping once it passes the
+// limit; false when `v` is too large to echo.
+bool SmallEnough(const nlohmann::json& v, std::size_t* count) {
+  if (++*count > kMaxEchoedValues) return false;
+  if (v.is_string()) return v.get_ref<const std::string&>().size() <= kMaxEchoedStringBytes;
+  if (v.is_object()) {
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      if (it.key().size() > kMaxEchoedStringBytes || !SmallEnough(it.value(), count)) return false;
+    }
+  } else if (v.is_array()) {
+    for (const auto& e : v) {
+      if (!SmallEnough(e, count)) return false;
+    }
+  }
+  return true;
+}
 
 }  // namespace
+
+nlohmann::json EchoedValue(const nlohmann::json& value) {
+  std::size_t count = 0;
+  return SmallEnough(value, &count) ? value : nlohmann::json(nullptr);
+}
 
 nlohmann::json ViolationToJson(const Violation& violation) {
   return {{"field", violation.field}, {"rule", violation.rule}, {"value", violation.value}};

@@ -1,6 +1,8 @@
 // ParseJsonDocument: every way untrusted text can fail becomes a Violation.
 #include "pkbarrier/api/json_document.h"
 
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -69,6 +71,28 @@ TEST(ParseJsonDocument, DuplicateKeysAreViolationsWithTheirPointers) {
   EXPECT_EQ(doc.error()[1].field, "/kind");
   EXPECT_EQ(doc.error()[2].field, "/list/0/a~1b");  // RFC 6901 escaping
   for (const Violation& v : doc.error()) EXPECT_TRUE(StartsWith(v.rule, "duplicate key")) << v.rule;
+}
+
+// Found by a 10-minute fuzzing run (issue 12): a body that repeats keys gave 130
+// violations, past the cap every other path keeps. The seed is
+// tests/fuzz/corpus/invalid_violation_cap_130.json (from ../shared/reference/fuzz/).
+TEST(ParseJsonDocument, DuplicateKeysGoThroughTheViolationCap) {
+  std::ifstream in(std::string(PKB_TEST_DATA_DIR) + "/../fuzz/corpus/invalid_violation_cap_130.json", std::ios::binary);
+  ASSERT_TRUE(in) << "the fuzz seed is missing";
+  const std::string body((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto doc = ParseJsonDocument(body, {});
+  ASSERT_FALSE(doc.has_value());
+  ASSERT_EQ(doc.error().size(), kMaxViolations + 1);
+  EXPECT_EQ(doc.error().back().field, "");
+  EXPECT_EQ(doc.error().back().rule, "30 more violations not listed");
+  // Any number of duplicates: still the cap.
+  std::string many = "{\"a\": 0";
+  for (int i = 0; i < 5000; ++i) many += ", \"a\": 0";
+  many += "}";
+  const auto capped = ParseJsonDocument(many, {});
+  ASSERT_FALSE(capped.has_value());
+  EXPECT_EQ(capped.error().size(), kMaxViolations + 1);
+  EXPECT_EQ(capped.error().back().rule, "4900 more violations not listed");
 }
 
 TEST(ParseJsonDocument, SameKeyInDifferentObjectsIsFine) {

@@ -411,6 +411,26 @@ TEST(Validation, ManyViolationsAreCapped) {
   EXPECT_TRUE(HasViolation(vs, "", "4900 more violations not listed"));
 }
 
+// A violation echoes its value only when it is small: a rejected body must not cost a copy
+// of a large value per violation (a batch's base repeats it in every item).
+TEST(Validation, LargeValuesAreNotEchoed) {
+  json big = json::array();
+  for (int i = 0; i < 1000; ++i) big.push_back(i);
+  const std::vector<Violation> vs =
+      Violations(With(With(Minimal("endpoints"), "/bogus", big), "/small", json::array({1, 2, 3})));
+  ASSERT_TRUE(HasViolation(vs, "/bogus", "unknown field"));
+  ASSERT_TRUE(HasViolation(vs, "/small", "unknown field"));
+  for (const Violation& v : vs) {
+    if (v.field == "/bogus") {
+      EXPECT_TRUE(v.value.is_null());
+    } else if (v.field == "/small") {
+      EXPECT_EQ(v.value, json::array({1, 2, 3}));
+    }
+  }
+  EXPECT_TRUE(EchoedValue(std::string(1001, 'x')).is_null());
+  EXPECT_EQ(EchoedValue(std::string(1000, 'x')), std::string(1000, 'x'));
+}
+
 
 // Every request in examples/ (the README's and api/README.md's) is valid as shipped.
 TEST(Validation, EveryShippedExampleIsAValidRequest) {

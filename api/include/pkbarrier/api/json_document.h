@@ -31,7 +31,8 @@ struct Limits {
 //  - "" with rule "malformed JSON: ..." (syntax errors, invalid UTF-8, empty input,
 //    trailing garbage) or "number out of range: ..." (e.g. 1e400),
 //  - the pointer of the container that is too deep ("nesting deeper than ..."),
-//  - the pointer of every duplicated key ("duplicate key ...").
+//  - the pointer of every duplicated key ("duplicate key ..."): at most kMaxViolations of
+//    them, then one line saying how many more (violation.h's cap, as for validation).
 Expected<nlohmann::json, std::vector<Violation>> ParseJsonDocument(std::string_view body,
                                                                    const Limits& limits);
 
