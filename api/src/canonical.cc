@@ -109,6 +109,16 @@ json SimulateJson(const SimulateRequest& r, VelocityModel model) {
   return out;
 }
 
+// −0.0 written as 0 everywhere (the readers already read it so, request_reader.h ReadDouble;
+// this covers the numbers the validation computes): equal requests, equal hashes.
+void ZerosWithoutSign(json* j) {
+  if (j->is_number_float()) {
+    if (j->get<double>() == 0.0) *j = 0.0;
+  } else if (j->is_structured()) {
+    for (auto& e : *j) ZerosWithoutSign(&e);
+  }
+}
+
 }  // namespace
 
 json Canonicalize(const AnalysisRequest& r) {
@@ -147,6 +157,7 @@ json Canonicalize(const AnalysisRequest& r) {
   if (r.kind == AnalysisKind::kTrajectories || r.kind == AnalysisKind::kDispersal || r.kind == AnalysisKind::kPartition) {
     out["integration"] = WriteOptions(options::IntegrationTable(own_horizon), r.integration);
   }
+  ZerosWithoutSign(&out);
   RequireFinite(out);
   return out;
 }

@@ -182,7 +182,7 @@ void ReadProbe(Checker& c, const json& pv, std::vector<std::array<double, 3>>* p
     for (std::size_t k = 0; ok && k < 3; ++k) {
       ok = e[k].is_number() && std::isfinite(e[k].get<double>()) &&
            std::abs(e[k].get<double>()) <= (k < 2 ? kMaxLengthFt : 1000.0);
-      if (ok) x[k] = e[k].get<double>();
+      if (ok) x[k] = ReadDouble(e[k]);
     }
     if (!ok) {
       c.Add("/probe/" + std::to_string(i), "must be [x_ft, y_ft, psi_rad]: finite, |x_ft|, |y_ft| <= 1e6, |psi_rad| <= 1000", e);

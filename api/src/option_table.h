@@ -56,7 +56,7 @@ Option<S> Number(std::string name, Access access, Bounds bounds, std::string rul
   o.required = required;
   o.set = [access](S* s, const nlohmann::json& v) {
     auto& m = access(*s);
-    m = static_cast<std::remove_reference_t<decltype(m)>>(v.get<double>());
+    m = static_cast<std::remove_reference_t<decltype(m)>>(request_reader::ReadDouble(v));
   };
   o.get = [access](const S& s) { return nlohmann::json(access(s)); };
   return o;

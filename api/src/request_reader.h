@@ -32,6 +32,11 @@ inline std::string Num(double v) {
 // Collects violations, at most kMaxViolations of them (plus one saying how many more).
 using Checker = ViolationCollector;
 
+// A JSON number as the request holds it: −0.0 is read as 0 (x + 0.0 is +0.0 for x = −0.0),
+// so that "-0.0" and "0" are one request, with one canonical form and one hash. Every
+// number the readers take goes through here.
+inline double ReadDouble(const json& v) { return v.get<double>() + 0.0; }
+
 // An object being read: Get() marks keys as known; RejectUnknown() reports the others.
 class Object {
  public:
@@ -95,7 +100,7 @@ inline bool CheckNumber(Checker& c, const json& v, const std::string& ptr, const
     c.Add(ptr, rule.text, v);
     return false;
   }
-  const double d = v.get<double>();
+  const double d = ReadDouble(v);
   if (!std::isfinite(d) || !rule.ok(d)) {
     c.Add(ptr, rule.text, v);
     return false;

@@ -106,6 +106,41 @@ TEST(Canonicalize, FillsEveryDefault) {
   EXPECT_EQ(t["integration"]["horizon_s"], 60.0);
 }
 
+// −0.0 and 0 are one request: one canonical form, one hash (issue 12), and the request the
+// numerics get holds +0 (a signed zero could otherwise print as -0.0 in a result).
+TEST(Canonicalize, NegativeZeroIsZero) {
+  const std::vector<std::string> bodies = {
+      R"({"kind": "trajectories", "game": {"pursuer": {"speed_ft_s": 850}, "evader": {"speed_ft_s": 780}},
+          "nu": [ZERO, 0.1], "stop": {"box": {"p_min_ft": -1000, "p_max_ft": ZERO, "q_min_ft": ZERO, "q_max_ft": 5}}})",
+      R"({"kind": "simulate", "game": {"pursuer": {"speed_ft_s": 850}, "evader": {"speed_ft_s": 780}},
+          "strategies": {"pursuer": "hard_left", "evader": "straight"},
+          "start": {"x_ft": -5000, "y_ft": ZERO, "psi_rad": ZERO}})",
+      R"({"kind": "capture_region", "game": {"pursuer": {"speed_ft_s": 850}, "evader": {"speed_ft_s": 780}},
+          "grid": {"x_ft": {"min": -9000, "max": -1000, "nodes": 9}, "y_ft": {"min": -6000, "max": 6000, "nodes": 9},
+                   "psi_nodes": 8},
+          "probe": [[-5000, ZERO, ZERO]], "slices": {"psi_deg": [ZERO, 10]}})",
+      R"({"kind": "endpoints", "game": {"pursuer": {"speed_ft_s": 850}, "evader": {"speed_ft_s": 780}},
+          "nu": {"min": -1, "max": ZERO, "count": 3}})"};
+  auto with = [](std::string body, const std::string& zero) {
+    for (std::size_t at = body.find("ZERO"); at != std::string::npos; at = body.find("ZERO")) body.replace(at, 4, zero);
+    return body;
+  };
+  for (const std::string& body : bodies) {
+    auto plus = ParseAnalysisRequest(with(body, "0"), Limits{});
+    auto minus = ParseAnalysisRequest(with(body, "-0.0"), Limits{});
+    ASSERT_TRUE(plus.has_value()) << FormatViolation(plus.error().front());
+    ASSERT_TRUE(minus.has_value()) << FormatViolation(minus.error().front());
+    EXPECT_EQ(minus.value()->hash(), plus.value()->hash()) << body;
+    const std::string text = minus.value()->canonical().dump();
+    EXPECT_EQ(text, plus.value()->canonical().dump());
+    EXPECT_EQ(text.find("-0.0"), std::string::npos) << text;
+  }
+  auto sim = ParseAnalysisRequest(with(bodies[1], "-0.0"), Limits{});
+  ASSERT_TRUE(sim.has_value());
+  EXPECT_FALSE(std::signbit(sim.value()->request().simulate.start.y_ft));
+  EXPECT_FALSE(std::signbit(sim.value()->request().simulate.start.psi_rad));
+}
+
 TEST(Canonicalize, IsAFixedPointAndIgnoresSpelledOutDefaults) {
   for (const char* kind : {"endpoints", "trajectories", "dispersal", "partition"}) {
     const json c = Canonicalize(ParseOk(Minimal(kind)));
