@@ -146,6 +146,18 @@ class ConstantVelocityModel : public GameModel {
     json band = json::array(), crossings = json::array();
     for (const HeadingBandBin& bin : p.band) band.push_back(BandBinJson(bin));
     for (const CrossingPoint& c : p.crossings) crossings.push_back(CvCrossingJson(c));
+    if (!p.interval_bounded_by_x_ds) {
+      // x_DS ahead of x_PB (e.g. 800 / 800 ft/s): no interval, no projection; the band over
+      // the crossings' own range (the VV partition's document without its accounting).
+      (*out)["p_axis"] = {{"interval_bounded_by_x_ds", false},
+                          {"x_ds_p_ft", N(p.rear_p_ft, "p_axis.x_ds_p_ft")},
+                          {"front_p_ft", N(p.front_p_ft, "p_axis.front_p_ft")},
+                          {"band_p_min_ft", N(p.band_p_min_ft, "p_axis.band_p_min_ft")},
+                          {"band_p_max_ft", N(p.band_p_max_ft, "p_axis.band_p_max_ft")},
+                          {"heading_band", band},
+                          {"crossings", crossings}};
+      return {p.status, p.message};
+    }
     (*out)["pq_projection"] = ProjectionJson(p.projection);
     (*out)["p_axis"] = {{"rear_p_ft", N(p.rear_p_ft, "p_axis.rear_p_ft")},
                         {"front_p_ft", N(p.front_p_ft, "p_axis.front_p_ft")},

@@ -76,6 +76,8 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
   }
   result.rear_p_ft = ds.x_ds.p_ft;
   result.front_p_ft = game.target.semi_minor_ft;  // x_PB: P_K = P_K* with boresight on q = 0
+  // x_DS ahead of x_PB bounds no interval (partition.h): the VV partition's rule.
+  result.interval_bounded_by_x_ds = result.rear_p_ft <= result.front_p_ft;
 
   BackwardIntegrator integrator;
   BackwardOptions o = options.dispersal.integration;
@@ -91,7 +93,7 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
     cp.p_ft = c->point.p_ft;
     cp.relative_heading_rad = c->point.relative_heading_rad;
     cp.t_s = c->point.t_s;
-    cp.within_interval = cp.p_ft >= result.rear_p_ft && cp.p_ft <= result.front_p_ft;
+    cp.within_interval = result.interval_bounded_by_x_ds && cp.p_ft >= result.rear_p_ft && cp.p_ft <= result.front_p_ft;
     detail::AddWithMirror(cp, &result.crossings);
   };
   const std::size_t total = options.band_nus.size() + 2 * static_cast<std::size_t>(options.singular_family_samples);
@@ -160,15 +162,26 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
       progress();
     }
   }
+  int behind = 0, ahead = 0;
   for (const CrossingPoint& c : result.crossings) {
-    if (!c.within_interval && !c.mirrored) ++result.crossings_outside_interval;
+    if (c.mirrored) continue;
+    ++(c.p_ft >= result.rear_p_ft ? ahead : behind);
+    if (result.interval_bounded_by_x_ds && !c.within_interval) ++result.crossings_outside_interval;
   }
 
-  // The band: extremes of the crossing headings per p bin over [rear, front].
-  result.band = detail::BandBins<HeadingBandBin>(result.crossings, result.rear_p_ft, result.front_p_ft,
-                                                 options.band_bins, [](HeadingBandBin&, const CrossingPoint&, bool) {});
-
-  result.projection = detail::PqProjection(game.target, ds);  // Fig 10
+  // The band: extremes of the crossing headings per p bin over [rear, front] (when x_DS
+  // bounds the interval, else over the crossings' own range).
+  const detail::BandRange range = detail::BandRangeOf(result.rear_p_ft, result.front_p_ft, result.crossings, options.band_bins);
+  result.band_p_min_ft = range.lo;
+  result.band_p_max_ft = range.hi;
+  result.band = detail::BandBins<HeadingBandBin>(result.crossings, range.lo, range.hi, range.bins,
+                                                 [](HeadingBandBin&, const CrossingPoint&, bool) {});
+  if (result.interval_bounded_by_x_ds) {
+    result.projection = detail::PqProjection(game.target, ds);  // Fig 10
+  } else {
+    result.message = detail::XdsAgainstFrontMessage(result.rear_p_ft, result.front_p_ft, false) +
+                     detail::UnboundedIntervalMessage(static_cast<int>(result.crossings.size() / 2), range, behind, ahead);
+  }
   run.Progress(1.0);
   return result;
 }

@@ -6,6 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "pkbarrier/partition.h"
@@ -45,6 +48,53 @@ std::vector<Bin> BandBins(const std::vector<Crossing>& crossings, double lo, dou
     if (bin.count > 0) band.push_back(bin);
   }
   return band;
+}
+
+// The band's p range (partition.h BasicPartitionResult): [x_DS, x_PB] when x_DS bounds the
+// interval (x_ds ≤ front), else the crossings' own p range, with one bin when that is a
+// point.
+struct BandRange {
+  bool bounded = false;
+  double lo = 0.0, hi = 0.0;
+  int bins = 1;
+};
+template <class Crossing>
+BandRange BandRangeOf(double x_ds, double front, const std::vector<Crossing>& crossings, int bins) {
+  BandRange r;
+  r.bounded = x_ds <= front;
+  r.bins = bins;
+  if (r.bounded) {
+    r.lo = x_ds;
+    r.hi = front;
+    return r;
+  }
+  for (std::size_t i = 0; i < crossings.size(); ++i) {
+    if (i == 0 || crossings[i].p_ft < r.lo) r.lo = crossings[i].p_ft;
+    if (i == 0 || crossings[i].p_ft > r.hi) r.hi = crossings[i].p_ft;
+  }
+  if (!(r.hi > r.lo)) r.bins = 1;
+  return r;
+}
+
+// A p in the messages: "+12080.0".
+inline std::string SignedFt(double v) {
+  std::ostringstream os;
+  os << std::showpos << std::fixed << std::setprecision(1) << v;
+  return os.str();
+}
+
+// The message's account of x_DS against x_PB; unbounded, what the crossings cover instead
+// (`computed` crossings without their mirrors, `behind` / `ahead` of x_DS).
+inline std::string XdsAgainstFrontMessage(double x_ds, double front, bool bounded) {
+  return "x_DS (p = " + SignedFt(x_ds) + " ft) lies " + (bounded ? "behind" : "ahead of") + " x_PB (p = " +
+         SignedFt(front) + " ft): ";
+}
+inline std::string UnboundedIntervalMessage(int computed, const BandRange& range, int behind, int ahead) {
+  std::string msg = "no p-axis interval is bounded by x_DS and no p-q projection is drawn; ";
+  if (computed == 0) return msg + "no band trajectory crossed the p axis";
+  return msg + "the " + std::to_string(computed) + " crossings (each with its mirror) cover p in [" +
+         SignedFt(range.lo) + ", " + SignedFt(range.hi) + "] ft, " + std::to_string(behind) + " behind x_DS and " +
+         std::to_string(ahead) + " ahead of it";
 }
 
 // Twice the signed area of a polygon (positive for counter-clockwise).

@@ -127,6 +127,22 @@ TEST(RunAnalysis, DispersalWithoutSingularArcOmitsWhatDoesNotExist) {
   EXPECT_GT(result["trajectories_integrated"].get<int>(), 0);
 }
 
+TEST(RunAnalysis, CvPartitionAtEqualSpeedsClaimsNoIntervalAndSaysWhy) {
+  // Issue 12, a new user's case: pursuer 800 / evader 800 ft/s puts x_DS ahead of x_PB.
+  json doc = Minimal("partition");
+  doc["game"]["pursuer"]["speed_ft_s"] = 800;
+  doc["game"]["evader"]["speed_ft_s"] = 800;
+  const json result = Document(Request(doc), {});
+  ASSERT_EQ(result["status"], "ok") << result["message"];
+  EXPECT_NE(result["message"].get<std::string>().find("ahead of x_PB"), std::string::npos) << result["message"];
+  const json& axis = result["p_axis"];
+  EXPECT_FALSE(axis["interval_bounded_by_x_ds"].get<bool>());
+  EXPECT_GT(axis["x_ds_p_ft"].get<double>(), axis["front_p_ft"].get<double>());
+  for (const char* key : {"rear_p_ft", "crossings_outside_interval"}) EXPECT_FALSE(axis.contains(key)) << key;
+  EXPECT_FALSE(result.contains("pq_projection"));
+  for (const json& c : axis["crossings"]) EXPECT_FALSE(c["within_interval"].get<bool>());
+}
+
 TEST(RunAnalysis, CancelledBeforeStartReportsCancelled) {
   CancellationToken token;
   token.RequestCancel();

@@ -1,5 +1,6 @@
 #include "pkbarrier/partition.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -104,6 +105,36 @@ TEST(PartitionTest, ReusingIntermediatesGivesTheSameResult) {
     EXPECT_DOUBLE_EQ(reused.crossings[i].relative_heading_rad, fresh.crossings[i].relative_heading_rad);
   }
   EXPECT_EQ(reused.trajectories_integrated, fresh.trajectories_integrated);
+}
+
+
+// The new user's case (issue 12): both aircraft at 800 ft/s (F-4E at 20,000 ft). x_DS then
+// lies ahead of x_PB (p = +12,080 against +2,000 ft): [x_DS, x_PB] is no interval, so none
+// is claimed (the VV partition's rule), no crossing is "within" it, no p-q projection is
+// drawn, the band covers the crossings' own p range, and the message says why.
+TEST(PartitionTest, EqualSpeedsPutXdsAheadOfXpbSoNoIntervalIsClaimed) {
+  const AircraftModel f4e(AircraftParameters{}, 20000.0);
+  CvGame g = ChapterFiveGame();
+  g.pursuer_speed_ft_s = g.evader_speed_ft_s = 800.0;
+  g.pursuer_u_max = g.evader_u_max = f4e.MaxTurnControl(800.0);
+  const PartitionResult r = ComputePartition(g);
+  ASSERT_EQ(r.status, Status::kOk) << r.message;
+  EXPECT_GT(r.rear_p_ft, r.front_p_ft);
+  EXPECT_FALSE(r.interval_bounded_by_x_ds);
+  EXPECT_TRUE(r.projection.empty());
+  EXPECT_EQ(r.crossings_outside_interval, 0);
+  EXPECT_NE(r.message.find("ahead of x_PB"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("no p-axis interval"), std::string::npos) << r.message;
+  for (const CrossingPoint& c : r.crossings) EXPECT_FALSE(c.within_interval);
+  if (!r.crossings.empty()) {
+    double lo = r.crossings.front().p_ft, hi = lo;
+    for (const CrossingPoint& c : r.crossings) lo = std::min(lo, c.p_ft), hi = std::max(hi, c.p_ft);
+    EXPECT_DOUBLE_EQ(r.band_p_min_ft, lo);
+    EXPECT_DOUBLE_EQ(r.band_p_max_ft, hi);
+  }
+  // The chapter V game still bounds its interval.
+  EXPECT_TRUE(ChapterFive().interval_bounded_by_x_ds);
+  EXPECT_TRUE(ChapterFive().message.empty()) << ChapterFive().message;
 }
 
 }  // namespace

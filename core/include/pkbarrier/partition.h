@@ -86,21 +86,29 @@ struct PqPoint {
 // What a p-axis partition holds in either game (PartitionResult here, VvPartitionResult of
 // vv/partition.h): the status, the x_DS result it starts from, the front end x_PB, the
 // crossings (each followed by its mirror), the band binned in p and the p–q projection.
+//
+// x_DS bounds the p-axis interval [x_DS, x_PB] only when it lies behind x_PB (x_DS ≤ x_PB:
+// the front vertex argument of ch. V). When it lies ahead (the CV game at 800 / 800 ft/s,
+// the chapter VI case) no interval is claimed: interval_bounded_by_x_ds is false, the band
+// is binned over the p range the crossings cover, no crossing is within an interval, there
+// is no p–q projection, and the message says so.
 template <class Dispersal, class Crossing, class Bin>
 struct BasicPartitionResult {
   Status status = Status::kOk;
   std::string message;
   Dispersal dispersal;
   double front_p_ft = 0.0;  // x_PB = +a
+  bool interval_bounded_by_x_ds = false;
+  double band_p_min_ft = 0.0, band_p_max_ft = 0.0;  // the binned p range
   std::vector<Crossing> crossings;
-  int crossings_outside_interval = 0;  // computed ones (mirrors not counted)
+  int crossings_outside_interval = 0;  // computed ones (mirrors not counted), when bounded
   std::vector<Bin> band;
-  std::vector<PqPoint> projection;  // closed polygon, counter-clockwise
+  std::vector<PqPoint> projection;  // closed polygon, counter-clockwise; when bounded
   int trajectories_integrated = 0;  // band trajectories (not the dispersal's)
 };
 
 struct PartitionResult : BasicPartitionResult<DispersalResult, CrossingPoint, HeadingBandBin> {
-  double rear_p_ft = 0.0;  // x_DS; the thesis claims no crossing lies behind it
+  double rear_p_ft = 0.0;  // x_DS; the thesis claims no crossing lies behind it (the rear end when bounded)
   BupCircle bup;
 };
 

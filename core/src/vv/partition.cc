@@ -2,22 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
 #include "partition_geometry.h"
 
 namespace pkbarrier {
-namespace {
-
-std::string Ft(double v) {
-  std::ostringstream os;
-  os << std::showpos << std::fixed << std::setprecision(1) << v;
-  return os.str();
-}
-
-}  // namespace
 
 bool VvPartitionOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
@@ -138,28 +128,18 @@ VvPartitionResult ComputeVvPartition(const VvGame& game, const VvPartitionOption
     }
   }
 
-  double p_lo = 0.0, p_hi = 0.0;
-  for (std::size_t i = 0; i < result.crossings.size(); ++i) {
-    const VvCrossingPoint& c = result.crossings[i];
-    if (i == 0 || c.p_ft < p_lo) p_lo = c.p_ft;
-    if (i == 0 || c.p_ft > p_hi) p_hi = c.p_ft;
+  for (const VvCrossingPoint& c : result.crossings) {
     if (c.mirrored) continue;
     ++(c.ahead_of_x_ds ? result.crossings_ahead_of_x_ds : result.crossings_behind_x_ds);
     if (result.interval_bounded_by_x_ds && !c.within_interval) ++result.crossings_outside_interval;
   }
 
   // The band over [x_DS, x_PB] when x_DS bounds it, else over the crossings' own range.
-  int bins = options.band_bins;
-  if (result.interval_bounded_by_x_ds) {
-    result.band_p_min_ft = result.x_ds_p_ft;
-    result.band_p_max_ft = result.front_p_ft;
-  } else {
-    result.band_p_min_ft = p_lo;
-    result.band_p_max_ft = p_hi;
-    if (!(p_hi > p_lo)) bins = 1;
-  }
+  const detail::BandRange range = detail::BandRangeOf(result.x_ds_p_ft, result.front_p_ft, result.crossings, options.band_bins);
+  result.band_p_min_ft = range.lo;
+  result.band_p_max_ft = range.hi;
   result.band = detail::BandBins<VvHeadingBandBin>(
-      result.crossings, result.band_p_min_ft, result.band_p_max_ft, bins,
+      result.crossings, result.band_p_min_ft, result.band_p_max_ft, range.bins,
       [](VvHeadingBandBin& bin, const VvCrossingPoint& c, bool first) {
         if (first) {
           bin.pursuer_speed_min_ft_s = bin.pursuer_speed_max_ft_s = c.pursuer_speed_ft_s;
@@ -173,21 +153,13 @@ VvPartitionResult ComputeVvPartition(const VvGame& game, const VvPartitionOption
 
   const int computed = static_cast<int>(result.crossings.size() / 2);
   std::ostringstream msg;
-  msg << "x_DS (p = " << Ft(result.x_ds_p_ft) << " ft) lies " << (result.interval_bounded_by_x_ds ? "behind" : "ahead of")
-      << " x_PB (p = " << Ft(result.front_p_ft) << " ft): ";
+  msg << detail::XdsAgainstFrontMessage(result.x_ds_p_ft, result.front_p_ft, result.interval_bounded_by_x_ds);
   if (result.interval_bounded_by_x_ds) {
     msg << "the p-axis interval is [x_DS, x_PB]; " << result.crossings_outside_interval << " of " << computed
         << " crossings lie outside it";
     result.projection = detail::PqProjection(game.target, ds);  // Fig 10, as the CV one
   } else {
-    msg << "no p-axis interval is bounded by x_DS and no p-q projection is drawn; ";
-    if (computed > 0) {
-      msg << "the " << computed << " crossings (each with its mirror) cover p in [" << Ft(p_lo) << ", " << Ft(p_hi)
-          << "] ft, " << result.crossings_behind_x_ds << " behind x_DS and " << result.crossings_ahead_of_x_ds
-          << " ahead of it";
-    } else {
-      msg << "no band trajectory crossed the p axis";
-    }
+    msg << detail::UnboundedIntervalMessage(computed, range, result.crossings_behind_x_ds, result.crossings_ahead_of_x_ds);
   }
   msg << "; of " << result.trajectories_integrated << " band trajectories " << result.trajectories_out_of_domain
       << " left the speed validity before crossing, " << result.trajectories_without_crossing

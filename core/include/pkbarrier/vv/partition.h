@@ -75,10 +75,6 @@ struct VvHeadingBandBin : HeadingBandBin {
 // projection only when the interval is bounded) and the VV accounting.
 struct VvPartitionResult : BasicPartitionResult<VvDispersalResult, VvCrossingPoint, VvHeadingBandBin> {
   double x_ds_p_ft = 0.0;
-  // x_DS ≤ x_PB: the p-axis interval [x_DS, x_PB] of ch. V. Otherwise no interval is
-  // claimed and band_p_* is the range of the crossings.
-  bool interval_bounded_by_x_ds = false;
-  double band_p_min_ft = 0.0, band_p_max_ft = 0.0;  // the binned p range
   // Computed crossings (mirrors not counted) behind (p < x_DS) and ahead of x_DS.
   int crossings_behind_x_ds = 0;
   int crossings_ahead_of_x_ds = 0;
