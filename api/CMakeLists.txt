@@ -42,6 +42,7 @@ add_library(pkbarrier_api
   src/resolved_analysis.cc
   src/intermediates.cc
   src/game_model.cc
+  src/cost.cc
   src/result_json.cc
   src/endpoint_kinds.cc
   src/capture_kinds.cc

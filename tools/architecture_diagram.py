@@ -43,6 +43,8 @@ COMPONENTS = [
     ("api", "kinds", "the model-independent kinds, the JSON of core results",
      [r"api/src/(endpoint_kinds\.|capture_kinds\.|kinds\.h|result_json\.)"]),
     ("api", "runner", "RunAnalysis", [r"api/src/analysis\.", r"api/include/pkbarrier/api/analysis\.h"]),
+    ("api", "cost", "the cost model: output, memory and work per kind; budgets, run limits",
+     [r"api/src/cost\.", r"api/include/pkbarrier/api/cost\.h"]),
     ("api", "batch", "batches: expansion, validation, documents",
      [r"api/src/batch\.", r"api/include/pkbarrier/api/batch\.h"]),
     ("api", "contract", "contract types: request, intermediates, violations, problems, JSON output, digests, OpenAPI",

@@ -16,13 +16,15 @@ namespace pkbarrier::api {
 
 using nlohmann::json;
 
-AnalysisResult RunAnalysis(const ResolvedAnalysis& analysis, const RunContext& run) {
-  return RunAnalysisWith(analysis, run, AnalysisIntermediates{}, nullptr);
+AnalysisResult RunAnalysis(const ResolvedAnalysis& analysis, const RunContext& run, const Budget& budget) {
+  return RunAnalysisWith(analysis, run, AnalysisIntermediates{}, nullptr, budget);
 }
 
 AnalysisResult RunAnalysisWith(const ResolvedAnalysis& analysis, const RunContext& run,
-                               const AnalysisIntermediates& given, AnalysisIntermediates* produced) {
+                               const AnalysisIntermediates& given, AnalysisIntermediates* produced,
+                               const Budget& budget) {
   const AnalysisRequest& r = analysis.request();
+  const RunLimits limits = RunLimits::For(analysis, budget);
   const GameModel& model = analysis.model();
   AnalysisResult result;
   json& out = result.document;
@@ -47,17 +49,20 @@ AnalysisResult RunAnalysisWith(const ResolvedAnalysis& analysis, const RunContex
       case AnalysisKind::kEndpoints:
         outcome = RunEndpoints(r, model.terminal_game(), monotone, given, produced, &out);
         break;
-      case AnalysisKind::kTrajectories: outcome = model.Trajectories(r, monotone, &out); break;
+      case AnalysisKind::kTrajectories: outcome = model.Trajectories(r, limits, monotone, &out); break;
       case AnalysisKind::kDispersal: outcome = model.Dispersal(r, monotone, given, produced, &out); break;
       case AnalysisKind::kPartition: outcome = model.Partition(r, monotone, given, produced, &out); break;
-      case AnalysisKind::kCaptureRegion: outcome = RunCaptureRegion(r, model, monotone, given, produced, &out); break;
-      case AnalysisKind::kSimulate: outcome = RunSimulate(r, model, monotone, given, produced, &out); break;
+      case AnalysisKind::kCaptureRegion:
+        outcome = RunCaptureRegion(r, model, limits, monotone, given, produced, &out);
+        break;
+      case AnalysisKind::kSimulate: outcome = RunSimulate(r, model, limits, monotone, given, produced, &out); break;
     }
   } catch (const std::invalid_argument& e) {
     throw InternalError(std::string("core rejected a validated request (a validation bug): ") + e.what());
   }
   result.status = outcome.status;
   result.message = std::move(outcome.message);
+  result.over_budget = std::move(outcome.over_budget);
   out["status"] = StatusToString(result.status);
   out["message"] = result.message;
   RequireFinite(out);

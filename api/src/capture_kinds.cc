@@ -1,7 +1,9 @@
 // The level-set kinds capture_region and simulate (kinds.h): the documents of a value
 // function and of an engagement, for every game model.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <sstream>
 
 #include "kinds.h"
@@ -98,8 +100,7 @@ json SlicesJson(const capture::CaptureRegion& region, const std::vector<double>&
             {"value", Rows(projection)}}}};
 }
 
-json IsosurfaceJson(const capture::CaptureRegion& region, int stride) {
-  const capture::TriangleMesh mesh = capture::ZeroIsosurface(region.grid, region.values, stride);
+json IsosurfaceJson(const capture::CaptureRegion& region, const capture::TriangleMesh& mesh, int stride) {
   json vertices = json::array(), triangles = json::array();
   const double offset = region.target.POffsetFt();
   for (const auto& v : mesh.vertices) {
@@ -150,6 +151,31 @@ json EngagementJson(const capture::EngagementResult& e) {
           {"target_function_ft", l}};
 }
 
+// The compact JSON of one isosurface triangle and its share of the vertices.
+constexpr double kTriangleJsonBytes = 45.0;
+
+// `c` with its solver's step limit lowered to the budget's (the request's own when smaller).
+CaptureComputationRequest Limited(const CaptureComputationRequest& c, const RunLimits& limits) {
+  CaptureComputationRequest out = c;
+  if (limits.max_level_set_steps < static_cast<double>(c.solver.max_steps)) {
+    out.solver.max_steps = std::max(1L, static_cast<long>(limits.max_level_set_steps));
+  }
+  return out;
+}
+
+// The over-budget of a solve that stopped at the budget's step limit (not the request's).
+std::optional<OverBudget> StoppedByBudget(const levelset::LevelSetSummary& s, const CaptureComputationRequest& own,
+                                          const CaptureComputationRequest& limited, const RunLimits& limits) {
+  if (limited.solver.max_steps >= own.solver.max_steps || s.termination != levelset::Termination::kCflFailure ||
+      s.steps < limited.solver.max_steps) {
+    return std::nullopt;
+  }
+  return limits.Exceeded(Resource::kWork, static_cast<double>(s.steps) * limits.level_set_step_s,
+                         std::to_string(s.steps) + " level-set time steps, the budget's " +
+                             std::to_string(limited.solver.max_steps) + ", at tau = " + std::to_string(s.t_reached) +
+                             " s of " + std::to_string(own.solver.horizon) + " s");
+}
+
 }  // namespace
 
 double Round(double v, double inverse_quantum) { return std::round(v * inverse_quantum) / inverse_quantum; }
@@ -163,11 +189,16 @@ json AxisJson(const levelset::Grid& g, int d, double inverse_quantum) {
           {"periodic", a.boundary == levelset::BoundaryKind::kPeriodic}};
 }
 
-Outcome RunCaptureRegion(const AnalysisRequest& r, const GameModel& model, const RunContext& run,
-                         const AnalysisIntermediates& given, AnalysisIntermediates* produced, json* out) {
+Outcome RunCaptureRegion(const AnalysisRequest& r, const GameModel& model, const RunLimits& limits,
+                         const RunContext& run, const AnalysisIntermediates& given, AnalysisIntermediates* produced,
+                         json* out) {
   const CaptureRegionRequest& q = r.capture_region;
-  const std::unique_ptr<ValueFunctionView> f = model.ValueFunction(r.game, q.computation, run.Within(0.0, 0.95), given, produced);
+  const CaptureComputationRequest computation = Limited(q.computation, limits);
+  const std::unique_ptr<ValueFunctionView> f = model.ValueFunction(r.game, computation, run.Within(0.0, 0.95), given, produced);
   const levelset::LevelSetSummary& s = f->summary();
+  if (auto over = StoppedByBudget(s, q.computation, computation, limits)) {
+    return Outcome::Over(std::move(*over));
+  }
   (*out)["time"] = {{"horizon_s", q.computation.solver.horizon},
                     {"t_reached_s", s.t_reached},
                     {"converged", s.converged},
@@ -184,7 +215,18 @@ Outcome RunCaptureRegion(const AnalysisRequest& r, const GameModel& model, const
   if (axis.found) (*out)["p_axis"] = PAxisJson(axis);
   (*out)["slices"] = SlicesJson(region, q.slice_psi_deg);
   run.Progress(0.97);
-  if (q.isosurface) (*out)["isosurface"] = IsosurfaceJson(region, q.isosurface_stride);
+  if (q.isosurface) {
+    const capture::TriangleMesh mesh = capture::ZeroIsosurface(region.grid, region.values, q.isosurface_stride);
+    // The mesh's JSON would pass the output budget: do not build it.
+    const double bytes = static_cast<double>(mesh.triangles.size()) * kTriangleJsonBytes +
+                         static_cast<double>(out->dump().size());
+    if (bytes > limits.budget.max_output_bytes) {
+      return Outcome::Over(limits.Exceeded(Resource::kOutput, bytes,
+                                      std::to_string(mesh.triangles.size()) + " isosurface triangles (stride " +
+                                          std::to_string(q.isosurface_stride) + ") and the rest of the document"));
+    }
+    (*out)["isosurface"] = IsosurfaceJson(region, mesh, q.isosurface_stride);
+  }
   if (q.values == ValuesEncoding::kBase64Float32) (*out)["values"] = ValuesJson(f->all_values());
   if (!q.probe.empty()) {
     json probe = json::array();
@@ -195,12 +237,16 @@ Outcome RunCaptureRegion(const AnalysisRequest& r, const GameModel& model, const
   return {s.status, CaptureMessage(region, axis)};
 }
 
-Outcome RunSimulate(const AnalysisRequest& r, const GameModel& model, const RunContext& run,
+Outcome RunSimulate(const AnalysisRequest& r, const GameModel& model, const RunLimits& limits, const RunContext& run,
                     const AnalysisIntermediates& given, AnalysisIntermediates* produced, json* out) {
   const SimulateRequest& q = r.simulate;
   std::unique_ptr<ValueFunctionView> f;
   if (q.UsesValueFunction()) {
-    f = model.ValueFunction(r.game, q.value_function, run.Within(0.0, 0.9), given, produced);
+    const CaptureComputationRequest computation = Limited(q.value_function, limits);
+    f = model.ValueFunction(r.game, computation, run.Within(0.0, 0.9), given, produced);
+    if (auto over = StoppedByBudget(f->summary(), q.value_function, computation, limits)) {
+      return Outcome::Over(std::move(*over));
+    }
     if (f->summary().status != Status::kOk) {
       return {f->summary().status, "the value function for the optimal strategy: " + f->summary().message};
     }

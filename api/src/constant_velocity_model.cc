@@ -70,16 +70,16 @@ class ConstantVelocityModel : public GameModel {
   }
   void AddModelFields(json* /*document*/) const override {}  // the CV documents of v1 carry no "model"
 
-  Outcome Trajectories(const AnalysisRequest& r, const RunContext& run, json* out) const override {
+  Outcome Trajectories(const AnalysisRequest& r, const RunLimits& limits, const RunContext& run,
+                       json* out) const override {
     BackwardIntegrator integrator;
     return RunTrajectoryList(
         r, game_,
-        [&](const EndPoint& ep, const BackwardOptions& options, const RunContext& sub, Status* status) {
+        [&](const EndPoint& ep, const BackwardOptions& options, const RunContext& sub) {
           const Trajectory tr = integrator.Integrate(game_, ep.x, ep.lambda, ep.controls, options, sub);
-          *status = tr.status;
-          return TrajectoryJson(tr);
+          return IntegratedTrajectory{TrajectoryJson(tr), tr.status, tr.steps};
         },
-        run, out);
+        limits, run, out);
   }
 
   Outcome Dispersal(const AnalysisRequest& r, const RunContext& run, const AnalysisIntermediates& given,
@@ -180,6 +180,11 @@ class ConstantVelocityModel : public GameModel {
     }
     if (produced) produced->value_function = region;
     return std::make_unique<CvValueFunction>(std::move(region));
+  }
+
+  double LevelSetRate(const CaptureComputationRequest& c) const override {
+    const levelset::CvGameHamiltonian hamiltonian(capture::LevelSetGame(game_));
+    return api::LevelSetRate(hamiltonian, c.grid.position_heading.MakeGrid(), 0, 1);  // (X, Y, ψ)
   }
 
   capture::EngagementResult Engage(const GameRequest& /*game*/, const capture::CaptureTarget& target,

@@ -1,4 +1,6 @@
 // Kinds endpoints and trajectories: one method for every game model (kinds.h).
+#include <algorithm>
+#include <cstdio>
 #include <string>
 
 #include "kinds.h"
@@ -8,6 +10,12 @@ namespace pkbarrier::api {
 namespace {
 
 using nlohmann::json;
+
+std::string Fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
 
 json EnvelopeJson(const EndPointEnvelope& e) {
   json j = {{"defined", e.defined}};
@@ -66,7 +74,7 @@ Outcome RunEndpoints(const AnalysisRequest& r, const CvGame& game, const RunCont
 }
 
 Outcome RunTrajectoryList(const AnalysisRequest& r, const CvGame& game, const TrajectoryIntegrator& integrate,
-                          const RunContext& run, json* out) {
+                          const RunLimits& limits, const RunContext& run, json* out) {
   const TrajectoriesRequest& t = r.trajectories;
   const EndPointOptions ep_options;
   BackwardOptions options = r.integration;
@@ -113,6 +121,9 @@ Outcome RunTrajectoryList(const AnalysisRequest& r, const CvGame& game, const Tr
   Status overall = Status::kOk;
   std::string overall_message;
   std::size_t failed = 0;
+  // The runtime guard: the CVODE steps left of the work budget, and the compact bytes so far.
+  const double own_max_steps = static_cast<double>(options.max_steps);
+  double steps_used = 0.0, bytes = 0.0;
   for (std::size_t i = 0; i < items.size(); ++i) {
     const Item& item = items[i];
     json tj;
@@ -132,7 +143,20 @@ Outcome RunTrajectoryList(const AnalysisRequest& r, const CvGame& game, const Tr
       const double n = static_cast<double>(items.size());
       const RunContext sub =
           run.Within(0.1 + 0.9 * static_cast<double>(i) / n, 0.1 + 0.9 * static_cast<double>(i + 1) / n);
-      tj = integrate(item.end_point, options, sub, &status);
+      const double steps_left = limits.max_integration_steps - steps_used;
+      BackwardOptions limited = options;
+      const bool lowered = steps_left < own_max_steps;
+      if (lowered) limited.max_steps = std::max(1L, static_cast<long>(steps_left));
+      IntegratedTrajectory integrated = integrate(item.end_point, limited, sub);
+      status = integrated.status;
+      steps_used += static_cast<double>(integrated.steps);
+      if (lowered && integrated.steps >= limited.max_steps) {
+        return Outcome::Over(limits.Exceeded(
+            Resource::kWork, steps_used * limits.integration_step_s,
+            Fmt(steps_used) + " CVODE steps over " + std::to_string(i + 1) + " of " + std::to_string(items.size()) +
+                " trajectories, the budget's " + Fmt(limits.max_integration_steps)));
+      }
+      tj = std::move(integrated.document);
       tj["end_point"] = EndPointJson(game, item.end_point);
     }
     tj["requested"] = {{"nu", N(item.requested.nu, "requested.nu")},
@@ -144,6 +168,12 @@ Outcome RunTrajectoryList(const AnalysisRequest& r, const CvGame& game, const Tr
         overall_message = tj["message"].get<std::string>();
       }
       ++failed;
+    }
+    bytes += static_cast<double>(tj.dump().size()) + 1.0;
+    if (bytes > limits.budget.max_output_bytes) {
+      return Outcome::Over(limits.Exceeded(Resource::kOutput, bytes,
+                                      "the first " + std::to_string(i + 1) + " of " + std::to_string(items.size()) +
+                                          " trajectories' JSON"));
     }
     trajectories.push_back(std::move(tj));
     run.Progress(0.1 + 0.9 * static_cast<double>(i + 1) / static_cast<double>(items.size()));

@@ -22,16 +22,23 @@ namespace pkbarrier::api {
 Outcome RunEndpoints(const AnalysisRequest& r, const CvGame& game, const RunContext& run,
                      const AnalysisIntermediates& given, AnalysisIntermediates* produced, nlohmann::json* out);
 
-// Integrates one trajectory backward from `end_point` and returns its JSON (TrajectoryJson)
-// and status.
+// One integrated trajectory: its JSON (TrajectoryJson), status and CVODE steps.
+struct IntegratedTrajectory {
+  nlohmann::json document;
+  Status status = Status::kOk;
+  long steps = 0;
+};
+// Integrates one trajectory backward from `end_point`.
 using TrajectoryIntegrator =
-    std::function<nlohmann::json(const EndPoint& end_point, const BackwardOptions& options, const RunContext& run,
-                                 Status* status)>;
+    std::function<IntegratedTrajectory(const EndPoint& end_point, const BackwardOptions& options, const RunContext& run)>;
 
 // Kind trajectories: the end points (by ν list or by selector) on `game`, each integrated by
-// `integrate`; at most kMaxTrajectories, the rest counted in trajectories_omitted.
+// `integrate`; at most kMaxTrajectories, the rest counted in trajectories_omitted. Held to
+// `limits`: each trajectory may take what is left of limits.max_integration_steps (its
+// max_steps lowered to it), and the list stops, over budget, once it takes all of it or its
+// compact JSON passes the output budget.
 Outcome RunTrajectoryList(const AnalysisRequest& r, const CvGame& game, const TrajectoryIntegrator& integrate,
-                          const RunContext& run, nlohmann::json* out);
+                          const RunLimits& limits, const RunContext& run, nlohmann::json* out);
 
 // A partition's inputs, the DAG made explicit: the dispersal result (from `given` when the
 // cache had it, else find()), then — only when there is an x_DS — the band's end points
@@ -55,10 +62,14 @@ std::shared_ptr<const EndPointSet> PartitionInputs(const AnalysisIntermediates& 
   return end_points;
 }
 
-// The level-set kinds on the model's value function and engagement.
-Outcome RunCaptureRegion(const AnalysisRequest& r, const GameModel& model, const RunContext& run,
-                         const AnalysisIntermediates& given, AnalysisIntermediates* produced, nlohmann::json* out);
-Outcome RunSimulate(const AnalysisRequest& r, const GameModel& model, const RunContext& run,
+// The level-set kinds on the model's value function and engagement. The solve is held to
+// limits.max_level_set_steps (LevelSetOptions::max_steps lowered to it: the solver stops
+// with a status, and the run is over budget), and a capture_region's isosurface to the
+// output budget (checked on the mesh, before its JSON is built).
+Outcome RunCaptureRegion(const AnalysisRequest& r, const GameModel& model, const RunLimits& limits,
+                         const RunContext& run, const AnalysisIntermediates& given, AnalysisIntermediates* produced,
+                         nlohmann::json* out);
+Outcome RunSimulate(const AnalysisRequest& r, const GameModel& model, const RunLimits& limits, const RunContext& run,
                     const AnalysisIntermediates& given, AnalysisIntermediates* produced, nlohmann::json* out);
 
 // The level-set output rounding (documented in api/README.md): values and positions to a

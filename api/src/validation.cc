@@ -88,4 +88,17 @@ ValidationResult ParseAnalysisRequest(std::string_view body, const Limits& limit
   return ValidateAnalysisRequest(doc.value());
 }
 
+AdmissionResult AdmitAnalysisRequest(const json& document, const Budget& budget) {
+  auto request = ValidateAnalysisRequest(document);
+  if (!request) return MakeUnexpected(Refusal{std::move(request.error()), std::nullopt});
+  if (auto over = CheckBudget(EstimateCost(*request.value()), budget)) return MakeUnexpected(Refusal{{}, std::move(over)});
+  return std::move(request.value());
+}
+
+AdmissionResult AdmitAnalysisRequest(std::string_view body, const Limits& limits, const Budget& budget) {
+  auto doc = ParseJsonDocument(body, limits);
+  if (!doc) return MakeUnexpected(Refusal{std::move(doc.error()), std::nullopt});
+  return AdmitAnalysisRequest(doc.value(), budget);
+}
+
 }  // namespace pkbarrier::api

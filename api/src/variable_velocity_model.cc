@@ -8,6 +8,7 @@
 #include "kinds.h"
 #include "pkbarrier/api/errors.h"
 #include "pkbarrier/capture/vv_capture_region.h"
+#include "pkbarrier/levelset/vv_game_hamiltonian.h"
 #include "pkbarrier/vv/backward.h"
 #include "pkbarrier/vv/dispersal.h"
 #include "pkbarrier/vv/partition.h"
@@ -130,20 +131,20 @@ class VariableVelocityModel : public GameModel {
   }
   void AddModelFields(json* document) const override { (*document)["model"] = VelocityModelToString(VelocityModel::kVariable); }
 
-  Outcome Trajectories(const AnalysisRequest& r, const RunContext& run, json* out) const override {
+  Outcome Trajectories(const AnalysisRequest& r, const RunLimits& limits, const RunContext& run,
+                       json* out) const override {
     VvBackwardIntegrator integrator;
     VvBackwardOptions vv_options;
     return RunTrajectoryList(
         r, terminal_,
-        [&](const EndPoint& ep, const BackwardOptions& options, const RunContext& sub, Status* status) {
+        [&](const EndPoint& ep, const BackwardOptions& options, const RunContext& sub) {
           vv_options.common = options;
           const VvTrajectory tr = integrator.Integrate(
               game_, ToVvState(ep.x, game_.pursuer_speed_tf_ft_s, game_.evader_speed_tf_ft_s), ToVvCostate(ep.lambda),
               ep.controls, vv_options, sub);
-          *status = tr.status;
-          return TrajectoryJson(tr);
+          return IntegratedTrajectory{TrajectoryJson(tr), tr.status, tr.steps};
         },
-        run, out);
+        limits, run, out);
   }
 
   Outcome Dispersal(const AnalysisRequest& r, const RunContext& run, const AnalysisIntermediates& given,
@@ -243,6 +244,11 @@ class VariableVelocityModel : public GameModel {
     }
     if (produced) produced->value_function = vv;
     return std::make_unique<VvValueFunction>(std::move(vv), game.pursuer.speed_ft_s, game.evader.speed_ft_s);
+  }
+
+  double LevelSetRate(const CaptureComputationRequest& c) const override {
+    const levelset::VvGameHamiltonian hamiltonian(game_);
+    return api::LevelSetRate(hamiltonian, c.grid.MakeGrid(game_), levelset::kVvX, levelset::kVvY);
   }
 
   capture::EngagementResult Engage(const GameRequest& game, const capture::CaptureTarget& target,

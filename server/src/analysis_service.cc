@@ -39,7 +39,11 @@ AnalysisService::AnalysisService(ServiceOptions options, Metrics* metrics, std::
       return f(a, run);
     };
   } else {
-    analyze_with_ = api::RunAnalysisWith;
+    analyze_with_ = [budget = options_.budget](const api::ResolvedAnalysis& a, const RunContext& run,
+                                               const api::AnalysisIntermediates& given,
+                                               api::AnalysisIntermediates* produced) {
+      return api::RunAnalysisWith(a, run, given, produced, budget);
+    };
   }
   for (int i = 0; i < std::max(1, options_.workers); ++i) workers_.emplace_back([this] { WorkerLoop(); });
   watchdog_ = std::thread([this] { WatchdogLoop(); });
@@ -275,9 +279,24 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
       }
       outcome = error.reason == OperationError::Reason::kDeadline ? "deadline" : "cancelled";
       publish = [op, error] { op->Fail(error); };
+    } else if (result.over_budget) {
+      // The runtime guard ended it: the document is incomplete, nothing is kept.
+      publish = [op, over = *result.over_budget] { op->Fail({OperationError::Reason::kOverBudget, 0.0, {}, over}); };
+      outcome = "over_budget";
+    } else if (std::string body = api::DumpJson(result.document, -1);
+               static_cast<double>(body.size()) > options_.budget.max_output_bytes) {
+      // A document over the output budget is not kept (the cache, the operation).
+      api::OverBudget over;
+      over.resource = api::Resource::kOutput;
+      over.figure = static_cast<double>(body.size());
+      over.budget = options_.budget.max_output_bytes;
+      over.measured = true;
+      over.basis = "the rendered result document";
+      publish = [op, over] { op->Fail({OperationError::Reason::kOverBudget, 0.0, {}, over}); };
+      outcome = "over_budget";
     } else {
       auto cached = std::make_shared<CachedResult>();
-      cached->body = api::DumpJson(result.document, -1);
+      cached->body = std::move(body);
       cached->status = result.status;
       cached->message = std::move(result.message);
       if (dependencies.empty()) cached->intermediates = produced;  // its own (endpoints, dispersal, capture_region)

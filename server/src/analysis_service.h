@@ -44,6 +44,10 @@ struct ServiceOptions {
   double operation_ttl_s = 3600.0;
   double deadline_s = 300.0;
   std::size_t cache_bytes = std::size_t{256} << 20;
+  // What one run may cost (api/cost.h): the runtime guard's limits (RunLimits), and the size
+  // of the document kept as the result; an operation past it fails with the over-budget
+  // problem and keeps nothing.
+  api::Budget budget;
   AnalysisFunction analyze;  // empty: api::RunAnalysis
   std::shared_ptr<spdlog::logger> logger;  // required
 };

@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "config.h"
 #include "exit_codes.h"
 #include "pkbarrier/api/analysis.h"
 #include "pkbarrier/api/errors.h"
@@ -18,6 +19,7 @@
 #include "pkbarrier/api/problem.h"
 #include "pkbarrier/api/validation.h"
 #include "pkbarrier/run_context.h"
+#include "problems.h"
 
 namespace pkbarrier::cli {
 namespace {
@@ -43,6 +45,15 @@ int BadInput(const std::vector<api::Violation>& violations, std::ostream& out, s
   return kExitBadInput;
 }
 
+// A request over its budget (refused before it runs, or ended by the runtime guard): the
+// over-budget problem document on stdout, its detail on stderr, exit 2 (the request asks for
+// more than it may have).
+int OverBudget(const api::OverBudget& over, std::ostream& out, std::ostream& err) {
+  err << "pkbarrier: over budget: " << over.Detail() << '\n';
+  out << api::DumpJson(server::problems::OverBudget(over).document) << '\n';
+  return kExitBadInput;
+}
+
 }  // namespace
 
 int RunAnalyzeCommand(const std::vector<std::string>& args, std::istream& in, std::ostream& out,
@@ -52,6 +63,8 @@ int RunAnalyzeCommand(const std::vector<std::string>& args, std::istream& in, st
                "when FILE is '-' or absent, runs it and prints the result JSON on stdout.",
                "pkbarrier analyze");
   app.add_option("FILE", path, "the request file; '-' reads standard input")->type_name("FILE|-")->capture_default_str();
+  server::BudgetConfig budget;
+  server::AddBudgetFlags(app, &budget, false);
   app.footer(kExitCodes);
   try {
     app.parse(std::vector<std::string>(args.rbegin(), args.rend()));  // CLI11 takes them reversed
@@ -81,11 +94,15 @@ int RunAnalyzeCommand(const std::vector<std::string>& args, std::istream& in, st
     }
   }
   try {
-    auto request = api::ParseAnalysisRequest(body, limits);
-    if (!request) return BadInput(request.error(), out, err);
+    auto request = api::AdmitAnalysisRequest(body, limits, budget.ToBudget());
+    if (!request) {
+      if (request.error().over_budget) return OverBudget(*request.error().over_budget, out, err);
+      return BadInput(request.error().violations, out, err);
+    }
     RunContext run;
     run.on_diagnostic = [&err](const std::string& message) { err << "pkbarrier: diagnostic: " << message << '\n'; };
-    const api::AnalysisResult result = api::RunAnalysis(*request.value(), run);
+    const api::AnalysisResult result = api::RunAnalysis(*request.value(), run, budget.ToBudget());
+    if (result.over_budget) return OverBudget(*result.over_budget, out, err);
     out << api::DumpJson(result.document) << '\n';
     out.flush();
     return result.status == Status::kOk ? kExitOk : kExitNotOk;

@@ -54,6 +54,7 @@ void AddFlags(CLI::App& app, ServerConfig* c) {
       ->check(CLI::Range(1, 3600));
   Flag(app, "log-level", &c->log_level, "LEVEL", "the log level (JSON lines on stderr)", "PKB_LOG_LEVEL")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+  AddBudgetFlags(app, &c->budget, true);
 }
 
 std::unique_ptr<CLI::App> MakeApp(ServerConfig* config) {
@@ -85,6 +86,39 @@ std::string Explain(const CLI::App& app, const std::vector<std::string>& args, c
 
 }  // namespace
 
+void AddBudgetFlags(CLI::App& app, BudgetConfig* b, bool with_batch) {
+  Flag(app, "max-result-mb", &b->max_result_mb, "MB",
+       "largest predicted result document of one request (10^6 bytes); beyond it 413 over-budget", "PKB_MAX_RESULT_MB")
+      ->check(CLI::Range(0.001, 1e6));
+  Flag(app, "max-memory-mb", &b->max_memory_mb, "MB",
+       "most memory one run (or a batch's kept requests) may add (10^6 bytes); beyond it 422 over-budget",
+       "PKB_MAX_MEMORY_MB")
+      ->check(CLI::Range(1.0, 1e7));
+  Flag(app, "max-work-s", &b->max_work_s, "CPU-SECONDS",
+       "most predicted work of one run, in CPU-seconds of the reference machine; beyond it 422 over-budget",
+       "PKB_MAX_WORK_S")
+      ->check(CLI::Range(0.001, 1e9));
+  if (!with_batch) return;
+  Flag(app, "max-batch-result-mb", &b->max_batch_result_mb, "MB",
+       "largest sum of a batch's predicted result documents (10^6 bytes); beyond it 413 over-budget",
+       "PKB_MAX_BATCH_RESULT_MB")
+      ->check(CLI::Range(0.001, 1e7));
+  Flag(app, "max-batch-work-s", &b->max_batch_work_s, "CPU-SECONDS",
+       "most predicted work of a batch's items together, in reference CPU-seconds; beyond it 422 over-budget",
+       "PKB_MAX_BATCH_WORK_S")
+      ->check(CLI::Range(0.001, 1e10));
+}
+
+api::Budget BudgetConfig::ToBudget() const {
+  api::Budget b;
+  b.max_output_bytes = max_result_mb * 1e6;
+  b.max_memory_bytes = max_memory_mb * 1e6;
+  b.max_work_s = max_work_s;
+  b.max_batch_output_bytes = max_batch_result_mb * 1e6;
+  b.max_batch_work_s = max_batch_work_s;
+  return b;
+}
+
 int ServerConfig::EffectiveWorkers() const {
   if (workers > 0) return workers;
   const unsigned n = std::thread::hardware_concurrency();
@@ -103,7 +137,12 @@ nlohmann::json ServerConfig::ToJson() const {
           {"cache_bytes", cache_bytes},
           {"grace_s", grace_s},
           {"keep_alive_s", keep_alive_s},
-          {"log_level", log_level}};
+          {"log_level", log_level},
+          {"max_result_mb", budget.max_result_mb},
+          {"max_memory_mb", budget.max_memory_mb},
+          {"max_work_s", budget.max_work_s},
+          {"max_batch_result_mb", budget.max_batch_result_mb},
+          {"max_batch_work_s", budget.max_batch_work_s}};
 }
 
 api::Expected<ServeCommandLine, std::string> ParseServeCommandLine(const std::vector<std::string>& args) {

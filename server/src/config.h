@@ -11,9 +11,38 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pkbarrier/api/cost.h"
 #include "pkbarrier/api/expected.h"
 
+namespace CLI {
+class App;
+}  // namespace CLI
+
 namespace pkbarrier::server {
+
+// The budget of a request (api/cost.h; api/README.md "Budgets and the cost model"), in MB
+// (10^6 bytes) and reference CPU-seconds: a request predicted over it is refused (413 for
+// the result size, 422 for memory and work), and an operation whose real use passes it
+// fails with the over-budget problem. Flags of `pkbarrier serve` and `pkbarrier analyze`.
+struct BudgetConfig {
+  // The compact result document of one request (PKB_MAX_RESULT_MB, --max-result-mb).
+  double max_result_mb = api::Budget{}.max_output_bytes / 1e6;
+  // The memory one run may add (PKB_MAX_MEMORY_MB); N workers may use N times this at once.
+  // A batch's kept requests count against it too.
+  double max_memory_mb = api::Budget{}.max_memory_bytes / 1e6;
+  // The work of one run, reference CPU-seconds (PKB_MAX_WORK_S).
+  double max_work_s = api::Budget{}.max_work_s;
+  // Summed over a batch's items (serve only: PKB_MAX_BATCH_RESULT_MB, PKB_MAX_BATCH_WORK_S).
+  double max_batch_result_mb = api::Budget{}.max_batch_output_bytes / 1e6;
+  double max_batch_work_s = api::Budget{}.max_batch_work_s;
+
+  api::Budget ToBudget() const;
+};
+
+// Adds the budget's flags to `app`, bound to *budget: those of one request, and with
+// `with_batch` those of a batch (serve). Each flag has its unit, default, range and
+// environment variable.
+void AddBudgetFlags(CLI::App& app, BudgetConfig* budget, bool with_batch);
 
 struct ServerConfig {
   // Address to bind (PKB_HOST, --host). 0.0.0.0 to accept connections from other hosts.
@@ -47,8 +76,11 @@ struct ServerConfig {
   int keep_alive_s = 2;
   // spdlog level name (PKB_LOG_LEVEL, --log-level): trace, debug, info, warn, error, off.
   std::string log_level = "info";
+  // What a request and a batch may cost (--max-result-mb, ...; BudgetConfig).
+  BudgetConfig budget;
 
   int EffectiveWorkers() const;
+  api::Budget RequestBudget() const { return budget.ToBudget(); }
   nlohmann::json ToJson() const;
 };
 

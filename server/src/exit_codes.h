@@ -16,7 +16,9 @@ inline constexpr char kExitCodes[] =
     "  1  the analysis ran but its status is not \"ok\" (the result, with status and message,\n"
     "     is still printed)\n"
     "  2  bad input: unreadable file, malformed JSON or an invalid request (one line per\n"
-    "     violation on stderr, an RFC 9457 problem document on stdout), or bad usage\n"
+    "     violation on stderr, an RFC 9457 problem document on stdout), a request over its\n"
+    "     budget (--max-result-mb, --max-memory-mb, --max-work-s: the over-budget problem\n"
+    "     document on stdout), or bad usage\n"
     "  3  internal error (a bug in pkbarrier)\n";
 
 }  // namespace pkbarrier::cli

@@ -87,7 +87,7 @@ Metrics::Metrics()
   computations_ = &prometheus::BuildCounter()
                        .Name("pkbarrier_computations_total")
                        .Help("Analyses computed by the workers, by kind and outcome "
-                             "(ok, not_ok, cancelled, deadline, internal_error).")
+                             "(ok, not_ok, cancelled, deadline, over_budget, internal_error).")
                        .Register(r);
   singleflight_joins_ = &prometheus::BuildCounter()
                              .Name("pkbarrier_singleflight_joins_total")

@@ -47,7 +47,7 @@ class Metrics {
   // The time an operation waited in the queue before a worker took it, seconds.
   void ObserveQueueWait(double seconds);
   // A finished run of an operation of `kind`: its duration (seconds) and its outcome
-  // (ok, not_ok, cancelled, deadline, internal_error).
+  // (ok, not_ok, cancelled, deadline, over_budget, internal_error).
   void ObserveOperation(const std::string& kind, const std::string& outcome, double seconds);
   // A submission that joined an identical operation in flight.
   void CountSingleFlightJoin();

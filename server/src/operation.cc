@@ -16,7 +16,9 @@ const char* OperationStateToString(OperationState state) {
 }
 
 OperationState OperationError::state() const {
-  return reason == Reason::kDeadline || reason == Reason::kInternal ? OperationState::kFailed : OperationState::kCancelled;
+  return reason == Reason::kDeadline || reason == Reason::kInternal || reason == Reason::kOverBudget
+             ? OperationState::kFailed
+             : OperationState::kCancelled;
 }
 
 Operation::Operation(std::string id, std::uint64_t sequence, std::shared_ptr<const api::ResolvedAnalysis> analysis,

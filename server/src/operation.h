@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pkbarrier/api/cost.h"
 #include "pkbarrier/api/resolved_analysis.h"
 #include "pkbarrier/run_context.h"
 #include "result_cache.h"
@@ -40,10 +41,16 @@ struct OperationError {
     kDeadline,              // it ran past the deadline of deadline_s
     kShutdown,              // the service stopped before it finished
     kInternal,              // a bug: an exception escaped the computation
+    kOverBudget,            // the runtime guard ended it: its real use passed its budget
   };
+  OperationError() = default;
+  OperationError(Reason r, double deadline, std::string request, std::optional<api::OverBudget> over = std::nullopt)
+      : reason(r), deadline_s(deadline), request_id(std::move(request)), over_budget(std::move(over)) {}
+
   Reason reason = Reason::kInternal;
   double deadline_s = 0.0;   // kDeadline
   std::string request_id;    // kInternal: the request that submitted it (for the log)
+  std::optional<api::OverBudget> over_budget;  // kOverBudget: which figure, measured against which budget
   // The state the operation ends in: cancelled for the cancellations and the shutdown,
   // failed otherwise.
   OperationState state() const;

@@ -91,6 +91,25 @@ Problem Unsolvable(const std::string& result_status, const std::string& message,
   return document;
 }
 
+Problem OverBudget(const api::OverBudget& over) {
+  const int status = over.resource == api::Resource::kOutput ? 413 : 422;
+  nlohmann::json document = Document(status, "over-budget", over.measured ? "Over budget" : "Over budget (predicted)",
+                                     over.Detail());
+  document["resource"] = api::ResourceToString(over.resource);
+  document["unit"] = api::ResourceUnit(over.resource);
+  document[over.measured ? "measured" : "predicted"] = over.figure;
+  document["budget"] = over.budget;
+  document["fields"] = over.fields;
+  document["basis"] = over.basis;
+  if (over.batch) document["batch"] = true;
+  return document;
+}
+
+Problem RefusalProblem(const api::Refusal& refusal) {
+  if (refusal.over_budget) return OverBudget(*refusal.over_budget);
+  return api::ValidationProblem(refusal.violations);
+}
+
 Problem InvalidWait(const std::string& value) {
   return api::ValidationProblem({{"/wait", "must be a number of seconds like 30s (at most 60)", value}});
 }
@@ -116,6 +135,9 @@ Problem OperationProblem(const OperationError& error) {
                       "the analysis ran longer than the deadline of " + std::to_string(error.deadline_s) + " s");
     case Reason::kShutdown:
       return Document(503, "shutdown", "Service shutting down", "the service stopped before the operation finished");
+    case Reason::kOverBudget:
+      if (error.over_budget) return OverBudget(*error.over_budget);
+      break;
     case Reason::kInternal:
       break;
   }

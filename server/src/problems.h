@@ -18,6 +18,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pkbarrier/api/cost.h"
+#include "pkbarrier/api/validation.h"
+
 namespace pkbarrier::server {
 
 struct OperationError;
@@ -72,6 +75,17 @@ Problem UnsupportedMediaType();
 // 422 unsolvable: a result whose status is not "ok", answered where the result would
 // be (the caller appends the result document itself as "result").
 Problem Unsolvable(const std::string& result_status, const std::string& message, const std::string& result_hash);
+// 413 (the result size) or 422 (memory, work) over-budget: a request (or a batch) whose
+// predicted cost passes the budget, refused before it runs; or, `measured`, an operation
+// ended by the runtime guard. {"type": .../problems/over-budget, "title", "status",
+// "detail" (OverBudget::Detail), "resource" (output|memory|work), "unit" (bytes |
+// cpu_seconds), "predicted" or "measured" (the figure), "budget", "fields" (JSON
+// Pointers that drive it), "basis" (how it was counted), "batch" (a batch's sum)}. The CLI
+// prints the same document.
+Problem OverBudget(const api::OverBudget& over);
+// A refused request or batch (api/validation.h): its validation problem (400), or its
+// over-budget problem.
+Problem RefusalProblem(const api::Refusal& refusal);
 // 400 validation: a ?wait= that is not a number of seconds.
 Problem InvalidWait(const std::string& value);
 // 500 internal: an exception escaped a handler (its text stays in the log).
@@ -79,7 +93,8 @@ Problem HandlerException(const std::string& request_id);
 // Any other HTTP error httplib reports (http-<status>).
 Problem HttpError(int status);
 // The problem of an operation that ended without a result: 409 cancelled (before it
-// started, or by a client), 504 deadline, 503 shutdown, 500 internal.
+// started, or by a client), 504 deadline, 503 shutdown, 413/422 over-budget (OverBudget
+// with its measured figure), 500 internal.
 Problem OperationProblem(const OperationError& error);
 
 }  // namespace problems

@@ -58,6 +58,7 @@ int RunServeCommand(const std::vector<std::string>& args) {
   options.operation_ttl_s = config.operation_ttl_s;
   options.deadline_s = config.deadline_s;
   options.cache_bytes = config.cache_bytes;
+  options.budget = config.RequestBudget();
   options.logger = logger;
   AnalysisService service(options, &metrics, std::make_unique<InMemoryJobQueue>(config.queue_capacity),
                           std::make_unique<InMemoryOperationStore>(),

@@ -80,34 +80,42 @@ TEST(ExpandBatch, ShapeViolationsNameTheBodysFields) {
 
 TEST(ValidateBatch, ItemViolationsArePrefixedWithTheirIndex) {
   const json body = {{"items", {Endpoints(), json{{"kind", "nope"}}, Endpoints()}}};
-  const auto r = ValidateBatch(body);
+  const auto r = ValidateBatch(body, Budget{});
   ASSERT_FALSE(r);
-  ASSERT_FALSE(r.error().empty());
-  for (const Violation& v : r.error()) EXPECT_EQ(v.field.rfind("/items/1", 0), 0u) << v.field;
+  ASSERT_FALSE(r.error().violations.empty());
+  for (const Violation& v : r.error().violations) EXPECT_EQ(v.field.rfind("/items/1", 0), 0u) << v.field;
   // A sweep's items are named by their index in the product.
   json sweep = {{"base", Endpoints()}, {"sweep", {{"/game/pursuer/speed_ft_s", {850, -1}}}}};
-  const auto swept = ValidateBatch(sweep);
+  const auto swept = ValidateBatch(sweep, Budget{});
   ASSERT_FALSE(swept);
-  EXPECT_EQ(swept.error().front().field, "/items/1/game/pursuer/speed_ft_s");
+  EXPECT_EQ(swept.error().violations.front().field, "/items/1/game/pursuer/speed_ft_s");
   // The body's own violations come first, and the items are still checked.
-  const auto both = ValidateBatch({{"items", {json{{"kind", "nope"}}}}, {"extra", 1}});
+  const auto both = ValidateBatch({{"items", {json{{"kind", "nope"}}}}, {"extra", 1}}, Budget{});
   ASSERT_FALSE(both);
-  ASSERT_GE(both.error().size(), 2u);
-  EXPECT_EQ(both.error()[0].field, "/extra");
-  EXPECT_EQ(both.error()[1].field.rfind("/items/0", 0), 0u);
+  ASSERT_GE(both.error().violations.size(), 2u);
+  EXPECT_EQ(both.error().violations[0].field, "/extra");
+  EXPECT_EQ(both.error().violations[1].field.rfind("/items/0", 0), 0u);
 }
 
-TEST(ValidateBatch, AtMost100Violations) {
+TEST(ValidateBatch, AtMost100ViolationsAndALineForTheRest) {
   json items = json::array();
   for (int i = 0; i < 300; ++i) items.push_back(json{{"kind", "nope"}, {"bogus", 1}});
-  const auto r = ValidateBatch({{"items", items}});
+  const auto r = ValidateBatch({{"items", items}}, Budget{});
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().size(), kMaxBatchViolations);
+  ASSERT_EQ(r.error().violations.size(), kMaxBatchViolations + 1);
+  EXPECT_EQ(r.error().violations.back().field, "");
+  EXPECT_NE(r.error().violations.back().rule.find("more violations not listed"), std::string::npos);
+  // The body's own violations go through the same cap (its unknown members, say).
+  json body = {{"items", {Endpoints()}}};
+  for (int i = 0; i < 300; ++i) body["x" + std::to_string(i)] = i;
+  const auto own = ValidateBatch(body, Budget{});
+  ASSERT_FALSE(own);
+  EXPECT_EQ(own.error().violations.size(), kMaxBatchViolations + 1);
 }
 
 TEST(ValidateBatch, ValidItemsGiveOneRequestEach) {
   const json body = {{"base", Endpoints()}, {"sweep", {{"/nu/count", {3, 4}}}}};
-  const auto r = ValidateBatch(body);
+  const auto r = ValidateBatch(body, Budget{});
   ASSERT_TRUE(r);
   EXPECT_EQ(r.value().size(), 2u);
 }

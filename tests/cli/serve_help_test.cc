@@ -27,6 +27,9 @@ const std::map<std::string, Expected> kFlags = {
     {"operation_ttl_s", {"SECONDS", "3600"}}, {"deadline_s", {"SECONDS", "300"}},
     {"cache_bytes", {"BYTES", "268435456"}}, {"grace_s", {"SECONDS", "20"}},
     {"keep_alive_s", {"SECONDS", "2"}},     {"log_level", {"LEVEL", "info"}},
+    {"max_result_mb", {"MB", "64"}},        {"max_memory_mb", {"MB", "2000"}},
+    {"max_work_s", {"CPU-SECONDS", "3600"}}, {"max_batch_result_mb", {"MB", "256"}},
+    {"max_batch_work_s", {"CPU-SECONDS", "36000"}},
 };
 
 std::string Flag(std::string key) {
@@ -69,7 +72,7 @@ TEST(ServeHelp, ListsEveryFlagWithUnitDefaultAndEnvironmentVariable) {
 
 TEST(ServeHelp, BadValuesExitWithTheBadInputCodeNamingTheFlagOrVariable) {
   for (const char* args : {"--port 70000", "--port=x", "--workers -1", "--log-level loud", "--grace-s 1e9", "--bogus 1",
-                           "--port"}) {
+                           "--port", "--max-result-mb 0", "--max-work-s -1", "--max-memory-mb x"}) {
     const CliRun run = RunCli(std::string("serve ") + args);
     EXPECT_EQ(run.exit_code, 2) << args;
     EXPECT_NE(run.err.find("pkbarrier serve: "), std::string::npos) << args << ": " << run.err;

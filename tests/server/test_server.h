@@ -84,7 +84,7 @@ inline AnalysisFunction SlowAnalysis(int ms, std::atomic<int>* calls = nullptr) 
   return [ms, calls](const api::ResolvedAnalysis& r, const RunContext& run) {
     if (calls) ++*calls;
     for (int i = 0; i < ms / 5; ++i) {
-      if (run.Cancelled()) return api::AnalysisResult{Status::kCancelled, "cancelled", json{{"status", "cancelled"}}};
+      if (run.Cancelled()) return api::AnalysisResult{Status::kCancelled, "cancelled", json{{"status", "cancelled"}}, std::nullopt};
       run.Progress(static_cast<double>(i) / (ms / 5.0));
       std::this_thread::sleep_for(5ms);
     }
@@ -106,6 +106,7 @@ class TestServer {
     o.operation_ttl_s = config_.operation_ttl_s;
     o.deadline_s = config_.deadline_s;
     o.cache_bytes = config_.cache_bytes;
+    o.budget = config_.RequestBudget();
     o.analyze = std::move(analyze);
     o.logger = logger_;
     service_ = std::make_unique<AnalysisService>(o, &metrics_, std::make_unique<InMemoryJobQueue>(config_.queue_capacity),

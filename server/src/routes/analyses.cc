@@ -1,4 +1,4 @@
-// POST /v1/analyses: validate, then answer from the cache, or queue (202 + the operation),
+// POST /v1/analyses: validate and check the predicted cost against the budget, then answer from the cache, or queue (202 + the operation),
 // or, with Prefer: wait=N, wait up to N s for the result.
 #include "pkbarrier/api/problem.h"
 #include "pkbarrier/api/validation.h"
@@ -34,9 +34,9 @@ void SendResult(httplib::Response& res, const std::string& hash, const std::shar
 
 void PostAnalysis(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
   if (!AcceptsNewWork(ctx, req, res)) return;
-  auto request = api::ParseAnalysisRequest(req.body, ctx.BodyLimits());
+  auto request = api::AdmitAnalysisRequest(req.body, ctx.BodyLimits(), ctx.config().RequestBudget());
   if (!request) {
-    SendProblem(res, api::ValidationProblem(request.error()));
+    SendProblem(res, problems::RefusalProblem(request.error()));
     return;
   }
   const std::string request_id = res.get_header_value("X-Request-Id");

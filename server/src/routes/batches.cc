@@ -51,9 +51,9 @@ void PostBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Re
     SendProblem(res, api::ValidationProblem(doc.error()));
     return;
   }
-  auto requests = api::ValidateBatch(doc.value());
+  auto requests = api::ValidateBatch(doc.value(), ctx.config().RequestBudget());
   if (!requests) {
-    SendProblem(res, api::ValidationProblem(requests.error()));
+    SendProblem(res, problems::RefusalProblem(requests.error()));
     return;
   }
   SubmitOutcome::Kind refused = SubmitOutcome::Kind::kQueued;

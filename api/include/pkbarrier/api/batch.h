@@ -20,25 +20,38 @@
 #include <nlohmann/json.hpp>
 
 #include "pkbarrier/api/expected.h"
+#include "pkbarrier/api/cost.h"
 #include "pkbarrier/api/resolved_analysis.h"
+#include "pkbarrier/api/validation.h"
 #include "pkbarrier/api/violation.h"
 
 namespace pkbarrier::api {
 
 inline constexpr std::size_t kMaxBatchItems = 1000;
-// A batch that fails validation reports at most this many violations.
-inline constexpr std::size_t kMaxBatchViolations = 100;
+// A batch that fails validation lists at most this many violations (and one line more that
+// says how many were not listed): the cap of every request (violation.h).
+inline constexpr std::size_t kMaxBatchViolations = kMaxViolations;
 
-// The request documents `body` stands for, in item order (not validated as requests).
+// The request documents `body` stands for, in item order (not validated as requests): every
+// item at once, for tests and tools (ValidateBatch never holds more than one item document).
 // Violations name the body's own fields: unknown members, the shape, a sweep pointer that
-// is malformed or does not lead into an object, the item limit.
+// is malformed or does not lead into an object, the item limit (checked on the sweep's
+// product before any item is built).
 Expected<std::vector<nlohmann::json>, std::vector<Violation>> ExpandBatch(const nlohmann::json& body);
 
-// The validated, resolved request of every item, in item order. Violations are those of
-// ExpandBatch followed by each item's own, prefixed with "/items/N" (N the item's index,
-// a sweep's too); at most kMaxBatchViolations of them.
-Expected<std::vector<std::shared_ptr<const ResolvedAnalysis>>, std::vector<Violation>> ValidateBatch(
-    const nlohmann::json& body);
+// The validated, resolved request of every item, in item order, within `budget`.
+// Each item is built (a sweep's: a copy of the base with its values), validated and
+// dropped in turn; only its resolved request is kept, so that a batch holds one item
+// document at a time whatever its base's size.
+// Refused with violations: those of the body's shape followed by each item's own, prefixed
+// with "/items/N" (N the item's index, a sweep's too); the walk stops at the violation cap.
+// Refused over budget (when no item has a violation): an item's own prediction over the
+// budget (its fields prefixed "/items/N"), or the sum over the items of the outputs
+// (max_batch_output_bytes), of the work (max_batch_work_s) or of the resolved requests the
+// batch keeps (max_memory_bytes); the sums are checked as the items are read, and the walk
+// keeps nothing once one passes.
+Expected<std::vector<std::shared_ptr<const ResolvedAnalysis>>, Refusal> ValidateBatch(const nlohmann::json& body,
+                                                                                       const Budget& budget);
 
 // What the batch document says of one item.
 struct BatchItemView {

@@ -9,7 +9,9 @@
 #define PKBARRIER_API_GAME_MODEL_H_
 
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -21,16 +23,28 @@
 #include "pkbarrier/levelset/level_set_solver.h"
 #include "pkbarrier/run_context.h"
 #include "pkbarrier/status.h"
+#include "pkbarrier/api/cost.h"
 #include "pkbarrier/api/intermediates.h"
 #include "pkbarrier/api/request.h"
 #include "pkbarrier/api/violation.h"
 
 namespace pkbarrier::api {
 
-// What a kind's runner reports: the document's status and message (written by the caller).
+// What a kind's runner reports: the document's status and message (written by the caller),
+// and whether the runtime guard ended it (cost.h RunLimits; the document is then incomplete).
 struct Outcome {
+  Outcome() = default;
+  Outcome(Status s, std::string m) : status(s), message(std::move(m)) {}
+  // A run the guard ended: what passed the budget (the status and message are not reported).
+  static Outcome Over(OverBudget over) {
+    Outcome o(Status::kSolverFailure, "over budget: " + over.Detail());
+    o.over_budget = std::move(over);
+    return o;
+  }
+
   Status status = Status::kOk;
   std::string message;
+  std::optional<OverBudget> over_budget;
 };
 
 // The value function of a level-set computation, whichever the model: the 3-D region the
@@ -74,7 +88,9 @@ class GameModel {
 
   // The kinds whose method depends on the model. Each writes its payload into *out; the
   // dispersal intermediate comes from `given` when set and goes to `*produced` (may be null).
-  virtual Outcome Trajectories(const AnalysisRequest& r, const RunContext& run, nlohmann::json* out) const = 0;
+  // Trajectories are held to `limits` (their CVODE steps and the document's size).
+  virtual Outcome Trajectories(const AnalysisRequest& r, const RunLimits& limits, const RunContext& run,
+                               nlohmann::json* out) const = 0;
   virtual Outcome Dispersal(const AnalysisRequest& r, const RunContext& run, const AnalysisIntermediates& given,
                             AnalysisIntermediates* produced, nlohmann::json* out) const = 0;
   virtual Outcome Partition(const AnalysisRequest& r, const RunContext& run, const AnalysisIntermediates& given,
@@ -98,6 +114,12 @@ class GameModel {
   // band.end_speeds pair makes a valid game, core's check).
   virtual std::vector<Violation> CheckRequest(const AnalysisRequest& r) const = 0;
 
+  // The level-set solver's rate Σ_d max α_d/Δx_d on `computation`'s grid for this model's
+  // Hamiltonian (LevelSetRate below): the cost model (cost.h) predicts horizon · rate / cfl
+  // time steps, the solver's own step rule (Δτ = cfl / rate) with its global dissipation,
+  // an upper bound of the local dissipation's.
+  virtual double LevelSetRate(const CaptureComputationRequest& computation) const = 0;
+
   // The same game with other start speeds (the level-set kinds' speeds are coordinates of
   // the variable-velocity value function): the aircraft are not resolved again.
   virtual std::shared_ptr<const GameModel> WithSpeeds(const GameRequest& game) const = 0;
@@ -115,6 +137,12 @@ std::shared_ptr<const GameModel> MakeVariableVelocityModel(const GameRequest& ga
                                                           AircraftModel evader);
 
 void CountGameResolution();  // GameResolutionCount() + 1
+
+// Σ_d max_x α_d(x) / Δx_d over the nodes of `grid` for the games of this project, whose
+// dissipation bounds grow with |X| and |Y| and depend on the other axes (ψ, the speeds) in
+// any way: the X and Y axes (x_axis, y_axis) are read at their node farthest from 0, every
+// node of the other axes is visited (at most 4,000,000 / (X nodes · Y nodes) points).
+double LevelSetRate(const levelset::Hamiltonian& hamiltonian, const levelset::Grid& grid, int x_axis, int y_axis);
 
 // The level-set pieces of a computation, model-independent: the terminal set (pk contour
 // with δ and the scheme's angle scale, or the circle) and the solver options.
