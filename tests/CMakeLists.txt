@@ -21,6 +21,7 @@ if(PKB_BUILD_API AND PKB_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli
 endif()
 if(PKB_BUILD_API AND PKB_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)
   add_subdirectory(server)
+  add_subdirectory(hostile)
 endif()
 
 # The layering (docs/ARCHITECTURE.md): server -> api -> core, checked on the includes.
