@@ -45,3 +45,10 @@ target_link_libraries(vv_xds_dump PRIVATE pkbarrier::core pkb_warnings)
 # validation by engagements; tools/levelset_figure.py draws the figure).
 add_executable(capture_study capture_study.cc)
 target_link_libraries(capture_study PRIVATE pkbarrier::core pkb_warnings)
+
+# The cost model against measurement per kind (api/cost.h; bench/RESULTS.md): forks one child
+# per run; not a ctest test (the level-set cases take seconds).
+if(PKB_BUILD_API)
+  add_executable(cost_calibration cost_calibration.cc)
+  target_link_libraries(cost_calibration PRIVATE pkbarrier::api pkb_warnings)
+endif()
