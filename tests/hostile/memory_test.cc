@@ -210,5 +210,45 @@ TEST(HostileMemory, ALowWorkBudgetAdmitsTheSmallRequestAndRefusesTheLong) {
   EXPECT_LT(PeakRss(), 150 * kMB);
 }
 
+// "GET /v1/operations?page_size=1000 embeds full results (one 280 MB body; four in parallel
+// peaked at 2.9 GB)." A listing carries no results: 20 succeeded operations of 2 MB results
+// each list in a few kB, each with the hash that finds its result. Bound: 200 MB.
+TEST(HostileMemory, AListingOfOperationsCarriesNoResults) {
+  std::atomic<int> calls{0};
+  TestServer s({}, [&calls](const api::ResolvedAnalysis&, const RunContext&) {
+    ++calls;
+    return api::AnalysisResult{Status::kOk, "", json{{"status", "ok"}, {"message", ""}, {"x", std::string(2000000, 'a')}},
+                               std::nullopt};
+  });
+  auto c = s.Client();
+  for (int i = 0; i < 20; ++i) {
+    auto r = PostJson(c, "/v1/analyses", Endpoints(5 + i), {{"Prefer", "wait=30"}});
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200);
+  }
+  auto list = c.Get("/v1/operations?page_size=1000");
+  ASSERT_TRUE(list);
+  ASSERT_EQ(list->status, 200);
+  EXPECT_LT(list->body.size(), 100000u);
+  const json page = json::parse(list->body);
+  ASSERT_EQ(page["operations"].size(), 20u);
+  for (const json& op : page["operations"]) {
+    EXPECT_EQ(op["metadata"]["state"], "succeeded");
+    EXPECT_FALSE(op.contains("response"));
+  }
+  // The result is one GET away, and the operation itself still answers with it.
+  const std::string hash = page["operations"][0]["metadata"]["result_hash"];
+  auto result = c.Get(("/v1/results/" + hash).c_str());
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 200);
+  EXPECT_GT(result->body.size(), 2000000u);
+  const std::string name = page["operations"][0]["name"];
+  auto one = c.Get(("/v1/" + name).c_str());
+  ASSERT_TRUE(one);
+  EXPECT_TRUE(json::parse(one->body).contains("response"));
+  EXPECT_EQ(calls.load(), 20);
+  EXPECT_LT(PeakRss(), 200 * kMB);
+}
+
 }  // namespace
 }  // namespace pkbarrier::server

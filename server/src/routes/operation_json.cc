@@ -33,11 +33,11 @@ nlohmann::json OperationMetadataJson(const Operation& op, const OperationSnapsho
   return m;
 }
 
-std::string OperationJsonText(const Operation& op, const OperationSnapshot& s) {
+std::string OperationJsonText(const Operation& op, const OperationSnapshot& s, bool with_response) {
   nlohmann::json j = {{"name", "operations/" + op.id()}, {"done", s.done()}, {"metadata", OperationMetadataJson(op, s)}};
   if (s.done() && s.error) j["error"] = problems::OperationProblem(*s.error).document;
   std::string text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  if (s.done() && !s.error && s.result) {
+  if (with_response && s.done() && !s.error && s.result) {
     text.pop_back();  // '}'
     text += ",\"response\":";
     text += s.result->body;

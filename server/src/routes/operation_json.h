@@ -17,7 +17,10 @@
 namespace pkbarrier::server {
 
 // The operation's JSON text at `snapshot` (the response text is spliced in, not re-parsed).
-std::string OperationJsonText(const Operation& op, const OperationSnapshot& snapshot);
+// Without `with_response` (the listing) a succeeded operation carries no "response": its
+// result is at /v1/results/{metadata.result_hash}, so that a page of 1,000 operations is
+// 1,000 small documents, not 1,000 results (issue 12: one 280 MB body).
+std::string OperationJsonText(const Operation& op, const OperationSnapshot& snapshot, bool with_response = true);
 nlohmann::json OperationMetadataJson(const Operation& op, const OperationSnapshot& snapshot);
 // RFC 3339 UTC with milliseconds: 2026-12-16T17:26:56.123Z.
 std::string FormatTime(WallClock::time_point t);

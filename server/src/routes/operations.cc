@@ -55,7 +55,7 @@ void ListOperations(const RouteContext& ctx, const httplib::Request& req, httpli
   std::string text = "{\"operations\":[";
   for (std::size_t i = 0; i < ops.size() && i < page_size; ++i) {
     if (i) text += ',';
-    text += OperationJsonText(*ops[i], ops[i]->Snapshot());
+    text += OperationJsonText(*ops[i], ops[i]->Snapshot(), /*with_response=*/false);  // listings carry no results
   }
   text += "]";
   if (ops.size() > page_size) text += ",\"next_page_token\":\"" + std::to_string(ops[page_size - 1]->sequence()) + "\"";
