@@ -167,6 +167,26 @@ TEST(Cli, InvalidRequestExits2WithOneLinePerViolationAndAProblem) {
   EXPECT_EQ(problem["errors"][0]["value"], -850);
 }
 
+TEST(Cli, ARequestOverItsBudgetExits2WithTheOverBudgetProblem) {
+  // cfl 1e-300 passes every field rule; its predicted time steps pass the work budget.
+  const std::string cfl = WriteTempFile(
+      R"({"kind":"capture_region","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},)"
+      R"("target":{"pk":0.5555555555555556}},"scheme":{"cfl":1e-300}})");
+  const CliRun run = RunCli("analyze " + Quote(cfl));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err.rfind("pkbarrier: over budget: the predicted work", 0), 0u) << run.err;
+  const json problem = run.Json();
+  EXPECT_EQ(problem["type"], "https://pkbarrier.dev/problems/over-budget");
+  EXPECT_EQ(problem["status"], 422);
+  EXPECT_EQ(problem["fields"][0], "/scheme/cfl");
+  // --max-result-mb refuses a result predicted over it (413), before anything runs.
+  const CliRun small = RunCli("analyze --max-result-mb 0.01 " + Quote(DataFile("cli_endpoints.request.json")));
+  EXPECT_EQ(small.exit_code, 2) << small.err;
+  EXPECT_EQ(small.Json()["status"], 413);
+  EXPECT_EQ(small.Json()["resource"], "output");
+  EXPECT_EQ(small.Json()["budget"], 10000.0);
+}
+
 TEST(Cli, MalformedJsonExits2) {
   for (const std::string& body : {std::string("{\"kind\": "), std::string(""), std::string("{\"kind\":1e400}"),
                                  std::string(1000, '[')}) {
