@@ -63,12 +63,15 @@ set_source_files_properties(${PKB_STATIC_ASSETS_CC} PROPERTIES OBJECT_DEPENDS "$
 add_library(pkbarrier_server
   src/analysis_service.cc
   src/config.cc
+  src/connection_reactor.cc
   src/http_server.cc
   src/job_queue.cc
   src/metrics.cc
   src/operation.cc
   src/operation_store.cc
   src/problems.cc
+  src/request_head.cc
+  src/request_stream.cc
   src/result_cache.cc
   src/routes/analyses.cc
   src/routes/batches.cc

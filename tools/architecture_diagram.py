@@ -27,6 +27,8 @@ COMPONENTS = [
     ("server", "config", "ServerConfig and its flags (CLI11)", [r"server/src/config\."]),
     ("server", "http", "HttpServer, routes/ (one route table, a handler file per resource, operation JSON), problems",
      [r"server/src/(http_server\.|routes/|problems\.|response_body\.|static_assets\.)"]),
+    ("server", "connections", "ConnectionReactor: connections between requests, request framing, the request stream",
+     [r"server/src/(connection_reactor\.|request_head\.|request_stream\.)"]),
     ("server", "service", "AnalysisService, Operation, JobQueue, OperationStore, ResultCache",
      [r"server/src/(analysis_service\.|operation\.|operation_store\.|job_queue\.|result_cache\.)"]),
     ("server", "metrics", "Metrics (prometheus-cpp)", [r"server/src/metrics\."]),

@@ -29,7 +29,7 @@ void AddFlags(CLI::App& app, ServerConfig* c) {
   Flag(app, "workers", &c->workers, "THREADS", "numerical worker threads; 0: one per core", "PKB_WORKERS")
       ->check(CLI::Range(0, 1024));
   Flag(app, "http-threads", &c->http_threads, "THREADS",
-       "HTTP connection threads; each keep-alive connection holds one, long-polls and streams at most half of them",
+       "HTTP worker threads; each answers one request at a time, long-polls and streams hold at most half of them",
        "PKB_HTTP_THREADS")
       ->check(CLI::Range(2, 1024));
   Flag(app, "queue-capacity", &c->queue_capacity, "OPERATIONS",
@@ -49,9 +49,22 @@ void AddFlags(CLI::App& app, ServerConfig* c) {
   Flag(app, "grace-s", &c->grace_s, "SECONDS",
        "on SIGTERM/SIGINT, how long running operations may take to finish before they are cancelled", "PKB_GRACE_S")
       ->check(CLI::Range(0.0, 3600.0));
-  Flag(app, "keep-alive-s", &c->keep_alive_s, "SECONDS",
-       "idle keep-alive connections are closed after this (it delays shutdown by as much)", "PKB_KEEP_ALIVE_S")
+  Flag(app, "keep-alive-s", &c->keep_alive_s, "SECONDS", "idle keep-alive connections are closed after this",
+       "PKB_KEEP_ALIVE_S")
       ->check(CLI::Range(1, 3600));
+  Flag(app, "max-connections", &c->max_connections, "CONNECTIONS",
+       "open client connections at most; beyond it, with none idle, a new one is refused at once (503)",
+       "PKB_MAX_CONNECTIONS")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
+  Flag(app, "request-timeout-s", &c->request_timeout_s, "SECONDS",
+       "a request's head and body must arrive within this of its first byte (408 otherwise)", "PKB_REQUEST_TIMEOUT_S")
+      ->check(CLI::Range(0.1, 3600.0));
+  Flag(app, "max-header-bytes", &c->max_header_bytes, "BYTES", "largest request head (request line and fields); 431 beyond it",
+       "PKB_MAX_HEADER_BYTES")
+      ->check(CLI::Range(std::size_t{1024}, std::size_t{1} << 24));
+  Flag(app, "max-header-fields", &c->max_header_fields, "FIELDS", "most header fields in a request; 431 beyond it",
+       "PKB_MAX_HEADER_FIELDS")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{10000}));
   Flag(app, "log-level", &c->log_level, "LEVEL", "the log level (JSON lines on stderr)", "PKB_LOG_LEVEL")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
 }
@@ -103,6 +116,10 @@ nlohmann::json ServerConfig::ToJson() const {
           {"cache_bytes", cache_bytes},
           {"grace_s", grace_s},
           {"keep_alive_s", keep_alive_s},
+          {"max_connections", max_connections},
+          {"request_timeout_s", request_timeout_s},
+          {"max_header_bytes", max_header_bytes},
+          {"max_header_fields", max_header_fields},
           {"log_level", log_level}};
 }
 

@@ -22,10 +22,9 @@ struct ServerConfig {
   int port = 8080;
   // Numerical worker threads (PKB_WORKERS, --workers); 0 = the number of cores.
   int workers = 0;
-  // HTTP connection threads (PKB_HTTP_THREADS, --http-threads). Every keep-alive
-  // connection holds one while open (so 64 serve wrk's 32 connections with p99 ≈ 2 ms,
-  // bench/RESULTS.md; 16 gave p99 ≈ 0.7 s); long-polls and event streams hold one each,
-  // and at most half of them may be held that way.
+  // HTTP worker threads (PKB_HTTP_THREADS, --http-threads): each answers one request at
+  // a time; connections between requests hold none. Long-polls and event streams hold one
+  // each, and at most half of them may be held that way.
   int http_threads = 64;
   // Queued (not yet running) operations (PKB_QUEUE_CAPACITY); beyond it POST answers 429.
   // A batch needs room for all of its new items at once.
@@ -42,9 +41,22 @@ struct ServerConfig {
   // On SIGTERM/SIGINT: seconds running operations may take to finish before they are
   // cancelled (PKB_GRACE_S).
   double grace_s = 20.0;
-  // Idle keep-alive connections are closed after this many seconds (PKB_KEEP_ALIVE_S);
-  // short, because an idle connection delays shutdown by as much.
-  int keep_alive_s = 2;
+  // Idle keep-alive connections are closed after this many seconds (PKB_KEEP_ALIVE_S).
+  // An idle connection holds no HTTP thread (connection_reactor.h), and at
+  // max_connections the oldest idle one is closed to make room.
+  int keep_alive_s = 30;
+  // Open client connections at most (PKB_MAX_CONNECTIONS); beyond it, with none idle,
+  // a new connection is answered 503 at once and closed. Lowered at start to what the
+  // process's file descriptor limit allows.
+  std::size_t max_connections = 1024;
+  // A request's head and body must arrive within this many seconds of its first byte,
+  // and a new connection's first request within as many of the accept
+  // (PKB_REQUEST_TIMEOUT_S): 408 and close otherwise.
+  double request_timeout_s = 10.0;
+  // Largest request head (request line and header fields), bytes (PKB_MAX_HEADER_BYTES),
+  // and most header fields (PKB_MAX_HEADER_FIELDS): 431 beyond either.
+  std::size_t max_header_bytes = 65536;
+  std::size_t max_header_fields = 100;
   // spdlog level name (PKB_LOG_LEVEL, --log-level): trace, debug, info, warn, error, off.
   std::string log_level = "info";
 

@@ -4,6 +4,14 @@
 // file per resource). The numerical work is done by an AnalysisService (its own worker
 // threads); HTTP threads only parse, look up and wait.
 //
+// Connections: httplib accepts them, and a ConnectionReactor (connection_reactor.h) holds
+// them between requests and frames each request (request_head.h); a complete request is
+// answered by httplib's own parser, routing and writer on one of config.http_threads
+// worker threads. So slow or idle clients hold no thread, a head has a deadline and
+// limits, pipelined requests are answered in order, and beyond config.max_connections a
+// new connection is refused at once (503). The listening socket is bound without
+// SO_REUSEPORT: a second server on a port in use fails to bind.
+//
 // Choices (also documented in the OpenAPI document):
 //  - POST /v1/analyses answers 200 with the result when it is cached or finishes within
 //    `Prefer: wait=N` (N capped at 60 s); otherwise 202 + Location + Retry-After.
@@ -18,15 +26,16 @@
 //    the problem's status.
 //  - Long-polls (?wait=, Prefer: wait) and event streams hold an HTTP thread: at most half
 //    of the HTTP threads may be held; beyond that a long-poll answers at once and a
-//    stream is refused with 503 + Retry-After.
+//    stream is refused with 503 + Retry-After. A client that hangs up frees its slot
+//    within ~100 ms.
 //  - Access log: one JSON line per request at info, except successful GET/HEAD of
 //    /v1/results/{hash}, /livez, /readyz, /metrics, /openapi.json and the dashboard (/ and
 //    /web/{file}, static_assets.h), which are at debug
 //    (all are counted in pkbarrier_http_requests_total).
+//  - Access log: every line has duration_ms (from the request's first byte to its last
+//    byte written) and response_bytes (status line, headers and body).
 //  - Sockets: TCP_NODELAY on every connection; the listen backlog is widened to SOMAXCONN
-//    after bind (the packaged cpp-httplib listens with a backlog of 5). A keep-alive
-//    connection holds an HTTP thread while it is open: serve more concurrent keep-alive
-//    clients than config.http_threads and the rest wait (bench/http_bench.sh uses 64).
+//    after bind (the packaged cpp-httplib listens with a backlog of 5).
 //
 // Thread-safety: Start/Stop from one controlling thread; handlers run on httplib's pool.
 #ifndef PKBARRIER_SERVER_HTTP_SERVER_H_
@@ -40,12 +49,9 @@
 
 #include "analysis_service.h"
 #include "config.h"
+#include "connection_reactor.h"
 #include "metrics.h"
 #include "routes/common.h"
-
-namespace httplib {
-class Server;
-}  // namespace httplib
 
 namespace pkbarrier::server {
 
@@ -55,18 +61,35 @@ class HttpServer {
              std::shared_ptr<spdlog::logger> logger, OpenApiProvider openapi = nullptr);
   ~HttpServer();
 
-  // Binds config.host:config.port (0: any free port). Returns the bound port, or −1.
+  // Binds config.host:config.port (0: any free port). Returns the bound port, or −1
+  // (bind_error() says why: e.g. the address is in use).
   int Bind();
+  const std::string& bind_error() const { return bind_error_; }
   // Serves on the bound socket until Stop(); blocking.
   bool Listen();
   // Bind + Listen on a background thread; returns once the server accepts requests.
   // Returns the port, or −1.
   int Start();
-  // Wakes long-polls and streams, stops the server, joins the background thread.
+  // Wakes long-polls and streams, stops accepting, closes idle connections, lets answers
+  // in progress finish (about a second at most), joins every thread.
   void Stop();
   int port() const { return port_; }
 
  private:
+  class Httplib;
+  // One line of the access log and the request counter, for the answers of httplib and of
+  // the reactor alike.
+  struct Access {
+    std::string method, path, request_id, remote;
+    int status = 0;
+    ReactorClock::time_point start;
+    std::size_t response_bytes = 0;
+  };
+  void LogAccess(const Access& access);
+  // Answers one framed request (a worker thread).
+  AfterAnswer Serve(Connection& connection, bool close);
+  // The reactor's own answer to a refused request or connection.
+  std::string Refuse(const Refusal& refusal);
   // What every request goes through, before and after its route (CORS, OPTIONS, refused
   // bodies, errors, exceptions, the access log and request metrics).
   void InstallHooks();
@@ -77,9 +100,11 @@ class HttpServer {
   Metrics* metrics_;
   std::shared_ptr<spdlog::logger> logger_;
   std::unique_ptr<RouteContext> context_;
-  std::unique_ptr<httplib::Server> http_;
+  std::unique_ptr<Httplib> http_;
+  std::unique_ptr<ConnectionReactor> reactor_;
   std::thread thread_;
   int port_ = -1;
+  std::string bind_error_;
 };
 
 }  // namespace pkbarrier::server

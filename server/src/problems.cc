@@ -1,5 +1,7 @@
 #include "problems.h"
 
+#include <sstream>
+
 #include "operation.h"
 #include "pkbarrier/api/problem.h"
 
@@ -44,8 +46,23 @@ Problem TooManyStreams(const std::string& what) {
 }
 
 Problem NoSuchResource() { return NotFound("no such resource"); }
-Problem NoSuchOperation() { return NotFound("no such operation (it may have expired)"); }
-Problem NoSuchBatch() { return NotFound("no such batch (it may have expired)"); }
+Problem NoSuchOperation() {
+  return NotFound("no such operation in this run of the service (it expired after its time to live, or never existed)");
+}
+Problem NoSuchBatch() {
+  return NotFound("no such batch in this run of the service (it expired after its time to live, or never existed)");
+}
+
+Problem FromAnEarlierRun(const std::string& what, const std::string& id_run_start, const std::string& this_run_start) {
+  nlohmann::json document =
+      Document(404, "from-an-earlier-run", "Not Found",
+               "this " + what + " id was made by an earlier run of the service (started " + id_run_start +
+                   "); this run started " + this_run_start + ", and " + what +
+                   "s do not survive a restart: submit the request again (a cached result is not recomputed)");
+  document["id_run_start"] = id_run_start;
+  document["run_start"] = this_run_start;
+  return document;
+}
 Problem NoSuchResult() { return NotFound("no such result (not computed yet, or evicted from the cache)"); }
 Problem NotAResultHash() { return NotFound("a result hash is 64 lower-case hex digits"); }
 Problem NoSuchDashboardFile() { return NotFound("no such dashboard file"); }
@@ -59,10 +76,83 @@ Problem MethodNotAllowed(const std::string& method, const std::string& allow) {
 
 Problem AlreadyDone() { return Document(409, "already-done", "Conflict", "the operation is already done"); }
 
+Problem BatchAlreadyDone() {
+  return Document(409, "already-done", "Conflict", "every operation of the batch is already done");
+}
+
+Problem ResultEvicted(const std::string& result_hash) {
+  nlohmann::json document =
+      Document(410, "result-evicted", "Gone",
+               "the operation succeeded, but its result is no longer in the cache (evicted, or larger than the "
+               "cache's budget); submit the request again to compute it again (result hash " +
+                   result_hash + ")");
+  document["result_hash"] = result_hash;
+  return document;
+}
+
 Problem LengthRequired() {
   return ClosingConnection(
       Document(411, "length-required", "Length Required",
                "chunked or otherwise transfer-encoded request bodies are not accepted; send Content-Length"));
+}
+
+Problem BadHost(std::size_t host_fields) {
+  return Document(400, "bad-host", "Bad Request",
+                  "an HTTP/1.1 request must have exactly one Host header field; this one has " +
+                      std::to_string(host_fields));
+}
+
+Problem RequestHeadRefused(HeadError error, const HeadLimits& limits, const std::string& method) {
+  auto bad = [](const std::string& detail) {
+    return ClosingConnection(Document(400, "bad-request", "Bad Request", detail));
+  };
+  switch (error) {
+    case HeadError::kRequestLineTooLong:
+      return ClosingConnection(Document(414, "uri-too-long", "URI Too Long",
+                                        "the request line exceeds " + std::to_string(limits.max_request_line_bytes) +
+                                            " bytes"));
+    case HeadError::kHeadTooLarge:
+      return ClosingConnection(Document(431, "headers-too-large", "Request Header Fields Too Large",
+                                        "the request head exceeds " + std::to_string(limits.max_head_bytes) +
+                                            " bytes"));
+    case HeadError::kTooManyHeaderFields:
+      return ClosingConnection(Document(431, "headers-too-large", "Request Header Fields Too Large",
+                                        "the request has more than " + std::to_string(limits.max_header_fields) +
+                                            " header fields"));
+    case HeadError::kUnknownMethod:
+      return ClosingConnection(Document(501, "not-implemented", "Not Implemented",
+                                        "the method " + method + " is not implemented by this server"));
+    case HeadError::kVersionNotSupported:
+      return ClosingConnection(Document(505, "http-version-not-supported", "HTTP Version Not Supported",
+                                        "this server speaks HTTP/1.1 and HTTP/1.0"));
+    case HeadError::kMalformedRequestLine:
+      return bad("the request line is not `method SP request-target SP HTTP-version`");
+    case HeadError::kBareLineFeed: return bad("a line of the request head ends in a bare LF (CRLF is required)");
+    case HeadError::kObsoleteLineFolding:
+      return bad("a header field is folded over several lines (obsolete line folding is not accepted)");
+    case HeadError::kMalformedHeaderField:
+      return bad("a header field is not `name: value` (a token name, no whitespace before the colon, no control "
+                 "characters in the value)");
+    case HeadError::kBadContentLength:
+      return bad("Content-Length is not a decimal number, or several Content-Length values differ");
+    case HeadError::kNone: break;
+  }
+  return bad("the request head is malformed");
+}
+
+Problem RequestTimeout(double seconds) {
+  std::ostringstream s;
+  s << seconds;
+  return ClosingConnection(Document(408, "request-timeout", "Request Timeout",
+                                    "the request's head and body did not arrive within " + s.str() +
+                                        " s of its first byte"));
+}
+
+Problem TooManyConnections(std::size_t max_connections) {
+  return Problem(Document(503, "too-many-connections", "Service Unavailable",
+                          "the server has " + std::to_string(max_connections) +
+                              " open connections and none is idle; retry later"),
+                 {{"Retry-After", "1"}, {"Connection", "close"}});
 }
 
 Problem PayloadTooLarge(std::size_t max_body_bytes) {

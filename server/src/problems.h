@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "request_head.h"
+
 namespace pkbarrier::server {
 
 struct OperationError;
@@ -51,16 +53,38 @@ Problem TooManyStreams(const std::string& what);
 Problem NoSuchResource();  // no route matches the path
 Problem NoSuchOperation();
 Problem NoSuchBatch();
+// 404 not-found for an id made by an earlier run of the service (ids carry the start time
+// of the run that made them, resource_ids.h): its operations and batches did not survive
+// the restart. `what` is "operation" or "batch"; the times are RFC 3339.
+Problem FromAnEarlierRun(const std::string& what, const std::string& id_run_start, const std::string& this_run_start);
 Problem NoSuchResult();
 Problem NotAResultHash();
 Problem NoSuchDashboardFile();
 Problem NoOpenApiDocument();
 // 405 method-not-allowed + Allow: `allow` lists the route's methods.
 Problem MethodNotAllowed(const std::string& method, const std::string& allow);
-// 409 already-done: cancelling an operation that is done.
+// 409 already-done: cancelling an operation (or every operation of a batch) that is done.
 Problem AlreadyDone();
+Problem BatchAlreadyDone();
+// 410 result-evicted: the "error" of a succeeded operation whose result the cache no
+// longer holds (evicted, or larger than the cache's budget); submitting the request
+// again computes it again under the same hash.
+Problem ResultEvicted(const std::string& result_hash);
 // 411 length-required + Connection: close: a transfer-encoded request body.
 Problem LengthRequired();
+// 400 bad-host: an HTTP/1.1 request without exactly one Host field (RFC 9112 §3.2).
+Problem BadHost(std::size_t host_fields);
+// The answer to a request head the connection reactor refuses (request_head.h), with
+// Connection: close: 400 bad-request (syntax), 414 uri-too-long, 431
+// headers-too-large, 501 not-implemented (an unknown method), 505
+// http-version-not-supported.
+Problem RequestHeadRefused(HeadError error, const HeadLimits& limits, const std::string& method);
+// 408 request-timeout + Connection: close: the request's head and body did not arrive
+// within `seconds` of its first byte.
+Problem RequestTimeout(double seconds);
+// 503 too-many-connections + Retry-After 1 + Connection: close: `max_connections` are
+// open and none is idle.
+Problem TooManyConnections(std::size_t max_connections);
 // 413 payload-too-large + Connection: close: the Content-Length exceeds `max_body_bytes`.
 Problem PayloadTooLarge(std::size_t max_body_bytes);
 // 413 payload-too-large + Connection: close: httplib found the body too large.

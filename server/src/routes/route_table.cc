@@ -53,6 +53,14 @@ std::string Route::Allow() const {
   return allow + "OPTIONS";
 }
 
+bool Route::AllowsMethod(const std::string& method) const {
+  if (method == "OPTIONS") return true;
+  for (const Endpoint& e : endpoints) {
+    if (method == MethodToString(e.method) || (method == "HEAD" && e.method == Method::kGet && head)) return true;
+  }
+  return false;
+}
+
 std::string Route::HttplibPattern() const {
   std::string pattern;
   for (std::size_t j = 0; j < path_template.size(); ++j) {

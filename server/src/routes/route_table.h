@@ -37,6 +37,8 @@ struct Route {
 
   // "GET, HEAD, OPTIONS": the methods, then HEAD where it applies, then OPTIONS.
   std::string Allow() const;
+  // Whether `method` is one of Allow()'s.
+  bool AllowsMethod(const std::string& method) const;
   // The std::regex pattern httplib matches the whole path against; "{name}" is a group.
   std::string HttplibPattern() const;
   // Whether `path` matches the template (by hand: std::regex cost several microseconds
