@@ -3,6 +3,10 @@
 // a fixed time against a running server, then follow every accepted operation (202 +
 // Location) until it is done.
 //
+// Meanwhile one more client (the "65th", --probe on by default) reads a cached result
+// (GET /v1/results/{hash}, a new connection each time, as curl would) every 200 ms and
+// reports its latency: what a normal client sees while the others load the server.
+//
 // Pass/fail: every submission must answer 200 or 202, or 429/503 carrying Retry-After
 // (clients then wait that long); every 202 must carry a Location, and every operation it
 // names must be found and reach done: true within --settle-s after the submissions stop
@@ -10,7 +14,7 @@
 // latency percentiles; exits 0 when the run passes, 1 when it does not, 2 on bad usage.
 //
 // usage: load_test --port P [--host 127.0.0.1] [--clients 64] [--duration-s 60]
-//                  [--settle-s 180] [--seed 1]
+//                  [--settle-s 180] [--seed 1] [--probe 1]
 // bench/load_test.sh starts a server with a small queue and runs this.
 #include <httplib.h>
 
@@ -39,6 +43,7 @@ struct Options {
   double duration_s = 60.0;
   double settle_s = 180.0;
   unsigned seed = 1;
+  bool probe = true;
 };
 
 struct ClientStats {
@@ -191,6 +196,46 @@ void Follow(const Options& opt, const std::vector<std::string>& ops, Clock::time
   }
 }
 
+// The 65th client: puts one small result in the cache, then reads it every 200 ms on a new
+// connection until `end`. Latencies in ms; a failed read counts as a transport error.
+struct ProbeStats {
+  std::vector<double> latency_ms;
+  long errors = 0;
+  std::map<std::string, long> error_kinds;  // HTTP status or transport error
+};
+
+void Probe(const Options& opt, Clock::time_point end, ProbeStats* stats) {
+  const std::string body =
+      R"({"kind":"endpoints","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780}},"nu":[-0.05]})";
+  std::string location;
+  for (int i = 0; i < 100 && location.empty() && Clock::now() < end; ++i) {
+    httplib::Client client(opt.host, opt.port);
+    client.set_read_timeout(60, 0);
+    auto res = client.Post("/v1/analyses", {{"Prefer", "wait=30"}}, body, "application/json");
+    if (res && res->status == 200) location = res->get_header_value("Content-Location");
+    if (location.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  if (location.empty()) {
+    ++stats->errors;
+    return;
+  }
+  while (Clock::now() < end) {
+    httplib::Client client(opt.host, opt.port);  // a new connection per read
+    client.set_connection_timeout(10, 0);
+    client.set_read_timeout(30, 0);
+    const auto t0 = Clock::now();
+    auto res = client.Get(location);
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    if (res && res->status == 200) {
+      stats->latency_ms.push_back(ms);
+    } else {
+      ++stats->errors;
+      ++stats->error_kinds[res ? std::to_string(res->status) : httplib::to_string(res.error())];
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+}
+
 bool ParseOptions(int argc, char** argv, Options* opt) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -208,6 +253,8 @@ bool ParseOptions(int argc, char** argv, Options* opt) {
       opt->settle_s = std::atof(v.c_str());
     } else if (a == "--seed") {
       opt->seed = static_cast<unsigned>(std::atoi(v.c_str()));
+    } else if (a == "--probe") {
+      opt->probe = std::atoi(v.c_str()) != 0;
     } else {
       return false;
     }
@@ -221,7 +268,7 @@ int main(int argc, char** argv) {
   Options opt;
   if (!ParseOptions(argc, argv, &opt)) {
     std::fprintf(stderr,
-                 "usage: load_test --port P [--host H] [--clients 64] [--duration-s 60] [--settle-s 180] [--seed 1]\n");
+                 "usage: load_test --port P [--host H] [--clients 64] [--duration-s 60] [--settle-s 180] [--seed 1] [--probe 1]\n");
     return 2;
   }
   std::printf("load_test: %d clients for %.0f s against %s:%d\n", opt.clients, opt.duration_s, opt.host.c_str(), opt.port);
@@ -229,9 +276,11 @@ int main(int argc, char** argv) {
   const auto start = Clock::now();
   const auto end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opt.duration_s));
   std::vector<ClientStats> stats(static_cast<std::size_t>(opt.clients));
+  ProbeStats probe;
   {
     std::vector<std::thread> threads;
     for (int i = 0; i < opt.clients; ++i) threads.emplace_back(Client, std::cref(opt), i, end, &stats[i]);
+    if (opt.probe) threads.emplace_back(Probe, std::cref(opt), end, &probe);
     for (auto& t : threads) t.join();
   }
   const double submit_s = std::chrono::duration<double>(Clock::now() - start).count();
@@ -296,6 +345,13 @@ int main(int argc, char** argv) {
               "followed for %.1f s: %ld done (%ld succeeded, %ld failed, %ld cancelled), %ld not found, %ld unfinished\n",
               accepted_202, all.operations.size(), all.joined, settle_s, f.done, f.succeeded, f.failed, f.cancelled,
               f.not_found, f.unfinished);
+  if (opt.probe) {
+    std::printf("the %dth client (GET of a cached result, a new connection each, every 200 ms): %zu reads, "
+                "%ld failed; ms: p50 %.1f  p90 %.1f  p99 %.1f  max %.1f\n",
+                opt.clients + 1, probe.latency_ms.size(), probe.errors, Percentile(probe.latency_ms, 50),
+                Percentile(probe.latency_ms, 90), Percentile(probe.latency_ms, 99), Percentile(probe.latency_ms, 100));
+    for (const auto& [k, v] : probe.error_kinds) std::printf("  failed reads: %ld × %s\n", v, k.c_str());
+  }
   std::printf("contract violations: %ld\n", all.violations);
   for (const auto& v : all.violation_samples) std::printf("  e.g. %s\n", v.c_str());
   const bool lost = f.not_found + f.unfinished > 0 || f.done != static_cast<long>(all.operations.size());
