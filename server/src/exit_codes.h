@@ -8,6 +8,7 @@ inline constexpr int kExitOk = 0;            // the analysis ran and its status 
 inline constexpr int kExitNotOk = 1;         // the analysis ran; status != "ok" (result printed)
 inline constexpr int kExitBadInput = 2;      // unreadable, malformed or invalid request; bad usage
 inline constexpr int kExitInternalError = 3; // a bug in pkbarrier
+inline constexpr int kExitCannotListen = 4;  // serve: the address could not be bound (in use)
 
 // The exit codes as `pkbarrier help` and `pkbarrier analyze --help` describe them.
 inline constexpr char kExitCodes[] =
@@ -18,6 +19,14 @@ inline constexpr char kExitCodes[] =
     "  2  bad input: unreadable file, malformed JSON or an invalid request (one line per\n"
     "     violation on stderr, an RFC 9457 problem document on stdout), or bad usage\n"
     "  3  internal error (a bug in pkbarrier)\n";
+
+// The exit codes of `pkbarrier serve`, as `pkbarrier help` and `serve --help` describe them.
+inline constexpr char kServeExitCodes[] =
+    "exit codes of serve:\n"
+    "  0  stopped by SIGTERM/SIGINT after draining\n"
+    "  2  bad usage: an unknown flag or a value out of its range\n"
+    "  4  the address could not be bound: another process listens on the port (or the\n"
+    "     address is not this host's, or the port needs privileges); the reason is on stderr\n";
 
 }  // namespace pkbarrier::cli
 

@@ -25,7 +25,7 @@ const std::string kUsage = std::string(
     "                    lists its flags with their units, defaults and PKB_* environment variables\n"
     "  help              print this help\n"
     "  --version         print the version\n"
-    "\n") + pkbarrier::cli::kExitCodes;
+    "\n") + pkbarrier::cli::kExitCodes + "\n" + pkbarrier::cli::kServeExitCodes;
 
 }  // namespace
 

@@ -2,6 +2,7 @@
 
 #include <pthread.h>
 #include <signal.h>
+#include <sys/resource.h>
 
 #include <atomic>
 #include <ctime>
@@ -32,6 +33,28 @@ std::shared_ptr<spdlog::logger> MakeJsonLogger(const std::string& name, const st
   return logger;
 }
 
+namespace {
+
+// Descriptors kept for what is not a counted connection: lingering closes
+// (connection_reactor.h: at most 256), the listening socket, logs, pipes.
+constexpr rlim_t kReservedDescriptors = 320;
+
+// Raises the soft limit on open files to the hard one and returns how many connections
+// it leaves room for.
+std::size_t ConnectionsTheDescriptorLimitAllows() {
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_NOFILE, &limit) != 0) return 1024;
+  if (limit.rlim_cur < limit.rlim_max) {
+    limit.rlim_cur = limit.rlim_max;
+    ::setrlimit(RLIMIT_NOFILE, &limit);
+    ::getrlimit(RLIMIT_NOFILE, &limit);
+  }
+  return limit.rlim_cur > 2 * kReservedDescriptors ? static_cast<std::size_t>(limit.rlim_cur - kReservedDescriptors)
+                                                   : static_cast<std::size_t>(limit.rlim_cur / 2);
+}
+
+}  // namespace
+
 int RunServeCommand(const std::vector<std::string>& args) {
   const auto line = ParseServeCommandLine(args);
   if (!line) {
@@ -42,7 +65,7 @@ int RunServeCommand(const std::vector<std::string>& args) {
     std::cout << ServeUsage();
     return cli::kExitOk;
   }
-  const ServerConfig& config = line.value().config;
+  ServerConfig config = line.value().config;
   // Block the termination signals in every thread; one thread waits for them.
   sigset_t signals;
   sigemptyset(&signals);
@@ -51,6 +74,12 @@ int RunServeCommand(const std::vector<std::string>& args) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   auto logger = MakeJsonLogger("pkbarrier", config.log_level);
+  if (const std::size_t allowed = ConnectionsTheDescriptorLimitAllows(); config.max_connections > allowed) {
+    logger->warn(nlohmann::json{{"event", "max_connections_lowered"}, {"asked", config.max_connections},
+                                {"allowed_by_descriptor_limit", allowed}}
+                     .dump());
+    config.max_connections = allowed;
+  }
   Metrics metrics;
   ServiceOptions options;
   options.workers = config.EffectiveWorkers();
@@ -72,8 +101,12 @@ int RunServeCommand(const std::vector<std::string>& args) {
   HttpServer http(config, &service, &metrics, logger, openapi);
   const int port = http.Bind();
   if (port < 0) {
-    logger->error(nlohmann::json{{"event", "bind_failed"}, {"host", config.host}, {"port", config.port}}.dump());
-    return 1;
+    logger->error(nlohmann::json{{"event", "bind_failed"}, {"host", config.host}, {"port", config.port},
+                                 {"error", http.bind_error()}}
+                      .dump());
+    std::cerr << "pkbarrier serve: cannot listen on " << config.host << ":" << config.port << ": " << http.bind_error()
+              << "\n(another process, perhaps another pkbarrier serve, may be listening there; choose another --port)\n";
+    return cli::kExitCannotListen;
   }
   nlohmann::json effective = config.ToJson();
   effective["bound_port"] = port;
