@@ -5,8 +5,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include "exit_codes.h"
-
 namespace pkbarrier::server {
 namespace {
 
@@ -76,9 +74,8 @@ std::unique_ptr<CLI::App> MakeApp(ServerConfig* config) {
       "Runs the HTTP service. Each flag may also be set by its environment variable (Env:); a flag wins.", kName);
   app->get_formatter()->column_width(40);
   AddFlags(*app, config);
-  app->footer(std::string("On SIGTERM/SIGINT the service drains: readiness and new work answer 503, running\n"
-                          "operations get --grace-s to finish, then are cancelled, and the process exits 0.\n\n") +
-              cli::kServeExitCodes);
+  app->footer("On SIGTERM/SIGINT the service drains: readiness and new work answer 503, running\n"
+              "operations get --grace-s to finish, then are cancelled, and the process exits 0.");
   return app;
 }
 

@@ -62,7 +62,7 @@ int RunServeCommand(const std::vector<std::string>& args) {
     return cli::kExitBadInput;
   }
   if (line.value().help) {
-    std::cout << ServeUsage();
+    std::cout << ServeUsage() << "\n" << cli::kServeExitCodes;
     return cli::kExitOk;
   }
   ServerConfig config = line.value().config;
