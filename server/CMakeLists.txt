@@ -72,6 +72,7 @@ add_library(pkbarrier_server
   src/problems.cc
   src/request_head.cc
   src/request_stream.cc
+  src/resource_ids.cc
   src/result_cache.cc
   src/routes/analyses.cc
   src/routes/batches.cc
@@ -79,6 +80,7 @@ add_library(pkbarrier_server
   src/routes/health.cc
   src/routes/operation_json.cc
   src/routes/operations.cc
+  src/routes/prefer.cc
   src/routes/results.cc
   src/routes/route_table.cc
   src/routes/static.cc

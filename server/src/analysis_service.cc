@@ -1,7 +1,5 @@
 #include "analysis_service.h"
 
-#include <random>
-
 #include "pkbarrier/api/analysis.h"
 #include "pkbarrier/api/json_output.h"
 #include "pkbarrier/api/problem.h"
@@ -14,16 +12,6 @@ double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).coun
 
 }  // namespace
 
-std::string RandomId() {
-  thread_local std::mt19937_64 rng{std::random_device{}() ^
-                                   static_cast<std::uint64_t>(Clock::now().time_since_epoch().count())};
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::uint64_t v = rng();
-  std::string id(16, '0');
-  for (int i = 0; i < 16; ++i) id[static_cast<std::size_t>(i)] = kHex[(v >> (4 * i)) & 0xf];
-  return id;
-}
-
 AnalysisService::AnalysisService(ServiceOptions options, Metrics* metrics, std::unique_ptr<JobQueue> queue,
                                  std::unique_ptr<OperationStore> store, std::unique_ptr<ResultCache> cache)
     : options_(std::move(options)),
@@ -31,6 +19,7 @@ AnalysisService::AnalysisService(ServiceOptions options, Metrics* metrics, std::
       queue_(std::move(queue)),
       store_(std::move(store)),
       cache_(std::move(cache)) {
+  RunStart();  // the run's start time, which ids carry
   // Production reuses cached intermediates (api::RunAnalysisWith); an injected function
   // (tests) runs as given, without them.
   if (options_.analyze) {
@@ -48,8 +37,25 @@ AnalysisService::AnalysisService(ServiceOptions options, Metrics* metrics, std::
 AnalysisService::~AnalysisService() { Shutdown(Clock::duration::zero()); }
 
 std::shared_ptr<Operation> AnalysisService::NewOperationLocked(const Analysis& analysis,
-                                                               const std::string& request_id) {
-  return std::make_shared<Operation>(RandomId(), ++sequence_, analysis, request_id);
+                                                               const std::string& request_id, bool* joined) {
+  std::shared_ptr<Computation> computation;
+  auto it = inflight_.find(analysis->hash());
+  // A computation that is done, or being cancelled, is not joined: a new one starts.
+  *joined = it != inflight_.end() && it->second->TryAttach();
+  const std::string id = NewResourceId();
+  if (*joined) {
+    computation = it->second;
+  } else {
+    computation = std::make_shared<Computation>(id, analysis, request_id);
+    computation->TryAttach();
+  }
+  auto op = std::make_shared<Operation>(id, ++sequence_, computation, request_id);
+  store_->Put(op);
+  return op;
+}
+
+void AnalysisService::ForgetLocked(const std::vector<std::shared_ptr<Operation>>& created) {
+  for (const auto& op : created) store_->Erase(op->id());
 }
 
 SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::string& request_id) {
@@ -64,22 +70,25 @@ SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::strin
     return out;
   }
   std::lock_guard<std::mutex> lock(mu_);
-  auto it = inflight_.find(out.hash);
-  if (it != inflight_.end()) {
+  bool joined = false;
+  auto op = NewOperationLocked(analysis, request_id, &joined);
+  const std::shared_ptr<Computation>& computation = op->computation();
+  if (joined) {
     out.kind = SubmitOutcome::Kind::kJoined;
-    out.op = it->second;
+    out.op = op;
     metrics_->CountSingleFlightJoin();
+    options_.logger->info(nlohmann::json{{"event", "operation_joined"}, {"operation", op->id()},
+                                         {"computation", computation->id()}, {"request_id", request_id}}
+                              .dump());
     return out;
   }
-  auto op = NewOperationLocked(analysis, request_id);
-  store_->Put(op);
-  inflight_[out.hash] = op;
-  if (!queue_->TryPush({op->id()})) {
-    store_->Erase(op->id());
-    inflight_.erase(out.hash);
+  if (!queue_->TryPush({computation->id()})) {
+    ForgetLocked({op});
     out.kind = draining_ ? SubmitOutcome::Kind::kDraining : SubmitOutcome::Kind::kQueueFull;
     return out;
   }
+  computations_[computation->id()] = computation;
+  inflight_[out.hash] = computation;
   out.kind = SubmitOutcome::Kind::kQueued;
   out.op = op;
   options_.logger->info(nlohmann::json{{"event", "operation_queued"}, {"operation", op->id()},
@@ -95,45 +104,46 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<Analysis>&
     return nullptr;
   }
   auto batch = std::make_shared<Batch>();
-  batch->id = RandomId();
+  batch->id = NewResourceId();
   batch->create_time = WallClock::now();
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<std::shared_ptr<Operation>> created;
-  std::unordered_map<std::string, std::shared_ptr<Operation>> local;  // duplicates inside the batch
-  for (std::size_t i = 0; i < requests.size(); ++i) {
+  std::vector<std::shared_ptr<Computation>> started;  // new computations, to queue
+  std::size_t joins = 0;
+  for (const Analysis& request : requests) {
     BatchItem item;
-    item.hash = requests[i]->hash();
-    if ((item.cached = cache_->Get(item.hash))) {
-      batch->items.push_back(item);
+    item.hash = request->hash();
+    if (auto cached = cache_->Get(item.hash)) {
+      item.cached_status = cached->status;
+      batch->items.push_back(std::move(item));
       continue;
     }
-    auto it = inflight_.find(item.hash);
-    auto jt = local.find(item.hash);
-    if (it != inflight_.end()) {
-      item.op = it->second;
-    } else if (jt != local.end()) {
-      item.op = jt->second;
+    bool joined = false;
+    item.op = NewOperationLocked(request, request_id, &joined);
+    created.push_back(item.op);
+    if (joined) {
+      ++joins;
     } else {
-      item.op = NewOperationLocked(requests[i], request_id);
-      local[item.hash] = item.op;
-      created.push_back(item.op);
+      // Later items of the same hash join it (inflight_ is rolled back if queueing fails).
+      started.push_back(item.op->computation());
+      inflight_[item.hash] = item.op->computation();
     }
-    batch->items.push_back(item);
+    batch->items.push_back(std::move(item));
   }
   std::vector<std::string> ids;
-  for (const auto& op : created) {
-    store_->Put(op);
-    inflight_[op->result_hash()] = op;
-    ids.push_back(op->id());
-  }
+  for (const auto& c : started) ids.push_back(c->id());
   if (!ids.empty() && !queue_->TryPush(ids)) {
-    for (const auto& op : created) {
-      store_->Erase(op->id());
-      inflight_.erase(op->result_hash());
+    ForgetLocked(created);
+    for (const auto& c : started) {
+      auto it = inflight_.find(c->result_hash());
+      if (it != inflight_.end() && it->second == c) inflight_.erase(it);
     }
+    for (const auto& op : created) op->Cancel();  // detach the joins from the computations in flight
     *refused = draining_ ? SubmitOutcome::Kind::kDraining : SubmitOutcome::Kind::kQueueFull;
     return nullptr;
   }
+  for (const auto& c : started) computations_[c->id()] = c;
+  for (std::size_t i = 0; i < joins; ++i) metrics_->CountSingleFlightJoin();
   batch->sequence = ++sequence_;
   batches_[batch->id] = batch;
   options_.logger->info(nlohmann::json{{"event", "batch_created"}, {"batch", batch->id},
@@ -155,8 +165,31 @@ std::shared_ptr<Batch> AnalysisService::GetBatch(const std::string& id) const {
   return it == batches_.end() ? nullptr : it->second;
 }
 
-std::shared_ptr<const CachedResult> AnalysisService::PeekResult(const std::string& hash) const {
-  return cache_->Peek(hash);
+std::shared_ptr<const CachedResult> AnalysisService::ReadResult(const std::string& hash) const {
+  return cache_->Read(hash);
+}
+
+Operation::CancelOutcome AnalysisService::CancelOperation(Operation& op, const std::string& request_id) {
+  Operation::CancelOutcome out = op.Cancel();
+  if (out.cancelled) {
+    options_.logger->info(nlohmann::json{{"event", "operation_cancelled"}, {"operation", op.id()},
+                                         {"computation", op.computation()->id()},
+                                         {"computation_stopped", out.computation_stopped},
+                                         {"request_id", request_id}}
+                              .dump());
+  }
+  return out;
+}
+
+std::size_t AnalysisService::CancelBatch(const Batch& batch, const std::string& request_id) {
+  std::size_t n = 0;
+  for (const BatchItem& item : batch.items) {
+    if (item.op && CancelOperation(*item.op, request_id).cancelled) ++n;
+  }
+  options_.logger->info(nlohmann::json{{"event", "batch_cancelled"}, {"batch", batch.id}, {"operations_cancelled", n},
+                                       {"request_id", request_id}}
+                            .dump());
+  return n;
 }
 
 bool AnalysisService::Ready() const { return !draining_ && queue_->Size() < queue_->Capacity(); }
@@ -175,10 +208,16 @@ void AnalysisService::Shutdown(Clock::duration grace) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     queue_->Close();
+    std::vector<std::shared_ptr<Computation>> unfinished;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      for (const auto& [id, c] : computations_) unfinished.push_back(c);
+    }
     std::size_t cancelled = 0;
-    for (const auto& op : store_->Active()) {
-      op->RequestCancel(Operation::CancelReason::kShutdown);
-      op->Fail({OperationError::Reason::kShutdown, 0.0, {}});
+    for (const auto& c : unfinished) {
+      // Queued or running: every operation on it ends with the shutdown problem (503).
+      c->RequestCancel(Computation::CancelReason::kShutdown);
+      c->Fail({OperationError::Reason::kShutdown, 0.0, {}});
       ++cancelled;
     }
     for (auto& t : workers_) t.join();
@@ -194,7 +233,12 @@ void AnalysisService::Shutdown(Clock::duration grace) {
 
 void AnalysisService::WorkerLoop() {
   while (auto id = queue_->Pop()) {
-    std::shared_ptr<Operation> op = store_->Get(*id);
+    std::shared_ptr<Computation> op;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      auto it = computations_.find(*id);
+      if (it != computations_.end()) op = it->second;
+    }
     if (!op) continue;
     if (draining_ && op->cancel_token().IsCancelled()) {
       Finished(op);
@@ -205,11 +249,12 @@ void AnalysisService::WorkerLoop() {
   }
 }
 
-void AnalysisService::Finished(const std::shared_ptr<Operation>& op) {
+void AnalysisService::Finished(const std::shared_ptr<Computation>& op) {
   std::lock_guard<std::mutex> lock(mu_);
   auto it = inflight_.find(op->result_hash());
   if (it != inflight_.end() && it->second == op) inflight_.erase(it);
   running_.erase(op);
+  computations_.erase(op->id());
 }
 
 void AnalysisService::CacheIntermediate(const api::ResolvedAnalysis& analysis,
@@ -225,7 +270,7 @@ void AnalysisService::CacheIntermediate(const api::ResolvedAnalysis& analysis,
   cache_->Put(analysis.hash(), cached);
 }
 
-void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
+void AnalysisService::RunOne(const std::shared_ptr<Computation>& op) {
   const Clock::time_point start = Clock::now();
   const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
                                     std::chrono::duration<double>(options_.deadline_s));
@@ -266,12 +311,12 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
     if (op->cancel_token().IsCancelled() || result.status == Status::kCancelled) {
       OperationError error;
       switch (op->cancel_reason()) {
-        case Operation::CancelReason::kDeadline:
+        case Computation::CancelReason::kDeadline:
           error = {OperationError::Reason::kDeadline, options_.deadline_s, {}};
           break;
-        case Operation::CancelReason::kShutdown: error.reason = OperationError::Reason::kShutdown; break;
-        case Operation::CancelReason::kClient:
-        case Operation::CancelReason::kNone: error.reason = OperationError::Reason::kCancelledByClient; break;
+        case Computation::CancelReason::kShutdown: error.reason = OperationError::Reason::kShutdown; break;
+        case Computation::CancelReason::kClient:
+        case Computation::CancelReason::kNone: error.reason = OperationError::Reason::kCancelledByClient; break;
       }
       outcome = error.reason == OperationError::Reason::kDeadline ? "deadline" : "cancelled";
       publish = [op, error] { op->Fail(error); };
@@ -282,11 +327,16 @@ void AnalysisService::RunOne(const std::shared_ptr<Operation>& op) {
       cached->message = std::move(result.message);
       if (dependencies.empty()) cached->intermediates = produced;  // its own (endpoints, dispersal, capture_region)
       cache_->Put(op->result_hash(), cached);
+      if (!cache_->Peek(op->result_hash())) {
+        log.warn(nlohmann::json{{"event", "result_not_cached"}, {"operation", op->id()}, {"bytes", cached->Bytes()},
+                                {"request_id", op->request_id()}}
+                     .dump());
+      }
       for (const api::Dependency& d : dependencies) {
         if (given.Has(d.slot) || !produced.Has(d.slot)) continue;
         CacheIntermediate(*d.analysis, produced.Pick(d.slot));
       }
-      publish = [op, cached] { op->Succeed(cached); };
+      publish = [op, status = cached->status] { op->Succeed(status); };
       outcome = cached->status == Status::kOk ? "ok" : "not_ok";
     }
   } catch (const std::exception& e) {
@@ -316,7 +366,7 @@ void AnalysisService::WatchdogLoop() {
   while (!stopping_) {
     stop_cv_.wait_for(lock, std::chrono::milliseconds(10));
     if (stopping_) break;
-    std::vector<std::shared_ptr<Operation>> running;
+    std::vector<std::shared_ptr<Computation>> running;
     {
       std::lock_guard<std::mutex> l(mu_);
       running.assign(running_.begin(), running_.end());
@@ -325,7 +375,7 @@ void AnalysisService::WatchdogLoop() {
     for (const auto& op : running) {
       const auto d = op->deadline();
       if (d && now >= *d && !op->cancel_token().IsCancelled()) {
-        op->RequestCancel(Operation::CancelReason::kDeadline);
+        op->RequestCancel(Computation::CancelReason::kDeadline);
       }
     }
     if (now >= next_expiry) {

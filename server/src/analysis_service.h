@@ -1,7 +1,11 @@
 // The analysis service behind the HTTP routes: content hashing, the result cache,
-// single-flight, the operation store, the bounded queue, a fixed pool of numerical
-// workers (separate from the HTTP threads), the deadline watchdog, TTL expiry, batches
-// and draining. No HTTP here.
+// single-flight (one Computation shared by the operations of identical requests in
+// flight, operation.h), the operation store, the bounded queue, a fixed pool of numerical
+// workers (separate from the HTTP threads), the deadline watchdog, TTL expiry, batches,
+// cancellation and draining. No HTTP here.
+//
+// Nothing here but the cache holds a result: operations and batch items keep its hash
+// and typed status, and readers take the document from the cache (ReadResult).
 //
 // Thread-safe: every public member function may be called from any thread. Owns its
 // worker and watchdog threads; Shutdown() (or the destructor) joins them.
@@ -14,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -30,6 +35,7 @@
 #include "pkbarrier/api/analysis.h"
 #include "pkbarrier/api/resolved_analysis.h"
 #include "pkbarrier/run_context.h"
+#include "resource_ids.h"
 #include "result_cache.h"
 
 namespace pkbarrier::server {
@@ -49,17 +55,18 @@ struct ServiceOptions {
 };
 
 struct SubmitOutcome {
+  // kJoined: a new operation attached to the computation of an identical request.
   enum class Kind { kCached, kQueued, kJoined, kQueueFull, kDraining };
   Kind kind = Kind::kQueued;
   std::string hash;
-  std::shared_ptr<const CachedResult> cached;  // kCached
+  std::shared_ptr<const CachedResult> cached;  // kCached (for the answer only)
   std::shared_ptr<Operation> op;               // kQueued, kJoined
 };
 
 struct BatchItem {
   std::string hash;
-  std::shared_ptr<const CachedResult> cached;  // a cache hit at submission
-  std::shared_ptr<Operation> op;               // otherwise
+  std::optional<Status> cached_status;  // a cache hit at submission: the result's status
+  std::shared_ptr<Operation> op;        // otherwise: the item's own operation
 };
 
 struct Batch {
@@ -77,8 +84,8 @@ class AnalysisService {
   AnalysisService(const AnalysisService&) = delete;
   AnalysisService& operator=(const AnalysisService&) = delete;
 
-  // Cache hit → kCached; an identical request in flight → kJoined (same operation);
-  // else a new queued operation, or kQueueFull / kDraining.
+  // Cache hit → kCached; an identical request in flight → kJoined (a new operation on
+  // the same computation); else a new queued operation, or kQueueFull / kDraining.
   SubmitOutcome Submit(const Analysis& analysis, const std::string& request_id);
   // All items or none (kQueueFull / kDraining in `*refused`); returns the batch.
   std::shared_ptr<Batch> SubmitBatch(const std::vector<Analysis>& analyses, const std::string& request_id,
@@ -87,7 +94,15 @@ class AnalysisService {
   std::shared_ptr<Operation> GetOperation(const std::string& id) const;
   std::vector<std::shared_ptr<Operation>> ListOperations(std::uint64_t after, std::size_t limit) const;
   std::shared_ptr<Batch> GetBatch(const std::string& id) const;
-  std::shared_ptr<const CachedResult> PeekResult(const std::string& hash) const;
+  // The cached result of `hash` for a reader (it counts as a use: the LRU keeps it), or
+  // nullptr when it is not (or no longer) cached.
+  std::shared_ptr<const CachedResult> ReadResult(const std::string& hash) const;
+
+  // Cancels `op` (Operation::Cancel: its computation stops when no other operation wants
+  // it) and logs it.
+  Operation::CancelOutcome CancelOperation(Operation& op, const std::string& request_id);
+  // Cancels every operation of `batch` that is not done; returns how many.
+  std::size_t CancelBatch(const Batch& batch, const std::string& request_id);
 
   // Readiness: false while draining or when the queue is full.
   bool Ready() const;
@@ -104,12 +119,16 @@ class AnalysisService {
   spdlog::logger& logger() const { return *options_.logger; }
 
  private:
-  std::shared_ptr<Operation> NewOperationLocked(const Analysis& analysis, const std::string& request_id);
+  // A new operation on the in-flight computation of `analysis` (joined: true), or on a new
+  // one (to be queued by the caller). Stored.
+  std::shared_ptr<Operation> NewOperationLocked(const Analysis& analysis, const std::string& request_id, bool* joined);
   void CacheIntermediate(const api::ResolvedAnalysis& analysis, const api::AnalysisIntermediates& intermediates);
   void WorkerLoop();
-  void RunOne(const std::shared_ptr<Operation>& op);
+  void RunOne(const std::shared_ptr<Computation>& op);
   void WatchdogLoop();
-  void Finished(const std::shared_ptr<Operation>& op);
+  void Finished(const std::shared_ptr<Computation>& op);
+  // Undoes NewOperationLocked for operations whose computations could not be queued.
+  void ForgetLocked(const std::vector<std::shared_ptr<Operation>>& created);
 
   ServiceOptions options_;
   std::function<api::AnalysisResult(const api::ResolvedAnalysis&, const RunContext&, const api::AnalysisIntermediates&,
@@ -120,9 +139,11 @@ class AnalysisService {
   std::unique_ptr<OperationStore> store_;
   std::unique_ptr<ResultCache> cache_;
 
-  mutable std::mutex mu_;  // inflight_, running_, batches_, sequence_
-  std::unordered_map<std::string, std::shared_ptr<Operation>> inflight_;  // hash → operation
-  std::set<std::shared_ptr<Operation>> running_;
+  mutable std::mutex mu_;  // computations_, inflight_, running_, batches_, sequence_
+  // Computations not finished (queued or running), by id: the queue's jobs.
+  std::unordered_map<std::string, std::shared_ptr<Computation>> computations_;
+  std::unordered_map<std::string, std::shared_ptr<Computation>> inflight_;  // hash → the joinable one
+  std::set<std::shared_ptr<Computation>> running_;
   std::map<std::string, std::shared_ptr<Batch>> batches_;
   std::uint64_t sequence_ = 0;
 
@@ -141,9 +162,6 @@ class AnalysisService {
 // partition's look-ups of its dependencies).
 // `service` must outlive the metrics' use.
 void RegisterServiceMetrics(Metrics* metrics, const AnalysisService& service);
-
-// A random id of 16 lower-case hex digits (operations, batches, request ids).
-std::string RandomId();
 
 }  // namespace pkbarrier::server
 

@@ -19,24 +19,23 @@ OperationState OperationError::state() const {
   return reason == Reason::kDeadline || reason == Reason::kInternal ? OperationState::kFailed : OperationState::kCancelled;
 }
 
-Operation::Operation(std::string id, std::uint64_t sequence, std::shared_ptr<const api::ResolvedAnalysis> analysis,
-                     std::string request_id)
-    : id_(std::move(id)), sequence_(sequence), analysis_(std::move(analysis)), request_id_(std::move(request_id)) {
+Computation::Computation(std::string id, std::shared_ptr<const api::ResolvedAnalysis> analysis, std::string request_id)
+    : id_(std::move(id)), analysis_(std::move(analysis)), request_id_(std::move(request_id)) {
   s_.create_time = WallClock::now();
 }
 
-OperationSnapshot Operation::Snapshot() const {
+OperationSnapshot Computation::Snapshot() const {
   std::lock_guard<std::mutex> lock(mu_);
   return s_;
 }
 
-void Operation::ChangedLocked() {
+void Computation::ChangedLocked() {
   ++s_.version;
   if (s_.done() && !done_at_) done_at_ = Clock::now();
   cv_.notify_all();
 }
 
-bool Operation::MarkRunning(Clock::time_point deadline) {
+bool Computation::MarkRunning(Clock::time_point deadline) {
   std::lock_guard<std::mutex> lock(mu_);
   if (s_.done()) return false;
   s_.state = OperationState::kRunning;
@@ -47,7 +46,7 @@ bool Operation::MarkRunning(Clock::time_point deadline) {
   return true;
 }
 
-void Operation::SetProgress(double fraction) {
+void Computation::SetProgress(double fraction) {
   std::lock_guard<std::mutex> lock(mu_);
   if (s_.done()) return;
   const double f = std::clamp(fraction, 0.0, 1.0);
@@ -58,17 +57,17 @@ void Operation::SetProgress(double fraction) {
   ChangedLocked();
 }
 
-void Operation::Succeed(std::shared_ptr<const CachedResult> result) {
+void Computation::Succeed(Status result_status) {
   std::lock_guard<std::mutex> lock(mu_);
   if (s_.done()) return;
   s_.state = OperationState::kSucceeded;
   s_.progress = 1.0;
   s_.end_time = WallClock::now();
-  s_.result = std::move(result);
+  s_.result_status = result_status;
   ChangedLocked();
 }
 
-void Operation::Fail(OperationError error) {
+void Computation::Fail(OperationError error) {
   std::lock_guard<std::mutex> lock(mu_);
   if (s_.done()) return;
   s_.state = error.state();
@@ -77,45 +76,116 @@ void Operation::Fail(OperationError error) {
   ChangedLocked();
 }
 
-OperationSnapshot Operation::RequestCancel(CancelReason reason) {
-  std::lock_guard<std::mutex> lock(mu_);
-  if (s_.done()) return s_;
+void Computation::RequestCancelLocked(CancelReason reason) {
+  if (s_.done()) return;
   if (cancel_reason_ == CancelReason::kNone) cancel_reason_ = reason;
   cancel_.RequestCancel();
   if (s_.state == OperationState::kQueued) {
     s_.state = OperationState::kCancelled;
     s_.end_time = WallClock::now();
-    s_.error = OperationError{OperationError::Reason::kCancelledBeforeStart, 0.0, {}};
-    ChangedLocked();
+    s_.error = OperationError{reason == CancelReason::kShutdown ? OperationError::Reason::kShutdown
+                                                                 : OperationError::Reason::kCancelledBeforeStart,
+                              0.0, {}};
   }
-  return s_;
+  ChangedLocked();
 }
 
-Operation::CancelReason Operation::cancel_reason() const {
+void Computation::RequestCancel(CancelReason reason) {
+  std::lock_guard<std::mutex> lock(mu_);
+  RequestCancelLocked(reason);
+}
+
+Computation::CancelReason Computation::cancel_reason() const {
   std::lock_guard<std::mutex> lock(mu_);
   return cancel_reason_;
 }
 
-std::optional<Clock::time_point> Operation::deadline() const {
+std::optional<Clock::time_point> Computation::deadline() const {
   std::lock_guard<std::mutex> lock(mu_);
   return deadline_;
 }
 
-std::optional<Clock::time_point> Operation::done_at() const {
+std::optional<Clock::time_point> Computation::done_at() const {
   std::lock_guard<std::mutex> lock(mu_);
   return done_at_;
 }
 
+bool Computation::TryAttach() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (s_.done() || cancel_reason_ != CancelReason::kNone) return false;
+  ++wanted_;
+  return true;
+}
+
+int Computation::wanted() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return wanted_;
+}
+
+Operation::Operation(std::string id, std::uint64_t sequence, std::shared_ptr<Computation> computation,
+                     std::string request_id)
+    : id_(std::move(id)),
+      sequence_(sequence),
+      computation_(std::move(computation)),
+      request_id_(std::move(request_id)),
+      create_time_(WallClock::now()) {}
+
+OperationSnapshot Operation::SnapshotLocked() const {
+  if (own_end_) return *own_end_;
+  OperationSnapshot s = computation_->s_;
+  s.create_time = create_time_;
+  return s;
+}
+
+OperationSnapshot Operation::Snapshot() const {
+  std::lock_guard<std::mutex> lock(computation_->mu_);
+  return SnapshotLocked();
+}
+
+Operation::CancelOutcome Operation::Cancel() {
+  Computation& c = *computation_;
+  std::lock_guard<std::mutex> lock(c.mu_);
+  CancelOutcome out;
+  out.snapshot = SnapshotLocked();
+  if (out.snapshot.done()) return out;
+  OperationSnapshot end = out.snapshot;
+  end.state = OperationState::kCancelled;
+  end.end_time = WallClock::now();
+  end.error = OperationError{end.started ? OperationError::Reason::kCancelledByClient
+                                         : OperationError::Reason::kCancelledBeforeStart,
+                             0.0, {}};
+  ++end.version;
+  own_end_ = end;
+  own_done_at_ = Clock::now();
+  out.cancelled = true;
+  out.snapshot = end;
+  if (--c.wanted_ == 0) {
+    c.RequestCancelLocked(Computation::CancelReason::kClient);
+    out.computation_stopped = true;
+  } else {
+    c.cv_.notify_all();  // this operation's waiters
+  }
+  return out;
+}
+
+std::optional<Clock::time_point> Operation::done_at() const {
+  std::lock_guard<std::mutex> lock(computation_->mu_);
+  return own_done_at_ ? own_done_at_ : computation_->done_at_;
+}
+
 OperationSnapshot Operation::WaitForChange(std::uint64_t seen_version, Clock::time_point until) const {
-  std::unique_lock<std::mutex> lock(mu_);
-  cv_.wait_until(lock, until, [&] { return s_.version != seen_version || s_.done(); });
-  return s_;
+  std::unique_lock<std::mutex> lock(computation_->mu_);
+  computation_->cv_.wait_until(lock, until, [&] {
+    const OperationSnapshot s = SnapshotLocked();
+    return s.version != seen_version || s.done();
+  });
+  return SnapshotLocked();
 }
 
 OperationSnapshot Operation::WaitUntilDone(Clock::time_point until) const {
-  std::unique_lock<std::mutex> lock(mu_);
-  cv_.wait_until(lock, until, [&] { return s_.done(); });
-  return s_;
+  std::unique_lock<std::mutex> lock(computation_->mu_);
+  computation_->cv_.wait_until(lock, until, [&] { return own_end_ || computation_->s_.done(); });
+  return SnapshotLocked();
 }
 
 }  // namespace pkbarrier::server

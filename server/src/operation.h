@@ -1,11 +1,23 @@
-// One long-running analysis (an AIP-151 operation): its resolved request, state, progress,
-// times, and either its cached result or why it has none (routes/operation_json.h renders
-// it). A result whose status is not "ok" (no_solution, out_of_domain, solver_failure) is a
+// An operation (AIP-151) and the computation behind it.
+//
+// A Computation is one run of one resolved analysis — queued, running, then succeeded,
+// failed or cancelled — shared by every operation that asked for the same result while it
+// was in flight (single flight). An Operation is one submission's view of it: its own id,
+// creation time and request id, and its own end when its client cancels it. Cancelling an
+// operation ends that operation at once; its computation stops (its cancel token fires)
+// only when no other operation attached to it still wants it. A deadline or the shutdown
+// stops the computation, and every operation attached to it ends with that error.
+//
+// A succeeded computation keeps its result's typed status, never the result: the result
+// lives in the cache alone (result_cache.h), under the operation's result_hash, so that
+// an evicted result is freed (routes/operation_json.h says what a reader then sees).
+// A result whose status is not "ok" (no_solution, out_of_domain, solver_failure) is a
 // result: the numerics answered, the document says why; only bugs, deadlines and
 // cancellation are errors.
 //
-// Thread-safe: every member function may be called from any thread (one mutex per
-// operation; waiters are woken on every change).
+// Thread-safe: every member function may be called from any thread. An operation and its
+// computation share one mutex (the computation's); waiters are woken on every change of
+// either.
 #ifndef PKBARRIER_SERVER_OPERATION_H_
 #define PKBARRIER_SERVER_OPERATION_H_
 
@@ -17,11 +29,9 @@
 #include <optional>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "pkbarrier/api/resolved_analysis.h"
 #include "pkbarrier/run_context.h"
-#include "result_cache.h"
+#include "pkbarrier/status.h"
 
 namespace pkbarrier::server {
 
@@ -35,10 +45,10 @@ using WallClock = std::chrono::system_clock;
 // document by the HTTP layer (problems::OperationProblem), which alone picks the codes.
 struct OperationError {
   enum class Reason {
-    kCancelledBeforeStart,  // a client cancelled it while it was queued
-    kCancelledByClient,     // a client cancelled it while it ran
-    kDeadline,              // it ran past the deadline of deadline_s
-    kShutdown,              // the service stopped before it finished
+    kCancelledBeforeStart,  // its client cancelled it while its computation was queued
+    kCancelledByClient,     // its client cancelled it while its computation ran
+    kDeadline,              // the computation ran past the deadline of deadline_s
+    kShutdown,              // the service stopped before the computation finished
     kInternal,              // a bug: an exception escaped the computation
   };
   Reason reason = Reason::kInternal;
@@ -49,31 +59,32 @@ struct OperationError {
   OperationState state() const;
 };
 
-// A consistent copy of an operation's mutable part.
+// A consistent copy of an operation's (or a computation's) mutable part.
 struct OperationSnapshot {
   OperationState state = OperationState::kQueued;
   double progress = 0.0;
   WallClock::time_point create_time, start_time, end_time;
   bool started = false;
-  std::optional<OperationError> error;            // when failed / cancelled
-  // When succeeded: the cached result (its compact JSON and typed status), shared with the
-  // cache — not a copy.
-  std::shared_ptr<const CachedResult> result;
-  std::uint64_t version = 0;                      // bumps on every change
+  std::optional<OperationError> error;  // when failed / cancelled
+  // When succeeded: the status of the result (the result itself is in the cache).
+  std::optional<Status> result_status;
+  std::uint64_t version = 0;            // bumps on every change
   bool done() const {
     return state == OperationState::kSucceeded || state == OperationState::kFailed ||
            state == OperationState::kCancelled;
   }
 };
 
-class Operation {
+class Computation {
  public:
-  // `analysis` is the validated, resolved request (shared: it is immutable).
-  Operation(std::string id, std::uint64_t sequence, std::shared_ptr<const api::ResolvedAnalysis> analysis,
-            std::string request_id);
+  // Why the cancel token fired.
+  enum class CancelReason { kNone, kClient, kDeadline, kShutdown };
+
+  // `id` names it in the logs (the id of the operation that started it); `analysis` is
+  // the validated, resolved request (shared: it is immutable).
+  Computation(std::string id, std::shared_ptr<const api::ResolvedAnalysis> analysis, std::string request_id);
 
   const std::string& id() const { return id_; }
-  std::uint64_t sequence() const { return sequence_; }
   const char* kind() const { return api::AnalysisKindToString(analysis_->kind()); }
   const std::string& result_hash() const { return analysis_->hash(); }
   const api::ResolvedAnalysis& analysis() const { return *analysis_; }
@@ -81,31 +92,30 @@ class Operation {
   CancellationToken& cancel_token() { return cancel_; }
 
   OperationSnapshot Snapshot() const;
-  // False if the operation was already done (e.g. cancelled while queued).
+  // False if it was already done (cancelled while queued, or failed by the shutdown).
   bool MarkRunning(Clock::time_point deadline);
   void SetProgress(double fraction);
-  void Succeed(std::shared_ptr<const CachedResult> result);
+  void Succeed(Status result_status);
   void Fail(OperationError error);
-  // Why the cancel token fired: a client cancel or the deadline.
-  enum class CancelReason { kNone, kClient, kDeadline, kShutdown };
-  // Requests cancellation; a queued operation is done at once. Returns the new snapshot.
-  OperationSnapshot RequestCancel(CancelReason reason);
+  // Stops it for everyone (the deadline, the shutdown): the token fires; a queued
+  // computation is done at once.
+  void RequestCancel(CancelReason reason);
   CancelReason cancel_reason() const;
   std::optional<Clock::time_point> deadline() const;
   std::optional<Clock::time_point> done_at() const;  // steady time it became done
 
-  // Waits until the version differs from `seen_version` or the operation is done, or
-  // until `until`. Returns the snapshot at return.
-  OperationSnapshot WaitForChange(std::uint64_t seen_version, Clock::time_point until) const;
-  OperationSnapshot WaitUntilDone(Clock::time_point until) const;
-  // Wakes every waiter (used at shutdown).
-  void Notify() const { cv_.notify_all(); }
+  // Attaches one more operation unless it is done or being cancelled (then the caller
+  // starts a new computation).
+  bool TryAttach();
+  // Operations attached and not cancelled.
+  int wanted() const;
 
  private:
+  friend class Operation;
   void ChangedLocked();
+  void RequestCancelLocked(CancelReason reason);
 
   const std::string id_;
-  const std::uint64_t sequence_;
   const std::shared_ptr<const api::ResolvedAnalysis> analysis_;
   const std::string request_id_;
   CancellationToken cancel_;
@@ -114,8 +124,53 @@ class Operation {
   mutable std::condition_variable cv_;
   OperationSnapshot s_;
   CancelReason cancel_reason_ = CancelReason::kNone;
+  int wanted_ = 0;
   std::optional<Clock::time_point> deadline_;
   std::optional<Clock::time_point> done_at_;
+};
+
+class Operation {
+ public:
+  // Attaches to `computation` (which must have accepted it: Computation::TryAttach).
+  Operation(std::string id, std::uint64_t sequence, std::shared_ptr<Computation> computation, std::string request_id);
+
+  const std::string& id() const { return id_; }
+  std::uint64_t sequence() const { return sequence_; }
+  const char* kind() const { return computation_->kind(); }
+  const std::string& result_hash() const { return computation_->result_hash(); }
+  const std::string& request_id() const { return request_id_; }
+  const std::shared_ptr<Computation>& computation() const { return computation_; }
+
+  // The computation's state, with this operation's own creation time, or this
+  // operation's own end once its client cancelled it.
+  OperationSnapshot Snapshot() const;
+
+  struct CancelOutcome {
+    bool cancelled = false;            // false: it was already done (nothing changed)
+    bool computation_stopped = false;  // no other operation wanted the computation
+    OperationSnapshot snapshot;        // after the cancel
+  };
+  // Ends this operation now (cancelled, with a 409 problem), unless it is done; stops its
+  // computation when no other operation still wants it.
+  CancelOutcome Cancel();
+  std::optional<Clock::time_point> done_at() const;
+
+  // Waits until the version differs from `seen_version` or the operation is done, or
+  // until `until`. Returns the snapshot at return.
+  OperationSnapshot WaitForChange(std::uint64_t seen_version, Clock::time_point until) const;
+  OperationSnapshot WaitUntilDone(Clock::time_point until) const;
+
+ private:
+  OperationSnapshot SnapshotLocked() const;
+
+  const std::string id_;
+  const std::uint64_t sequence_;
+  const std::shared_ptr<Computation> computation_;
+  const std::string request_id_;
+  const WallClock::time_point create_time_;
+  // Guarded by computation_->mu_: this operation's end when its client cancelled it.
+  std::optional<OperationSnapshot> own_end_;
+  std::optional<Clock::time_point> own_done_at_;
 };
 
 }  // namespace pkbarrier::server

@@ -49,15 +49,6 @@ std::size_t InMemoryOperationStore::Expire(Clock::duration ttl) {
   return n;
 }
 
-std::vector<std::shared_ptr<Operation>> InMemoryOperationStore::Active() const {
-  std::lock_guard<std::mutex> lock(mu_);
-  std::vector<std::shared_ptr<Operation>> out;
-  for (const auto& [seq, op] : by_sequence_) {
-    if (!op->done_at()) out.push_back(op);
-  }
-  return out;
-}
-
 std::size_t InMemoryOperationStore::Size() const {
   std::lock_guard<std::mutex> lock(mu_);
   return by_id_.size();

@@ -25,8 +25,6 @@ class OperationStore {
   virtual std::vector<std::shared_ptr<Operation>> List(std::uint64_t after, std::size_t limit) const = 0;
   // Removes operations done for longer than `ttl`; returns how many.
   virtual std::size_t Expire(Clock::duration ttl) = 0;
-  // Operations not done yet.
-  virtual std::vector<std::shared_ptr<Operation>> Active() const = 0;
   virtual std::size_t Size() const = 0;
 };
 
@@ -37,7 +35,6 @@ class InMemoryOperationStore : public OperationStore {
   void Erase(const std::string& id) override;
   std::vector<std::shared_ptr<Operation>> List(std::uint64_t after, std::size_t limit) const override;
   std::size_t Expire(Clock::duration ttl) override;
-  std::vector<std::shared_ptr<Operation>> Active() const override;
   std::size_t Size() const override;
 
  private:

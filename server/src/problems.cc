@@ -53,12 +53,12 @@ Problem NoSuchBatch() {
   return NotFound("no such batch in this run of the service (it expired after its time to live, or never existed)");
 }
 
-Problem FromAnEarlierRun(const std::string& what, const std::string& id_run_start, const std::string& this_run_start) {
+Problem FromAnotherRun(const std::string& what, const std::string& id_run_start, const std::string& this_run_start) {
   nlohmann::json document =
-      Document(404, "from-an-earlier-run", "Not Found",
-               "this " + what + " id was made by an earlier run of the service (started " + id_run_start +
-                   "); this run started " + this_run_start + ", and " + what +
-                   "s do not survive a restart: submit the request again (a cached result is not recomputed)");
+      Document(404, "from-another-run", "Not Found",
+               "this " + what + " id was made by another run of the service (started " + id_run_start +
+                   ", before a restart or in another process); this run started " + this_run_start + ", and " +
+                   what + "s do not survive a restart: submit the request again");
   document["id_run_start"] = id_run_start;
   document["run_start"] = this_run_start;
   return document;

@@ -53,10 +53,11 @@ Problem TooManyStreams(const std::string& what);
 Problem NoSuchResource();  // no route matches the path
 Problem NoSuchOperation();
 Problem NoSuchBatch();
-// 404 not-found for an id made by an earlier run of the service (ids carry the start time
-// of the run that made them, resource_ids.h): its operations and batches did not survive
-// the restart. `what` is "operation" or "batch"; the times are RFC 3339.
-Problem FromAnEarlierRun(const std::string& what, const std::string& id_run_start, const std::string& this_run_start);
+// 404 from-another-run: an id made by another run of the service (ids carry the start
+// time of the run that made them, resource_ids.h), typically one before a restart, whose
+// operations and batches were lost with it. `what` is "operation" or "batch"; the times
+// are RFC 3339.
+Problem FromAnotherRun(const std::string& what, const std::string& id_run_start, const std::string& this_run_start);
 Problem NoSuchResult();
 Problem NotAResultHash();
 Problem NoSuchDashboardFile();

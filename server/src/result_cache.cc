@@ -22,6 +22,14 @@ std::shared_ptr<const CachedResult> LruResultCache::Peek(const std::string& hash
   return it == index_.end() ? nullptr : it->second->second;
 }
 
+std::shared_ptr<const CachedResult> LruResultCache::Read(const std::string& hash) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = index_.find(hash);
+  if (it == index_.end()) return nullptr;
+  lru_.splice(lru_.begin(), lru_, it->second);
+  return it->second->second;
+}
+
 void LruResultCache::Put(const std::string& hash, std::shared_ptr<const CachedResult> result) {
   const std::size_t size = result->Bytes();
   if (size > max_bytes_) return;

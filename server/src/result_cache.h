@@ -37,6 +37,10 @@ class ResultCache {
   virtual std::shared_ptr<const CachedResult> Get(const std::string& hash) = 0;
   // Looks without counting or touching recency.
   virtual std::shared_ptr<const CachedResult> Peek(const std::string& hash) const = 0;
+  // A reader's look-up (GET of a result or an operation): refreshes recency, so that a
+  // result that is read stays cached, but is not counted as a hit or a miss (those count
+  // submissions and dependencies).
+  virtual std::shared_ptr<const CachedResult> Read(const std::string& hash) = 0;
   virtual void Put(const std::string& hash, std::shared_ptr<const CachedResult> result) = 0;
   virtual std::size_t Bytes() const = 0;
   virtual std::size_t Entries() const = 0;
@@ -50,6 +54,7 @@ class LruResultCache : public ResultCache {
   explicit LruResultCache(std::size_t max_bytes) : max_bytes_(max_bytes) {}
   std::shared_ptr<const CachedResult> Get(const std::string& hash) override;
   std::shared_ptr<const CachedResult> Peek(const std::string& hash) const override;
+  std::shared_ptr<const CachedResult> Read(const std::string& hash) override;
   void Put(const std::string& hash, std::shared_ptr<const CachedResult> result) override;
   std::size_t Bytes() const override;
   std::size_t Entries() const override;

@@ -55,23 +55,28 @@ void PostAnalysis(const RouteContext& ctx, const httplib::Request& req, httplib:
     case SubmitOutcome::Kind::kJoined:
       break;
   }
-  std::string applied;
-  const double wait = PreferWait(req, &applied);
-  const OperationSnapshot snap = ctx.LongPoll(*out.op, out.op->Snapshot(), wait);
+  const std::optional<WaitPreference> wait = PreferWait(req);
+  bool waited = false;
+  const OperationSnapshot snap = ctx.LongPoll(*out.op, out.op->Snapshot(), wait ? wait->seconds : 0.0, &waited);
   res.set_header("Location", "/v1/operations/" + out.op->id());
+  // The wait actually applied: its capped value, when a thread could be held for it (or
+  // the operation was done at once).
+  if (wait && (waited || snap.done())) res.set_header("Preference-Applied", wait->applied);
   // Without Prefer: wait the answer is always 202 + the operation (even if it is done).
-  if (wait > 0 && snap.done()) {
-    if (!applied.empty()) res.set_header("Preference-Applied", applied);
-    if (snap.state == OperationState::kSucceeded && snap.result) {
-      SendResult(res, out.hash, snap.result);  // the result the worker cached, with its typed status
+  const std::shared_ptr<const CachedResult> result = ctx.ResultOf(*out.op, snap);
+  if (wait && wait->seconds > 0 && snap.done()) {
+    if (result) {
+      SendResult(res, out.hash, result);  // the result the worker cached, with its typed status
+    } else if (snap.error) {
+      SendProblem(res, problems::OperationProblem(*snap.error));
     } else {
-      SendProblem(res, snap.error ? problems::OperationProblem(*snap.error) : api::InternalProblem("operation failed"));
+      SendProblem(res, problems::ResultEvicted(out.hash));
     }
     return;
   }
   res.status = 202;
   res.set_header("Retry-After", "1");
-  SetBody(res, OperationJsonText(*out.op, snap), kJson);
+  SetBody(res, OperationJsonText(*out.op, snap, result.get()), kJson);
 }
 
 }  // namespace pkbarrier::server

@@ -1,5 +1,6 @@
 // Batches: POST /v1/batches (api/batch.h expands and validates the body), the batch
-// document, and its results as NDJSON, one line per item in item order once it is done.
+// document, :cancel, and its results as NDJSON, one line per item in item order once it
+// is done (the result read from the cache then: an evicted one is a result-evicted error).
 #include "pkbarrier/api/batch.h"
 #include "pkbarrier/api/problem.h"
 #include "response_body.h"
@@ -14,16 +15,16 @@ namespace {
 api::BatchItemView ViewOf(const BatchItem& item) {
   api::BatchItemView v;
   v.result_hash = item.hash;
-  if (item.cached) {
+  if (item.cached_status) {
     v.state = "succeeded";
-    v.status = StatusToString(item.cached->status);
+    v.status = StatusToString(*item.cached_status);
     return v;
   }
   const OperationSnapshot s = item.op->Snapshot();
   v.state = OperationStateToString(s.state);
   v.operation = "operations/" + item.op->id();
   v.progress = s.progress;
-  if (s.state == OperationState::kSucceeded && s.result) v.status = StatusToString(s.result->status);
+  if (s.result_status) v.status = StatusToString(*s.result_status);
   if (s.error) v.error = problems::OperationProblem(*s.error).document;
   return v;
 }
@@ -38,7 +39,7 @@ std::string BatchJsonText(const Batch& batch) {
 // The batch named by the path, or nullptr after answering 404.
 std::shared_ptr<Batch> FindBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
   auto batch = ctx.service().GetBatch(req.matches[1]);
-  if (!batch) SendProblem(res, problems::NoSuchBatch());
+  if (!batch) ctx.SendNotFound(res, "batch", req.matches[1]);
   return batch;
 }
 
@@ -73,6 +74,16 @@ void GetBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Res
   if (batch) SetBody(res, BatchJsonText(*batch), kJson);
 }
 
+void CancelBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  auto batch = FindBatch(ctx, req, res);
+  if (!batch) return;
+  if (ctx.service().CancelBatch(*batch, res.get_header_value("X-Request-Id")) == 0) {
+    SendProblem(res, problems::BatchAlreadyDone());
+    return;
+  }
+  SetBody(res, BatchJsonText(*batch), kJson);
+}
+
 void BatchResults(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
   auto batch = FindBatch(ctx, req, res);
   if (!batch || !ctx.HoldStream(res, "streams")) return;
@@ -87,18 +98,20 @@ void BatchResults(const RouteContext& ctx, const httplib::Request& req, httplib:
         }
         const std::size_t i = (*next)++;
         const BatchItem& item = batch->items[i];
-        std::string line;
-        if (item.cached) {
-          line = api::RenderBatchResultLine(i, item.hash, std::nullopt, "succeeded", &item.cached->body, nullptr);
-        } else {
+        std::optional<std::string> operation;
+        std::string state = "succeeded";
+        std::optional<nlohmann::json> error;
+        if (item.op) {
           const OperationSnapshot s = context->WaitDone(*item.op, Clock::now() + std::chrono::hours(24));
-          const bool succeeded = s.state == OperationState::kSucceeded && s.result;
-          const std::optional<nlohmann::json> error =
-              s.error ? std::optional<nlohmann::json>(problems::OperationProblem(*s.error).document) : std::nullopt;
-          line = api::RenderBatchResultLine(i, item.hash, "operations/" + item.op->id(), OperationStateToString(s.state),
-                                            succeeded ? &s.result->body : nullptr,
-                                            !succeeded && error ? &*error : nullptr);
+          if (!s.done()) return false;  // the client went away, or the server stops
+          operation = "operations/" + item.op->id();
+          state = OperationStateToString(s.state);
+          if (s.error) error = problems::OperationProblem(*s.error).document;
         }
+        const auto result = error ? nullptr : context->service().ReadResult(item.hash);
+        if (!error && !result) error = problems::ResultEvicted(item.hash).document;
+        std::string line = api::RenderBatchResultLine(i, item.hash, operation, state, result ? &result->body : nullptr,
+                                                      error ? &*error : nullptr);
         line += '\n';
         return sink.write(line.data(), line.size());
       },

@@ -6,9 +6,10 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
-#include <regex>
-
+#include "request_stream.h"
+#include "resource_ids.h"
 #include "response_body.h"
+#include "routes/operation_json.h"
 
 namespace pkbarrier::server {
 namespace {
@@ -57,18 +58,34 @@ bool RouteContext::HoldStream(httplib::Response& res, const std::string& what) c
 
 OperationSnapshot RouteContext::WaitDone(const Operation& op, Clock::time_point until) const {
   OperationSnapshot s = op.Snapshot();
-  while (!s.done() && !stopping() && Clock::now() < until) {
+  while (!s.done() && !stopping() && Clock::now() < until && !CurrentClientGone()) {
     s = op.WaitUntilDone(std::min(until, Clock::now() + std::chrono::milliseconds(100)));
   }
   return s;
 }
 
-OperationSnapshot RouteContext::LongPoll(const Operation& op, OperationSnapshot snap, double seconds) const {
+OperationSnapshot RouteContext::LongPoll(const Operation& op, OperationSnapshot snap, double seconds,
+                                         bool* waited) const {
+  *waited = false;
   if (seconds > 0 && !snap.done() && TryHold()) {
+    *waited = true;
     snap = WaitDone(op, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds)));
     Release();
   }
   return snap;
+}
+
+std::shared_ptr<const CachedResult> RouteContext::ResultOf(const Operation& op, const OperationSnapshot& s) const {
+  if (s.state != OperationState::kSucceeded) return nullptr;
+  return service_->ReadResult(op.result_hash());
+}
+
+void RouteContext::SendNotFound(httplib::Response& res, const std::string& what, const std::string& id) const {
+  if (const auto made = RunStartOf(id); made && FromAnotherRun(id)) {
+    SendProblem(res, problems::FromAnotherRun(what, FormatTime(*made), FormatTime(RunStart())));
+  } else {
+    SendProblem(res, what == "batch" ? problems::NoSuchBatch() : problems::NoSuchOperation());
+  }
 }
 
 std::string Dump(const nlohmann::json& j) { return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace); }
@@ -88,15 +105,10 @@ std::optional<double> ParseSeconds(std::string text) {
   return std::min(v, kMaxWaitS);
 }
 
-double PreferWait(const httplib::Request& req, std::string* applied) {
-  const std::string prefer = req.get_header_value("Prefer");
-  std::smatch m;
-  static const std::regex re(R"((?:^|[;,\s])wait\s*=\s*([0-9]+(?:\.[0-9]+)?))");
-  if (!std::regex_search(prefer, m, re)) return 0.0;
-  const auto s = ParseSeconds(m[1].str());
-  if (!s) return 0.0;
-  *applied = "wait=" + m[1].str();
-  return *s;
+std::optional<WaitPreference> PreferWait(const httplib::Request& req) {
+  std::vector<std::string> fields;
+  for (std::size_t i = 0; i < req.get_header_value_count("Prefer"); ++i) fields.push_back(req.get_header_value("Prefer", i));
+  return PreferredWait(fields, kMaxWaitS);
 }
 
 bool AcceptsNewWork(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {

@@ -22,6 +22,7 @@
 #include "operation.h"
 #include "pkbarrier/api/json_document.h"
 #include "problems.h"
+#include "routes/prefer.h"
 
 namespace httplib {
 struct Request;
@@ -54,10 +55,18 @@ class RouteContext {
   void Release() const;
   // TryHold for a streaming response; when refused, answers TooManyStreams(what) itself.
   bool HoldStream(httplib::Response& res, const std::string& what) const;
-  // Waits (in slices, so that Stop() interrupts it) until `op` is done or `until`.
+  // Waits (in 100 ms slices, so that Stop() interrupts it) until `op` is done or
+  // `until`, or until the client has gone away (it hung up: nobody reads the answer).
   OperationSnapshot WaitDone(const Operation& op, Clock::time_point until) const;
-  // Waits up to `seconds` for `op` (from `snap`) when a thread may be held for it.
-  OperationSnapshot LongPoll(const Operation& op, OperationSnapshot snap, double seconds) const;
+  // Waits up to `seconds` for `op` (from `snap`) when a thread may be held for it;
+  // `*waited` says whether it was (for Preference-Applied).
+  OperationSnapshot LongPoll(const Operation& op, OperationSnapshot snap, double seconds, bool* waited) const;
+  // The cached result of a succeeded `snapshot` of `op`; nullptr otherwise, or when the
+  // cache no longer holds it.
+  std::shared_ptr<const CachedResult> ResultOf(const Operation& op, const OperationSnapshot& snapshot) const;
+  // Answers 404 for the operation or batch `id` (`what`) that does not exist: of another
+  // run of the service, or of this one.
+  void SendNotFound(httplib::Response& res, const std::string& what, const std::string& id) const;
 
   // Set by HttpServer::Stop(): waits and streams end.
   bool stopping() const { return stopping_.load(); }
@@ -81,9 +90,8 @@ void SendProblem(httplib::Response& res, const Problem& problem);
 
 // Seconds from "30", "30s", "1.5s", capped at 60; nullopt when malformed.
 std::optional<double> ParseSeconds(std::string text);
-// The N of "Prefer: wait=N" (RFC 7240), capped at 60; 0 when absent. `*applied` is the
-// preference as applied ("wait=N"), for Preference-Applied.
-double PreferWait(const httplib::Request& req, std::string* applied);
+// The wait preference of the request's Prefer fields (routes/prefer.h), capped at 60 s.
+std::optional<WaitPreference> PreferWait(const httplib::Request& req);
 
 // The checks before a POST that submits work: a JSON body (415) and not draining (503).
 // False when it answered.

@@ -21,9 +21,11 @@ void OperationEvents(const RouteContext& ctx, const httplib::Request& req, httpl
 // routes/results.cc: GET /v1/results/{hash}.
 void GetResult(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
 
-// routes/batches.cc: POST /v1/batches, GET /v1/batches/{id}, GET /v1/batches/{id}/results.
+// routes/batches.cc: POST /v1/batches, GET /v1/batches/{id}, POST /v1/batches/{id}:cancel,
+// GET /v1/batches/{id}/results.
 void PostBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
 void GetBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
+void CancelBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
 void BatchResults(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
 
 // routes/health.cc: GET /livez, /readyz, /metrics, /openapi.json.

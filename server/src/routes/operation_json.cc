@@ -27,20 +27,26 @@ nlohmann::json OperationMetadataJson(const Operation& op, const OperationSnapsho
                       {"kind", op.kind()},
                       {"create_time", FormatTime(s.create_time)},
                       {"result_hash", op.result_hash()}};
+  if (s.result_status) m["result_status"] = StatusToString(*s.result_status);
   if (s.started) m["start_time"] = FormatTime(s.start_time);
   if (s.done()) m["end_time"] = FormatTime(s.end_time);
   if (!op.request_id().empty()) m["request_id"] = op.request_id();
   return m;
 }
 
-std::string OperationJsonText(const Operation& op, const OperationSnapshot& s) {
+std::string OperationJsonText(const Operation& op, const OperationSnapshot& s, const CachedResult* result,
+                              ResultView view) {
   nlohmann::json j = {{"name", "operations/" + op.id()}, {"done", s.done()}, {"metadata", OperationMetadataJson(op, s)}};
+  const bool succeeded = s.state == OperationState::kSucceeded;
   if (s.done() && s.error) j["error"] = problems::OperationProblem(*s.error).document;
+  if (succeeded && view == ResultView::kEmbedded && result == nullptr) {
+    j["error"] = problems::ResultEvicted(op.result_hash()).document;
+  }
   std::string text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  if (s.done() && !s.error && s.result) {
+  if (succeeded && view == ResultView::kEmbedded && result != nullptr) {
     text.pop_back();  // '}'
     text += ",\"response\":";
-    text += s.result->body;
+    text += result->body;
     text += '}';
   }
   return text;

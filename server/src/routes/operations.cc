@@ -1,5 +1,5 @@
-// Operations (AIP-151): the paged list, one operation (?wait= long-polls), :cancel, and
-// its progress as Server-Sent Events.
+// Operations (AIP-151): the paged list (without results), one operation (?wait=
+// long-polls), :cancel, and its progress as Server-Sent Events.
 #include <cstdlib>
 
 #include "pkbarrier/api/problem.h"
@@ -9,6 +9,8 @@
 // After the headers that include Eigen: <resolv.h> (via httplib.h) defines the macro _res.
 #include <httplib.h>
 
+#include "request_stream.h"
+
 namespace pkbarrier::server {
 namespace {
 
@@ -17,7 +19,7 @@ constexpr std::size_t kDefaultPageSize = 50, kMaxPageSize = 1000;
 // The operation named by the path, or nullptr after answering 404.
 std::shared_ptr<Operation> FindOperation(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
   auto op = ctx.service().GetOperation(req.matches[1]);
-  if (!op) SendProblem(res, problems::NoSuchOperation());
+  if (!op) ctx.SendNotFound(res, "operation", req.matches[1]);
   return op;
 }
 
@@ -55,7 +57,7 @@ void ListOperations(const RouteContext& ctx, const httplib::Request& req, httpli
   std::string text = "{\"operations\":[";
   for (std::size_t i = 0; i < ops.size() && i < page_size; ++i) {
     if (i) text += ',';
-    text += OperationJsonText(*ops[i], ops[i]->Snapshot());
+    text += OperationJsonText(*ops[i], ops[i]->Snapshot(), nullptr, ResultView::kOmitted);
   }
   text += "]";
   if (ops.size() > page_size) text += ",\"next_page_token\":\"" + std::to_string(ops[page_size - 1]->sequence()) + "\"";
@@ -73,23 +75,23 @@ void GetOperation(const RouteContext& ctx, const httplib::Request& req, httplib:
       SendProblem(res, problems::InvalidWait(req.get_param_value("wait")));
       return;
     }
-    snap = ctx.LongPoll(*op, snap, *wait);
+    bool waited = false;
+    snap = ctx.LongPoll(*op, snap, *wait, &waited);
   }
   if (!snap.done()) res.set_header("Retry-After", "1");
-  SetBody(res, OperationJsonText(*op, snap), kJson);
+  SetBody(res, OperationJsonText(*op, snap, ctx.ResultOf(*op, snap).get()), kJson);
 }
 
 void CancelOperation(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
   auto op = FindOperation(ctx, req, res);
   if (!op) return;
-  if (op->Snapshot().done()) {
+  // Takes effect at once or not at all: the answer is the operation, cancelled, or 409.
+  const Operation::CancelOutcome out = ctx.service().CancelOperation(*op, res.get_header_value("X-Request-Id"));
+  if (!out.cancelled) {
     SendProblem(res, problems::AlreadyDone());
     return;
   }
-  const OperationSnapshot snap = op->RequestCancel(Operation::CancelReason::kClient);
-  ctx.logger().info(Dump({{"event", "operation_cancel_requested"}, {"operation", op->id()},
-                          {"request_id", res.get_header_value("X-Request-Id")}}));
-  SetBody(res, OperationJsonText(*op, snap), kJson);
+  SetBody(res, OperationJsonText(*op, out.snapshot, nullptr), kJson);
 }
 
 void OperationEvents(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
@@ -104,9 +106,11 @@ void OperationEvents(const RouteContext& ctx, const httplib::Request& req, httpl
       [context, op, seen](std::size_t, httplib::DataSink& sink) {
         const Clock::time_point heartbeat = Clock::now() + std::chrono::seconds(15);
         OperationSnapshot s = op->Snapshot();
-        while (s.version == *seen && !s.done() && !context->stopping() && Clock::now() < heartbeat) {
+        while (s.version == *seen && !s.done() && !context->stopping() && Clock::now() < heartbeat &&
+               !CurrentClientGone()) {
           s = op->WaitForChange(*seen, std::min(heartbeat, Clock::now() + std::chrono::milliseconds(100)));
         }
+        if (CurrentClientGone()) return false;  // it hung up: end the stream and free its slot
         if (context->stopping() && !s.done()) {
           sink.done();
           return true;
@@ -119,7 +123,7 @@ void OperationEvents(const RouteContext& ctx, const httplib::Request& req, httpl
         } else {
           chunk = ": keep-alive\n\n";
         }
-        if (s.done()) chunk += "event: done\ndata: " + OperationJsonText(*op, s) + "\n\n";
+        if (s.done()) chunk += "event: done\ndata: " + OperationJsonText(*op, s, context->ResultOf(*op, s).get()) + "\n\n";
         if (!sink.write(chunk.data(), chunk.size())) return false;
         if (s.done()) sink.done();
         return true;

@@ -24,7 +24,7 @@ void GetResult(const RouteContext& ctx, const httplib::Request& req, httplib::Re
     SendProblem(res, problems::NotAResultHash());
     return;
   }
-  auto result = ctx.service().PeekResult(hash);
+  auto result = ctx.service().ReadResult(hash);
   if (!result) {
     SendProblem(res, problems::NoSuchResult());
     return;

@@ -7,7 +7,7 @@ namespace {
 
 // The columns of the table: what a parameter may not contain besides '/', HEAD, logging.
 constexpr char kSegment[] = "";        // any character but '/'
-constexpr char kNoColon[] = ":";       // an operation id stops before ":cancel"
+constexpr char kNoColon[] = ":";       // an operation or batch id stops before ":cancel"
 constexpr bool kHead = true, kNoHead = false;
 constexpr bool kQuiet = true, kLogged = false;
 
@@ -24,8 +24,9 @@ const std::vector<Route>& RouteTable() {
       {"/v1/operations/{id}/events", {{Method::kGet, OperationEvents}}, kNoColon, kNoHead, kLogged},
       {"/v1/results/{hash}", {{Method::kGet, GetResult}}, kSegment, kHead, kQuiet},
       {"/v1/batches", {{Method::kPost, PostBatch}}, kSegment, kNoHead, kLogged},
-      {"/v1/batches/{id}", {{Method::kGet, GetBatch}}, kSegment, kNoHead, kLogged},
-      {"/v1/batches/{id}/results", {{Method::kGet, BatchResults}}, kSegment, kNoHead, kLogged},
+      {"/v1/batches/{id}", {{Method::kGet, GetBatch}}, kNoColon, kNoHead, kLogged},
+      {"/v1/batches/{id}:cancel", {{Method::kPost, CancelBatch}}, kNoColon, kNoHead, kLogged},
+      {"/v1/batches/{id}/results", {{Method::kGet, BatchResults}}, kNoColon, kNoHead, kLogged},
       {"/livez", {{Method::kGet, Livez}}, kSegment, kHead, kQuiet},
       {"/readyz", {{Method::kGet, Readyz}}, kSegment, kHead, kQuiet},
       {"/metrics", {{Method::kGet, GetMetrics}}, kSegment, kHead, kQuiet},
