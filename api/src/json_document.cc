@@ -105,6 +105,14 @@ Expected<json, std::vector<Violation>> ParseJsonDocument(std::string_view body, 
              " bytes are accepted",
          json(body.size())}});
   }
+  // nlohmann's lexer takes a NUL byte for the end of the input (for C strings): the text
+  // after it would be ignored and a truncated request analysed. No JSON text has a raw
+  // NUL (inside strings it must be escaped), so the whole body is refused.
+  if (const std::size_t nul = body.find('\0'); nul != std::string_view::npos) {
+    return MakeUnexpected(std::vector<Violation>{
+        {"", "malformed JSON: a NUL byte at offset " + std::to_string(nul) + " (JSON text never contains one)",
+         nullptr}});
+  }
   std::vector<Violation> duplicates;
   ParseTracker tracker(limits.max_depth, &duplicates);
   json document;

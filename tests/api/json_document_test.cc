@@ -37,6 +37,18 @@ TEST(ParseJsonDocument, MalformedTextIsAViolationOfTheDocument) {
   }
 }
 
+// nlohmann stops at a NUL byte as at the end of the input: what follows one would be
+// ignored and the part before it analysed. The whole body is refused instead.
+TEST(ParseJsonDocument, ANulByteAnywhereRefusesTheWholeBody) {
+  using namespace std::string_literals;
+  for (const std::string& body : {R"({"kind":"endpoints"})"s + '\0' + R"(,"nu":[1e400]})",
+                                  R"({"kind":"endpoints"})"s + '\0', "\0"s + "{}", R"({"a":)"s + '\0' + "1}"}) {
+    const Violation v = ParseFailure(body);
+    EXPECT_EQ(v.field, "");
+    EXPECT_TRUE(StartsWith(v.rule, "malformed JSON: a NUL byte at offset ")) << v.rule;
+  }
+}
+
 TEST(ParseJsonDocument, MessagesDoNotCarryNlohmannPrefixes) {
   const Violation v = ParseFailure("{");
   EXPECT_EQ(v.rule.find("[json.exception"), std::string::npos) << v.rule;

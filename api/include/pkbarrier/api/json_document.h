@@ -29,7 +29,8 @@ struct Limits {
 // Parses `body` as one JSON value. On failure the violations name:
 //  - "" with rule "request body is too large ..." (value: the size in bytes),
 //  - "" with rule "malformed JSON: ..." (syntax errors, invalid UTF-8, empty input,
-//    trailing garbage) or "number out of range: ..." (e.g. 1e400),
+//    trailing garbage, a NUL byte anywhere: nlohmann would stop reading at it) or
+//    "number out of range: ..." (e.g. 1e400),
 //  - the pointer of the container that is too deep ("nesting deeper than ..."),
 //  - the pointer of every duplicated key ("duplicate key ...").
 Expected<nlohmann::json, std::vector<Violation>> ParseJsonDocument(std::string_view body,
