@@ -12,6 +12,7 @@ function(pkb_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()
 
+add_subdirectory(support)
 add_subdirectory(core)
 if(PKB_BUILD_API AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/api/CMakeLists.txt)
   add_subdirectory(api)
@@ -21,6 +22,9 @@ if(PKB_BUILD_API AND PKB_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli
 endif()
 if(PKB_BUILD_API AND PKB_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)
   add_subdirectory(server)
+endif()
+if(PKB_BUILD_API AND PKB_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hostile/CMakeLists.txt)
+  add_subdirectory(hostile)
 endif()
 
 # The layering (docs/ARCHITECTURE.md): server -> api -> core, checked on the includes.
