@@ -1,9 +1,9 @@
 # Integration tests of `pkbarrier serve`: a real server on 127.0.0.1:0 in-process, a real
-# httplib::Client (and raw sockets for what a client library will not send); one file per
-# subject, the shared test server in test_server.h.
+# httplib::Client (and raw sockets for what a client library will not send,
+# tests/support); one file per subject, the shared test server in test_server.h.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkb_add_test(server_test
-  SOURCES analyses_test.cc operations_test.cc batches_test.cc http_test.cc cache_reuse_test.cc metrics_test.cc
-          unit_test.cc
-  LIBS pkbarrier::server PkgConfig::HTTPLIB LABELS server)
+  SOURCES analyses_test.cc operations_test.cc cancel_test.cc batches_test.cc http_test.cc protocol_test.cc
+          cache_reuse_test.cc metrics_test.cc unit_test.cc connection_unit_test.cc
+  LIBS pkbarrier::server PkgConfig::HTTPLIB pkb_test_support LABELS server)

@@ -1,36 +1,11 @@
 // The HTTP protocol around the routes: bad input as problem+json (raw sockets for what a
-// client library will not send), CORS, request ids, request metrics, the OpenAPI document.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
+// client library will not send, tests/support), CORS, request ids, request metrics, the
+// OpenAPI document.
+#include "support/raw_http.h"
 #include "test_server.h"
 
 namespace pkbarrier::server {
 namespace {
-
-// Sends raw bytes and returns the whole answer (the server closes or times out).
-std::string RawRequest(int port, const std::string& bytes) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<std::uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    close(fd);
-    return "";
-  }
-  timeval tv{2, 0};
-  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-  (void)!write(fd, bytes.data(), bytes.size());
-  std::string out;
-  char buf[4096];
-  ssize_t n;
-  while ((n = read(fd, buf, sizeof buf)) > 0) out.append(buf, static_cast<std::size_t>(n));
-  close(fd);
-  return out;
-}
 
 TEST(Server, BadInputIsAlwaysProblemJson) {
   ServerConfig config;
@@ -69,10 +44,10 @@ TEST(Server, BadInputIsAlwaysProblemJson) {
   EXPECT_NE(wrong->get_header_value("Allow").find("POST"), std::string::npos);
   ExpectProblem(c.Get("/v1/operations/doesnotexist"), 404);
   // A chunked body, refused before it is read.
-  const std::string chunked = RawRequest(
-      s.port(),
-      "POST /v1/analyses HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\n\r\n"
-      "5\r\n{\"a\":\r\n0\r\n\r\n");
+  testing::RawConnection raw(s.port());
+  raw.Send("POST /v1/analyses HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\n\r\n"
+           "5\r\n{\"a\":\r\n0\r\n\r\n");
+  const std::string chunked = raw.ReadUntilClosed(std::chrono::seconds(5));
   EXPECT_EQ(chunked.rfind("HTTP/1.1 411", 0), 0u) << chunked;
   EXPECT_NE(chunked.find("application/problem+json"), std::string::npos);
   // Still serving.
@@ -92,14 +67,18 @@ TEST(Server, CorsRequestIdsAndMetrics) {
   EXPECT_EQ(r->get_header_value("X-Request-Id"), "abc-123");
   EXPECT_NE(r->get_header_value("Access-Control-Expose-Headers").find("Location"), std::string::npos);
   EXPECT_EQ(c.Get("/v1/operations/abc")->status, 404);
-  // Request metrics are recorded after the response is written: poll briefly.
+  // Request metrics are recorded after the response is written, and each request of this
+  // client has its own connection (so its own thread): poll briefly until both are counted.
   const std::map<std::string, std::string> not_found = {{"route", "/v1/operations/{id}"}, {"method", "GET"}, {"code", "404"}};
+  const std::map<std::string, std::string> livez = {{"route", "/livez"}, {"method", "GET"}, {"code", "200"}};
   auto m = c.Get("/metrics");
-  for (int i = 0; i < 100 && MetricIn(m->body, "pkbarrier_http_requests_total", not_found) == 0; ++i) {
+  for (int i = 0; i < 500 && (MetricIn(m->body, "pkbarrier_http_requests_total", not_found) == 0 ||
+                              MetricIn(m->body, "pkbarrier_http_requests_total", livez) == 0);
+       ++i) {
     std::this_thread::sleep_for(10ms);
     m = c.Get("/metrics");
   }
-  EXPECT_GE(MetricIn(m->body, "pkbarrier_http_requests_total", {{"route", "/livez"}, {"method", "GET"}, {"code", "200"}}), 1.0);
+  EXPECT_GE(MetricIn(m->body, "pkbarrier_http_requests_total", livez), 1.0);
   EXPECT_GE(MetricIn(m->body, "pkbarrier_http_requests_total", not_found), 1.0);
   EXPECT_NE(m->body.find("pkbarrier_queue_wait_seconds_bucket"), std::string::npos);
   EXPECT_NE(m->body.find("pkbarrier_queue_depth"), std::string::npos);

@@ -4,7 +4,10 @@
 namespace pkbarrier::server {
 namespace {
 
-TEST(Server, CancelStopsTheWorkerWithin100ms) {
+// The worker stops: the computation ends as cancelled (it saw the token), not as a
+// finished analysis, and nothing is cached. How fast it stops is a benchmark figure
+// (bench/cancel_latency.cc), not asserted here: load cannot break this test.
+TEST(Server, CancelStopsTheWorker) {
   TestServer s;
   auto c = s.Client();
   auto r = PostJson(c, "/v1/analyses", kSlowPartition);
@@ -12,22 +15,24 @@ TEST(Server, CancelStopsTheWorkerWithin100ms) {
   ASSERT_EQ(r->status, 202);
   const std::string location = r->get_header_value("Location");
   // Wait until it really runs.
-  for (int i = 0; i < 300; ++i) {
+  for (int i = 0; i < 1000; ++i) {
     const json op = json::parse(c.Get(location.c_str())->body);
     if (op["metadata"]["state"] == "running" && op["metadata"]["progress"].get<double>() > 0) break;
     std::this_thread::sleep_for(5ms);
   }
-  std::this_thread::sleep_for(100ms);
   auto op = s.service().GetOperation(location.substr(15));
   ASSERT_TRUE(op);
   ASSERT_FALSE(op->Snapshot().done());
-  const auto t0 = std::chrono::steady_clock::now();
   auto cancel = c.Post((location + ":cancel").c_str());
   ASSERT_TRUE(cancel);
   EXPECT_EQ(cancel->status, 200);
-  while (s.service().BusyWorkers() > 0 && std::chrono::steady_clock::now() - t0 < 2s) std::this_thread::sleep_for(1ms);
-  const auto stopped = std::chrono::steady_clock::now() - t0;
-  EXPECT_LT(stopped, 100ms);
+  // Accepted, so it has taken effect: the answer already shows the operation cancelled.
+  EXPECT_EQ(json::parse(cancel->body)["metadata"]["state"], "cancelled");
+  const auto t0 = std::chrono::steady_clock::now();
+  while (s.service().BusyWorkers() > 0 && std::chrono::steady_clock::now() - t0 < 60s) std::this_thread::sleep_for(1ms);
+  EXPECT_EQ(s.service().BusyWorkers(), 0);
+  EXPECT_EQ(Metric(c, "pkbarrier_computations_total", {{"kind", "partition"}, {"outcome", "cancelled"}}), 1.0);
+  EXPECT_EQ(Metric(c, "pkbarrier_computations_total", {{"kind", "partition"}, {"outcome", "ok"}}), 0.0);
   const json done = PollDone(c, location);
   EXPECT_EQ(done["metadata"]["state"], "cancelled");
   EXPECT_TRUE(done.contains("error"));

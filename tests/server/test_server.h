@@ -17,7 +17,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <spdlog/sinks/null_sink.h>
+#include <spdlog/sinks/base_sink.h>
 #include <spdlog/spdlog.h>
 
 #include "analysis_service.h"
@@ -92,6 +92,24 @@ inline AnalysisFunction SlowAnalysis(int ms, std::atomic<int>* calls = nullptr) 
   };
 }
 
+// Keeps the log lines (their JSON payloads) for the tests that read the log.
+class CapturingSink : public spdlog::sinks::base_sink<std::mutex> {
+ public:
+  std::vector<std::string> Lines() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return lines_;
+  }
+
+ protected:
+  void sink_it_(const spdlog::details::log_msg& msg) override {
+    lines_.emplace_back(msg.payload.data(), msg.payload.size());
+  }
+  void flush_() override {}
+
+ private:
+  std::vector<std::string> lines_;
+};
+
 class TestServer {
  public:
   explicit TestServer(ServerConfig config = {}, AnalysisFunction analyze = nullptr) : config_(config) {
@@ -99,7 +117,8 @@ class TestServer {
     config_.port = 0;
     if (config_.workers == 0) config_.workers = 2;
     config_.keep_alive_s = 1;
-    logger_ = std::make_shared<spdlog::logger>("test", std::make_shared<spdlog::sinks::null_sink_mt>());
+    sink_ = std::make_shared<CapturingSink>();
+    logger_ = std::make_shared<spdlog::logger>("test", sink_);
     ServiceOptions o;
     o.workers = config_.workers;
     o.queue_capacity = config_.queue_capacity;
@@ -137,9 +156,16 @@ class TestServer {
   AnalysisService& service() { return *service_; }
   HttpServer& http() { return *http_; }
   Metrics& metrics() { return metrics_; }
+  // The log lines so far, each a JSON object.
+  std::vector<json> Log() const {
+    std::vector<json> out;
+    for (const std::string& line : sink_->Lines()) out.push_back(json::parse(line, nullptr, false));
+    return out;
+  }
 
  private:
   ServerConfig config_;
+  std::shared_ptr<CapturingSink> sink_;
   std::shared_ptr<spdlog::logger> logger_;
   Metrics metrics_;
   std::unique_ptr<AnalysisService> service_;
