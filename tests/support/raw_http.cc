@@ -106,6 +106,27 @@ bool RawConnection::Send(const std::string& bytes) {
   return fd_ >= 0;
 }
 
+std::size_t RawConnection::SendUntilAnswered(const std::string& bytes, std::chrono::milliseconds timeout) {
+  const auto until = Clock::now() + timeout;
+  std::size_t sent = 0;
+  RawResponse parsed;
+  while (fd_ >= 0 && !eof_ && sent < bytes.size() && ParseFirst(buffer_, false, &parsed) == 0) {
+    const int left = Remaining(until);
+    if (left == 0) break;
+    pollfd p{fd_, POLLIN | POLLOUT, 0};
+    if (::poll(&p, 1, std::min(left, 100)) <= 0) continue;
+    if (p.revents & (POLLIN | POLLHUP | POLLERR)) {
+      ReadSome(std::chrono::milliseconds(0));
+      continue;
+    }
+    const ssize_t n = ::send(fd_, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK)) continue;
+    if (n <= 0) break;  // reset: what the server answered is read by ReadResponse
+    sent += static_cast<std::size_t>(n);
+  }
+  return sent;
+}
+
 bool RawConnection::ReadSome(std::chrono::milliseconds timeout) {
   if (fd_ < 0 || eof_) return false;
   pollfd p{fd_, POLLIN, 0};

@@ -32,6 +32,11 @@ class RawConnection {
 
   bool connected() const { return fd_ >= 0; }
   bool Send(const std::string& bytes);
+  // Sends `bytes` while reading what the server answers, and stops sending as soon as a
+  // complete response has arrived (kept for ReadResponse), the server closes, or `timeout`
+  // passes: for a request the server refuses before it has read it all. Returns the
+  // number of bytes sent.
+  std::size_t SendUntilAnswered(const std::string& bytes, std::chrono::milliseconds timeout);
   // The next complete response (status −1 when none arrives within `timeout`, or the
   // connection closes first).
   RawResponse ReadResponse(std::chrono::milliseconds timeout);

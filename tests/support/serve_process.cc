@@ -96,13 +96,22 @@ bool ServeProcess::Signal(int signal) const { return pid_ > 0 && ::kill(pid_, si
 
 std::string ServeProcess::Stderr() const { return ReadWholeFile(stderr_path_); }
 
-long ServeProcess::RssKiB() const {
-  if (pid_ <= 0) return -1;
-  std::istringstream status(ReadWholeFile("/proc/" + std::to_string(pid_) + "/status"));
+namespace {
+
+// The value of field `name` ("VmRSS:") of /proc/<pid>/status, KiB; −1 when absent.
+long StatusKiB(pid_t pid, const std::string& name) {
+  if (pid <= 0) return -1;
+  std::istringstream status(ReadWholeFile("/proc/" + std::to_string(pid) + "/status"));
   for (std::string line; std::getline(status, line);) {
-    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+    if (line.rfind(name, 0) == 0) return std::atol(line.c_str() + name.size());
   }
   return -1;
 }
+
+}  // namespace
+
+long ServeProcess::RssKiB() const { return StatusKiB(pid_, "VmRSS:"); }
+
+long ServeProcess::PeakRssKiB() const { return StatusKiB(pid_, "VmHWM:"); }
 
 }  // namespace pkbarrier::testing

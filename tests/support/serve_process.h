@@ -34,6 +34,8 @@ class ServeProcess {
   std::string Stderr() const;
   // Resident memory (VmRSS), KiB; −1 when it cannot be read.
   long RssKiB() const;
+  // Peak resident memory since the start (VmHWM), KiB; −1 when it cannot be read.
+  long PeakRssKiB() const;
 
  private:
   std::string binary_, stderr_path_;
