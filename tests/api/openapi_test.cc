@@ -88,6 +88,7 @@ TEST(OpenApiTest, DescribesEveryRoute) {
       {"/v1/operations", "get"},
       {"/v1/operations/{id}", "get"},
       {"/v1/operations/{id}:cancel", "post"},
+      {"/v1/batches/{id}:cancel", "post"},
       {"/v1/operations/{id}/events", "get"},
       {"/v1/results/{hash}", "get"},
       {"/v1/batches", "post"},
