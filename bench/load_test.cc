@@ -152,7 +152,9 @@ void Client(const Options& opt, int index, Clock::time_point end, ClientStats* s
 }
 
 struct FollowStats {
-  long done = 0, succeeded = 0, failed = 0, cancelled = 0, not_found = 0, unfinished = 0;
+  // evicted: succeeded, but its result left the cache before it was read (an error of type
+  // result-evicted instead of a response; operations hold the result's hash, not the result).
+  long done = 0, succeeded = 0, evicted = 0, failed = 0, cancelled = 0, not_found = 0, unfinished = 0;
   std::vector<double> polls;
 };
 
@@ -177,6 +179,9 @@ void Follow(const Options& opt, const std::vector<std::string>& ops, Clock::time
           const std::string state = j["metadata"].value("state", "");
           if (state == "succeeded" && j.contains("response")) {
             ++stats->succeeded;
+          } else if (state == "succeeded" && j.contains("error") &&
+                     j["error"].value("type", "") == "https://pkbarrier.dev/problems/result-evicted") {
+            ++stats->evicted;
           } else if (state == "cancelled") {
             ++stats->cancelled;
           } else {
@@ -321,6 +326,7 @@ int main(int argc, char** argv) {
   for (const FollowStats& s : follow) {
     f.done += s.done;
     f.succeeded += s.succeeded;
+    f.evicted += s.evicted;
     f.failed += s.failed;
     f.cancelled += s.cancelled;
     f.not_found += s.not_found;
@@ -342,9 +348,10 @@ int main(int argc, char** argv) {
                 Percentile(v, 90), Percentile(v, 99), Percentile(v, 100));
   }
   std::printf("operations: %ld accepted (202) = %zu distinct (+%ld repeats of one client's own); "
-              "followed for %.1f s: %ld done (%ld succeeded, %ld failed, %ld cancelled), %ld not found, %ld unfinished\n",
-              accepted_202, all.operations.size(), all.joined, settle_s, f.done, f.succeeded, f.failed, f.cancelled,
-              f.not_found, f.unfinished);
+              "followed for %.1f s: %ld done (%ld succeeded, %ld of them with the result evicted before it was read, "
+              "%ld failed, %ld cancelled), %ld not found, %ld unfinished\n",
+              accepted_202, all.operations.size(), all.joined, settle_s, f.done, f.succeeded + f.evicted, f.evicted,
+              f.failed, f.cancelled, f.not_found, f.unfinished);
   if (opt.probe) {
     std::printf("the %dth client (GET of a cached result, a new connection each, every 200 ms): %zu reads, "
                 "%ld failed; ms: p50 %.1f  p90 %.1f  p99 %.1f  max %.1f\n",

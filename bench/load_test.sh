@@ -28,6 +28,7 @@ rc=$?
 echo
 echo "server metrics:"
 curl -sf "http://127.0.0.1:$port/metrics" | grep -E '^(pkbarrier_cache_(hits|misses)_total|pkbarrier_operation_duration_seconds_(count|sum)|pkbarrier_queue_wait_seconds_(count|sum)|pkbarrier_http_requests_total\{.*route="/v1/analyses")'
+echo "server peak RSS: $(awk '/^VmHWM/ {print $2, $3}' "/proc/$pid/status")"
 kill -TERM "$pid"
 wait "$pid"
 server_rc=$?

@@ -10,7 +10,9 @@ pkb_start_server() {
   port=""
   local p
   for _ in $(seq 50); do
-    p=$((20000 + RANDOM % 30000))
+    # Below the kernel's ephemeral range (32768-60999 by default): a port there may be a
+    # client connection's, which ss -l does not show and bind refuses.
+    p=$((20000 + RANDOM % 12000))
     if ! ss -Hltn "sport = :$p" | grep -q .; then port=$p; break; fi
   done
   [ -n "$port" ] || { echo "$name: no free port found" >&2; exit 2; }
