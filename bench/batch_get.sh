@@ -4,8 +4,8 @@
 # analyses (pursuer speed 850.000…850.999 ft/s, NU ν each), waits until the batch is done,
 # then times GET /v1/batches/{id}: REPS sequential requests (median and max, seconds) and
 # REPS rounds of 8 in parallel (median and max of a round's wall time). Builds nothing.
-# Environment: PKB_BIN (the server), REPS (15), NU (60: a result of ≈ 24 kB per item, so
-# ≈ 24 MB of results behind the batch, within the default cache).
+# Environment: PKB_BIN (the server), REPS (15), NU (60: a result of ≈ 97 kB per item, so
+# ≈ 97 MB of results behind the batch, within the default cache; 3 ν ≈ 5 kB, 200 ν ≈ 322 kB).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${PKB_BIN:-build/server/pkbarrier}
