@@ -196,7 +196,7 @@ TEST(HostileConnections, AMillionHeaderFieldsAreRefusedWithoutBeingRead) {
   EXPECT_EQ(r.Header("Content-Type"), "application/problem+json");
   EXPECT_EQ(json::parse(r.body, nullptr, false).value("type", ""), "https://pkbarrier.dev/problems/headers-too-large");
   EXPECT_LT(ms, 10000.0);
-  EXPECT_LT(sent, head.size());  // refused before the client could send it all
+  EXPECT_LT(sent, head.size()) << "the server read the whole head";  // refused before it was all sent
   const long peak_after = s.process().PeakRssKiB();
   EXPECT_LT(peak_after - peak_before, 8 * 1024) << "VmHWM " << peak_before << " -> " << peak_after << " KiB";
   EXPECT_EQ(HttpOnce(s.port(), "GET", result).status, 200);
@@ -204,6 +204,61 @@ TEST(HostileConnections, AMillionHeaderFieldsAreRefusedWithoutBeingRead) {
               r.status, ms, sent, peak_before, peak_after);
   ::testing::Test::RecordProperty("refused_after_ms", static_cast<int>(ms));
   ::testing::Test::RecordProperty("peak_rss_growth_kib", static_cast<int>(peak_after - peak_before));
+}
+
+// A request head must arrive within --request-timeout-s of its first byte: a connection
+// that trickles one is answered 408 and closed; one that sends nothing is closed without an
+// answer. (1 s here; asserted within 15 s.)
+TEST(HostileConnections, AHeadThatDoesNotArriveInTimeIs408AndClosed) {
+  Server s({"--request-timeout-s", "1"});
+  ASSERT_GT(s.port(), 0);
+  RawConnection trickle(s.port()), silent(s.port());
+  ASSERT_TRUE(trickle.Send("GET /livez HTTP/1.1\r\nHost: a\r\n"));
+  const RawResponse r = trickle.ReadResponse(15s);
+  EXPECT_EQ(r.status, 408) << r.head;
+  EXPECT_EQ(json::parse(r.body, nullptr, false).value("type", ""), "https://pkbarrier.dev/problems/request-timeout");
+  EXPECT_TRUE(trickle.WaitClosed(15s));
+  EXPECT_TRUE(silent.WaitClosed(15s));
+  EXPECT_EQ(silent.ReadResponse(0ms).status, -1);  // nothing was sent to it
+  EXPECT_EQ(HttpOnce(s.port(), "GET", "/livez").status, 200);
+}
+
+// Beyond --max-connections, with none idle, a new connection is refused at once (503
+// too-many-connections, Retry-After); an idle keep-alive connection is closed to make room
+// instead; once the busy ones go, new clients are served.
+TEST(HostileConnections, BeyondTheConnectionCapANewConnectionIsRefusedAtOnce) {
+  Server s({"--max-connections", "8", "--request-timeout-s", "60"});
+  ASSERT_GT(s.port(), 0);
+  {
+    std::vector<RawConnection> reading;
+    for (int i = 0; i < 8; ++i) {
+      reading.emplace_back(s.port());
+      ASSERT_TRUE(reading.back().Send("GET /livez HTTP/1.1\r\n"));  // a head that does not end
+    }
+    std::this_thread::sleep_for(300ms);
+    RawConnection ninth(s.port());
+    const auto t0 = Clock::now();
+    const RawResponse refused = ninth.ReadResponse(10s);
+    EXPECT_LT(Ms(Clock::now() - t0), 10000.0);
+    EXPECT_EQ(refused.status, 503) << refused.head;
+    EXPECT_EQ(json::parse(refused.body, nullptr, false).value("type", ""),
+              "https://pkbarrier.dev/problems/too-many-connections");
+    EXPECT_FALSE(refused.Header("Retry-After").empty());
+  }  // the eight hang up
+  RawResponse served;
+  for (const auto until = Clock::now() + 10s; Clock::now() < until && served.status != 200;) {
+    served = HttpOnce(s.port(), "GET", "/livez");
+    if (served.status != 200) std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ(served.status, 200);
+  // Eight idle keep-alive connections do not keep a ninth client out.
+  std::vector<RawConnection> idle;
+  for (int i = 0; i < 8; ++i) {
+    idle.emplace_back(s.port());
+    ASSERT_TRUE(idle.back().Send("GET /livez HTTP/1.1\r\nHost: a\r\n\r\n"));
+    EXPECT_EQ(idle.back().ReadResponse(10s).status, 200) << i;
+  }
+  EXPECT_EQ(HttpOnce(s.port(), "GET", "/livez").status, 200);
 }
 
 // 100 requests in one write, the last with Connection: close, are all answered, in order.
