@@ -171,11 +171,11 @@ TEST(HostileConnections, FiveHundredSlowConnectionsDoNotDenyServiceOrHoldTheShut
 }
 
 // 1,000,000 header fields (12.9 MB) are answered 431 after the head limit (64 KiB by
-// default) without the rest being read: quickly (within 10 s, from the first byte; the
+// default) without the rest being kept: quickly (within 10 s, from the first byte; the
 // issue measured 200 after reading it all) and with the server's peak RSS (VmHWM) growing
 // by at most 8 MiB, less than the head itself, so that a server that buffered it fails.
 // The server answers normally afterwards.
-TEST(HostileConnections, AMillionHeaderFieldsAreRefusedWithoutBeingRead) {
+TEST(HostileConnections, AMillionHeaderFieldsAreRefusedWithoutBeingKept) {
   Server s;
   ASSERT_GT(s.port(), 0);
   ASSERT_EQ(HttpOnce(s.port(), "GET", "/livez").status, 200);
@@ -196,7 +196,9 @@ TEST(HostileConnections, AMillionHeaderFieldsAreRefusedWithoutBeingRead) {
   EXPECT_EQ(r.Header("Content-Type"), "application/problem+json");
   EXPECT_EQ(json::parse(r.body, nullptr, false).value("type", ""), "https://pkbarrier.dev/problems/headers-too-large");
   EXPECT_LT(ms, 10000.0);
-  EXPECT_LT(sent, head.size()) << "the server read the whole head";  // refused before it was all sent
+  // How much was sent says nothing: after its answer the server drains (reads and discards)
+  // the rest for a while so that the client reads the 431 rather than a reset. The memory
+  // bound below is what tells a server that buffered the head.
   const long peak_after = s.process().PeakRssKiB();
   EXPECT_LT(peak_after - peak_before, 8 * 1024) << "VmHWM " << peak_before << " -> " << peak_after << " KiB";
   EXPECT_EQ(HttpOnce(s.port(), "GET", result).status, 200);
