@@ -2,6 +2,8 @@
 // (tests/support/raw_http.h): pipelining, a body-less POST, Host, methods, OPTIONS, the
 // limits of a head, Expect: 100-continue, a NUL in a body, and the access log's duration
 // and size. Margins are wide: these assert behaviour, not latency.
+#include <algorithm>
+
 #include "support/raw_http.h"
 #include "test_server.h"
 
@@ -189,8 +191,11 @@ TEST(Protocol, AccessLogLinesHaveDurationAndResponseSize) {
     EXPECT_GE(line["duration_ms"].get<double>(), 0.0) << line;
     EXPECT_GT(line["response_bytes"].get<double>(), 100.0) << line;
   }
-  EXPECT_EQ(requests[2]["status"], 501);
-  EXPECT_EQ(requests[2]["method"], "BREW");
+  // Lines are written after their answers, each request here on its own connection (so
+  // its own thread): they may come in any order.
+  const auto brew = std::find_if(requests.begin(), requests.end(), [](const json& l) { return l["method"] == "BREW"; });
+  ASSERT_NE(brew, requests.end());
+  EXPECT_EQ((*brew)["status"], 501);
 }
 
 }  // namespace
