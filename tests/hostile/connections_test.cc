@@ -263,6 +263,47 @@ TEST(HostileConnections, BeyondTheConnectionCapANewConnectionIsRefusedAtOnce) {
   EXPECT_EQ(HttpOnce(s.port(), "GET", "/livez").status, 200);
 }
 
+// Clients that hang up while held by `Prefer: wait` free their places at once: with 8 HTTP
+// threads (4 may be held), four abandoned waits on a long analysis (they join its one
+// computation) first make a new event
+// stream 503, then, once they hang up, the stream is served (within 10 s; the issue saw
+// 503 for 63 s after 40 such clients).
+TEST(HostileConnections, AbandonedPreferWaitClientsFreeTheirPlaces) {
+  Server s({"--http-threads", "8"});  // one worker (Server)
+  ASSERT_GT(s.port(), 0);
+  // Tens of seconds of numerics: the README's chapter V capture region (cancelled at the end).
+  const std::string slow = ReadWholeFile(PKB_TEST_DATA_DIR "/../../examples/chapter5_capture_region.json");
+  ASSERT_FALSE(slow.empty());
+  const RawResponse first = HttpOnce(s.port(), "POST", "/v1/analyses", slow);
+  ASSERT_EQ(first.status, 202) << first.body;
+  const std::string location = first.Header("Location");
+  auto stream_status = [&] {
+    RawConnection sse(s.port());
+    sse.Send("GET " + location + "/events HTTP/1.1\r\nHost: a\r\n\r\n");
+    // A stream does not end: what arrived within 2 s starts with its status line.
+    const std::string got = sse.ReadUntilClosed(2s);
+    return got.rfind("HTTP/1.1 ", 0) == 0 ? std::atoi(got.c_str() + 9) : -1;
+  };
+  {
+    std::vector<RawConnection> waiting;
+    for (int i = 0; i < 4; ++i) {
+      waiting.emplace_back(s.port());
+      ASSERT_TRUE(waiting.back().Send("POST /v1/analyses HTTP/1.1\r\nHost: a\r\nPrefer: wait=60\r\n"
+                                      "Content-Type: application/json\r\nContent-Length: " +
+                                      std::to_string(slow.size()) + "\r\n\r\n" + slow));
+    }
+    std::this_thread::sleep_for(500ms);
+    EXPECT_EQ(stream_status(), 503);  // the four hold every place
+  }  // they hang up
+  int status = 0;
+  for (const auto until = Clock::now() + 10s; Clock::now() < until && status != 200;) {
+    status = stream_status();
+    if (status != 200) std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ(status, 200);
+  HttpOnce(s.port(), "POST", location + ":cancel");
+}
+
 // 100 requests in one write, the last with Connection: close, are all answered, in order.
 TEST(HostileConnections, PipelinedRequestsAreAllAnswered) {
   Server s;
