@@ -74,6 +74,7 @@ add_library(pkbarrier_server
   src/routes/batches.cc
   src/routes/common.cc
   src/routes/health.cc
+  src/progress_line.cc
   src/routes/operation_json.cc
   src/routes/operations.cc
   src/routes/results.cc

@@ -4,7 +4,7 @@
 import { ApiError, cancelOperation, runAnalysis } from './api.js';
 import {
   drawEngagement, drawLoci, drawPartition, drawProjection, drawRegion, drawSlice, drawTrajectories,
-  moveEngagement, moveSlice, regionSlices, tracesCsv, tracesJson,
+  formatDegrees, moveEngagement, moveSlice, regionSlices, tracesCsv, tracesJson,
 } from './plots.js';
 
 const $ = (id) => document.getElementById(id);
@@ -227,7 +227,9 @@ async function run(kind) {
       },
     });
     job.state = result.status === 'ok' ? 'done' : result.status;
-    row.state.textContent = result.status === 'ok' ? `done${job.name ? '' : ' (cached)'}` : `${result.status}: ${result.message}`;
+    // The result's own message (a capture region's convergence, a partition's notes) in its row.
+    const note = result.message ? `: ${result.message}` : '';
+    row.state.textContent = result.status === 'ok' ? `done${job.name ? '' : ' (cached)'}${note}` : `${result.status}${note}`;
     row.bar.value = 1;
     row.li.dataset.state = job.state;
     return result;
@@ -303,7 +305,7 @@ async function drawRegionPanel() {
 
 function updateSliceLabel(slices) {
   const s = slices[Number($('slice-psi').value)];
-  $('slice-psi-value').textContent = s ? `${(s.psi_rad * 180 / Math.PI).toFixed(1)}°` : '—';
+  $('slice-psi-value').textContent = s ? `${formatDegrees(s.psi_rad)}°` : '—';
 }
 
 let animation = null;
@@ -465,6 +467,8 @@ function init() {
     for (const s of STRATEGIES) sel.add(new Option(s.replace('_', ' '), s, s === 'optimal', s === 'optimal'));
   }
   for (const id of ['pursuer_limit', 'evader_limit', 'target_type', 'model']) $(id).addEventListener('change', syncVisibility);
+  // The first view is the thesis's chapter V case, every field of it (the grid too).
+  set(presets.chapter5);
   syncVisibility();
   $('game-form').addEventListener('submit', (ev) => { ev.preventDefault(); runThesis(); });
   $('run-capture').addEventListener('click', runRegion);

@@ -4,6 +4,12 @@
 /* global Plotly */
 
 const DEG = 180 / Math.PI;
+
+/** An angle in degrees with one decimal; a value that rounds to zero prints 0.0, not −0.0. */
+export function formatDegrees(rad) {
+  const text = (rad * DEG).toFixed(1);
+  return Number(text) === 0 ? '0.0' : text;
+}
 // The V = 0 line alone (a constraint contour shaded the wrong side of it).
 const V_ZERO = { coloring: 'lines', start: 0, end: 0, size: 1, showlabels: false };
 const COLORS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22'];
@@ -72,7 +78,13 @@ export function drawLoci(gd, endpoints) {
     traces.push({ type: 'scatter', mode: 'markers', name: 'spurious (not admissible)', visible: 'legendonly', ...spurious,
       marker: { size: 3, color: '#aaa' } });
   }
-  return draw(gd, traces, { xaxis: { title: { text: 'x1 (ft)' } }, yaxis: { title: { text: 'x2 (ft)' } } });
+  // One entry per P_K, half plane and branch: a column on the right, where a long list does
+  // not run over the axis title as the horizontal legend below the plot would.
+  return draw(gd, traces, {
+    xaxis: { title: { text: 'x1 (ft)' } }, yaxis: { title: { text: 'x2 (ft)' } },
+    legend: { orientation: 'v', x: 1.02, xanchor: 'left', y: 1, yanchor: 'top', font: { size: 10 } },
+    margin: { l: 60, r: 10, t: 20, b: 40 },
+  });
 }
 
 // ---- Figs 6, 8: optimal trajectories in the p–q frame -----------------------------------
@@ -117,6 +129,27 @@ export function drawTrajectories(gd, result, { arrowsEvery = 8 } = {}) {
 }
 
 // ---- Fig 9: the p-axis partition -------------------------------------------------------
+// The ψ range of Fig 9: the headings the thesis partition and the level set's captured part
+// of q = 0 (V ≤ 0) reach, with a margin — not the q = 0 slice's whole [−180°, 180°], which
+// would flatten the band when the region arrives. Undefined (autorange) when neither has any.
+function headingRange(partition, region) {
+  const psi = [];
+  const ax = partition && partition.p_axis;
+  if (ax) {
+    for (const b of ax.heading_band || []) psi.push(b.heading_min_rad * DEG, b.heading_max_rad * DEG);
+    for (const c of ax.crossings || []) psi.push(c.relative_heading_rad * DEG);
+  }
+  const q0 = region && region.slices && region.slices.q0;
+  if (q0) {
+    q0.value.forEach((row, i) => { if (row.some((v) => v <= 0)) psi.push(q0.psi_rad[i] * DEG); });
+  } else if (region && region.p_axis) {
+    for (const b of region.p_axis.heading_band || []) psi.push(b.heading_min_rad * DEG, b.heading_max_rad * DEG);
+  }
+  if (!psi.length) return undefined;
+  const lo = Math.min(...psi), hi = Math.max(...psi), pad = Math.max(5, 0.1 * (hi - lo));
+  return [Math.max(-180, lo - pad), Math.min(180, hi + pad)];
+}
+
 // `partition` (kind partition) and/or `region` (kind capture_region): either may be null.
 export function drawPartition(gd, partition, region) {
   const traces = [];
@@ -172,7 +205,7 @@ export function drawPartition(gd, partition, region) {
   return draw(gd, traces, {
     shapes,
     xaxis: { title: { text: 'p (ft), on the p axis (q = 0)' } },
-    yaxis: { title: { text: 'relative heading ψ (deg)' } },
+    yaxis: { title: { text: 'relative heading ψ (deg)' }, range: headingRange(partition, region) },
   });
 }
 
@@ -275,7 +308,7 @@ function sliceTrace(slice) {
   const value = slice.value;
   const z = value.map((row) => row.map(() => slice.psi_rad * DEG));
   return {
-    type: 'surface', name: `ψ slice ${(slice.psi_rad * DEG).toFixed(1)}°`, showlegend: true,
+    type: 'surface', name: `ψ slice ${formatDegrees(slice.psi_rad)}°`, showlegend: true,
     x: slice.p_ft, y: slice.q_ft, z, surfacecolor: value,
     colorscale: 'RdBu', reversescale: false, cmid: 0, opacity: 0.9,
     showscale: false,
@@ -299,10 +332,13 @@ export function drawRegion(gd, region, sliceIndex, showIsosurface) {
   if (slices.length) traces.push(sliceTrace(slices[Math.min(sliceIndex, slices.length - 1)]));
   gd.classList.add('drawn');
   return Plotly.react(gd, traces, baseLayout({
-    margin: { l: 0, r: 0, t: 10, b: 0 },
+    // Room for the tick labels: a camera farther than Plotly's default (1.25) keeps the
+    // labels of the near axes inside the panel.
+    margin: { l: 10, r: 10, t: 10, b: 10 },
     scene: {
       xaxis: { title: { text: 'p (ft)' } }, yaxis: { title: { text: 'q (ft)' } },
       zaxis: { title: { text: 'ψ (deg)' } }, aspectmode: 'cube',
+      camera: { eye: { x: 1.6, y: 1.6, z: 1.15 } },
     },
   }), PLOT_CONFIG);
 }
@@ -326,7 +362,7 @@ export function drawSlice(gd, region, sliceIndex) {
   if (!slices.length) return Promise.resolve();
   const s = slices[Math.min(sliceIndex, slices.length - 1)];
   const value = s.value;
-  const label = `ψ = ${(s.psi_rad * DEG).toFixed(1)}°`;
+  const label = `ψ = ${formatDegrees(s.psi_rad)}°`;
   const traces = [
     { type: 'heatmap', name: `V at ${label}`, x: s.p_ft, y: s.q_ft, z: value, colorscale: 'RdBu', zmid: 0,
       colorbar: { title: { text: 'V' }, len: 0.8 }, hovertemplate: 'p %{x:.1f}, q %{y:.1f}<br>V %{z:.3g}<extra></extra>' },

@@ -8,6 +8,8 @@
 #include <iterator>
 #include <optional>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 
 #include "exit_codes.h"
@@ -18,6 +20,7 @@
 #include "pkbarrier/api/problem.h"
 #include "pkbarrier/api/validation.h"
 #include "pkbarrier/run_context.h"
+#include "progress_line.h"
 
 namespace pkbarrier::cli {
 namespace {
@@ -35,6 +38,26 @@ std::string ReadLimited(std::istream& in, std::size_t limit) {
   return body;
 }
 
+// Writes `text` to `path` through a temporary file renamed into place (a reader never sees a
+// half-written result). False, with the reason in *error, when it cannot.
+bool WriteFileAtomically(const std::string& path, const std::string& text, std::string* error) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
+    if (!file || !(file << text) || !file.flush()) {
+      *error = std::strerror(errno);
+      std::remove(tmp.c_str());
+      return false;
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    *error = std::strerror(errno);
+    std::remove(tmp.c_str());
+    return false;
+  }
+  return true;
+}
+
 int BadInput(const std::vector<api::Violation>& violations, std::ostream& out, std::ostream& err) {
   for (const api::Violation& v : violations) {
     err << "pkbarrier: invalid request: " << api::FormatViolation(v) << '\n';
@@ -47,11 +70,19 @@ int BadInput(const std::vector<api::Violation>& violations, std::ostream& out, s
 
 int RunAnalyzeCommand(const std::vector<std::string>& args, std::istream& in, std::ostream& out,
                       std::ostream& err) {
-  std::string path = "-";
+  std::string path = "-", output;
+  bool quiet = false, compact = false;
   CLI::App app("pkbarrier analyze [FILE|-]: reads one analysis request (JSON) from FILE, or from standard input\n"
-               "when FILE is '-' or absent, runs it and prints the result JSON on stdout.",
+               "when FILE is '-' or absent, runs it and prints the result JSON on stdout. On a terminal it\n"
+               "shows the analysis's progress on stderr (percent, elapsed, estimated time left).",
                "pkbarrier analyze");
   app.add_option("FILE", path, "the request file; '-' reads standard input")->type_name("FILE|-")->capture_default_str();
+  app.add_option("-o,--output", output,
+                 "write the result to FILE instead of stdout (replaced atomically; a level-set result "
+                 "is megabytes of JSON)")
+      ->type_name("FILE");
+  app.add_flag("--compact", compact, "compact JSON (no indentation): about half the bytes of the default 2-space form");
+  app.add_flag("-q,--quiet", quiet, "no progress line on stderr (it is shown only when stderr is a terminal)");
   app.footer(kExitCodes);
   try {
     app.parse(std::vector<std::string>(args.rbegin(), args.rend()));  // CLI11 takes them reversed
@@ -83,11 +114,23 @@ int RunAnalyzeCommand(const std::vector<std::string>& args, std::istream& in, st
   try {
     auto request = api::ParseAnalysisRequest(body, limits);
     if (!request) return BadInput(request.error(), out, err);
+    ProgressLine progress(err, !quiet && &err == &std::cerr && ::isatty(STDERR_FILENO) == 1);
     RunContext run;
-    run.on_diagnostic = [&err](const std::string& message) { err << "pkbarrier: diagnostic: " << message << '\n'; };
+    run.on_progress = [&progress](double fraction) { progress.Update(fraction); };
+    run.on_diagnostic = [&err, &progress](const std::string& message) {
+      progress.Finish();
+      err << "pkbarrier: diagnostic: " << message << '\n';
+    };
     const api::AnalysisResult result = api::RunAnalysis(*request.value(), run);
-    out << api::DumpJson(result.document) << '\n';
-    out.flush();
+    progress.Finish();
+    const std::string text = api::DumpJson(result.document, compact ? -1 : 2) + '\n';
+    if (output.empty()) {
+      out << text;
+      out.flush();
+    } else if (std::string error; !WriteFileAtomically(output, text, &error)) {
+      err << "pkbarrier analyze: cannot write '" << output << "': " << error << '\n';
+      return kExitBadInput;
+    }
     return result.status == Status::kOk ? kExitOk : kExitNotOk;
   } catch (const std::exception& e) {
     // api::InternalError and anything unexpected (e.g. std::bad_alloc) are our fault.

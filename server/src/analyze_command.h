@@ -1,7 +1,9 @@
-// `pkbarrier analyze [FILE|-]`: reads one analysis request (JSON) from FILE, or from stdin
-// when FILE is "-" or absent, runs it and writes the result JSON (2-space indent, one
-// trailing newline) to `out`. Bad input: one line per violation on `err` and an RFC 9457
-// problem document on `out`. Returns an exit code from exit_codes.h.
+// `pkbarrier analyze [FILE|-] [-o OUT] [--compact] [--quiet]`: reads one analysis request
+// (JSON) from FILE, or from stdin when FILE is "-" or absent, runs it and writes the result
+// JSON (2-space indent, or compact; one trailing newline) to `out`, or to OUT (replaced
+// atomically). On a terminal (stderr is std::cerr and a tty) it shows the progress on `err`
+// unless --quiet. Bad input: one line per violation on `err` and an RFC 9457 problem document
+// on `out`. Returns an exit code from exit_codes.h.
 #ifndef PKBARRIER_SERVER_ANALYZE_COMMAND_H_
 #define PKBARRIER_SERVER_ANALYZE_COMMAND_H_
 

@@ -1,7 +1,14 @@
 // `pkbarrier` as a subprocess: exit codes 0/1/2/3, the result on stdout, violations on
 // stderr, stdin input, the subcommand dispatcher.
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <string>
+#include <utility>
+
+#include <pty.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -268,6 +275,63 @@ TEST(Cli, Dispatcher) {
   const CliRun analyze_help = RunCli("analyze --help");
   EXPECT_EQ(analyze_help.exit_code, 0);
   EXPECT_NE(analyze_help.out.find("analyze [FILE|-]"), std::string::npos);
+}
+
+// -o FILE writes the result there (stdout stays empty); --compact writes it on one line, the
+// same document as the indented form.
+TEST(Cli, OutputFileAndCompactForm) {
+  const std::string request = Quote(DataFile("cli_endpoints.request.json"));
+  const CliRun indented = RunCli("analyze " + request);
+  ASSERT_EQ(indented.exit_code, 0) << indented.err;
+  const std::string path = WriteTempFile("") + ".result.json";
+  const CliRun to_file = RunCli("analyze --compact -o " + Quote(path) + " " + request);
+  ASSERT_EQ(to_file.exit_code, 0) << to_file.err;
+  EXPECT_TRUE(to_file.out.empty());
+  const std::string written = ReadFile(path);
+  ASSERT_FALSE(written.empty());
+  EXPECT_EQ(std::count(written.begin(), written.end(), '\n'), 1);  // one line
+  EXPECT_LT(written.size(), indented.out.size());
+  EXPECT_EQ(json::parse(written), indented.Json());
+  // An unwritable destination is a clear error, not a lost result silently.
+  const CliRun bad = RunCli("analyze -o /nonexistent-dir/x.json " + request);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("cannot write '/nonexistent-dir/x.json'"), std::string::npos) << bad.err;
+}
+
+// Runs `command` through /bin/sh on a fresh pseudo-terminal (forkpty): its stdout and
+// stderr are a terminal. Returns the exit code and what it wrote.
+std::pair<int, std::string> RunOnTerminal(const std::string& command) {
+  int master = -1;
+  const pid_t pid = ::forkpty(&master, nullptr, nullptr, nullptr);
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  if (pid < 0) return {-1, "forkpty failed"};
+  std::string out;
+  char buffer[4096];
+  for (ssize_t n; (n = ::read(master, buffer, sizeof buffer)) > 0;) out.append(buffer, static_cast<std::size_t>(n));
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ::close(master);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+// On a terminal analyze shows its progress on stderr and erases it; --quiet and a
+// non-terminal stderr (every other test here) show none.
+TEST(Cli, ProgressLineOnATerminalOnly) {
+  const std::string request = Quote(DataFile("air3d_capture_region.request.json"));
+  const std::string command = Quote(PKB_CLI_PATH) + " analyze -o /dev/null " + request;
+  const auto [rc, shown] = RunOnTerminal(command);
+  EXPECT_EQ(rc, 0) << shown;
+  EXPECT_NE(shown.find("elapsed"), std::string::npos) << shown;
+  EXPECT_NE(shown.find("%]"), std::string::npos) << shown;
+  const auto [quiet_rc, quiet] = RunOnTerminal(command + " --quiet");
+  EXPECT_EQ(quiet_rc, 0) << quiet;
+  EXPECT_EQ(quiet.find("elapsed"), std::string::npos) << quiet;
+  const CliRun piped = RunCli("analyze -o /dev/null " + request);
+  EXPECT_EQ(piped.exit_code, 0);
+  EXPECT_EQ(piped.err.find("elapsed"), std::string::npos) << piped.err;
 }
 
 }  // namespace

@@ -200,6 +200,20 @@ describe('dashboard', { timeout: 900_000 }, () => {
     assert.deepEqual(metrics.pageErrors || [], [], 'uncaught errors on the page');
   });
 
+  test('the first view is the chapter V case, grid and all', async () => {
+    // A fresh page: the form as a first visitor finds it, before any preset is clicked.
+    const fresh = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+    await fresh.goto(`${base}/`, { waitUntil: 'load' });
+    await fresh.waitForFunction(() => document.documentElement.dataset.ready === 'true');
+    const form = await fresh.evaluate(() => Object.fromEntries(['model', 'pursuer_speed', 'evader_speed', 'target_type',
+      'target_delta', 'grid_x_min', 'grid_x_nodes', 'grid_y_nodes', 'grid_psi_nodes', 'horizon', 'start_x']
+      .map((id) => [id, document.getElementById(id).value])));
+    await fresh.close();
+    assert.deepEqual(form, { model: 'constant_velocity', pursuer_speed: '850', evader_speed: '780', target_type: 'pk',
+      target_delta: '2', grid_x_min: '-9000', grid_x_nodes: '41', grid_y_nodes: '61', grid_psi_nodes: '360',
+      horizon: '40', start_x: '-9000' });
+  });
+
   test('every form control has a label and the form is reachable by keyboard', async () => {
     const unlabeled = await page.evaluate(() => [...document.querySelectorAll('#game-form input, #game-form select')]
       .filter((el) => !el.closest('[hidden]') && el.labels.length === 0).map((el) => el.id));
@@ -255,6 +269,11 @@ describe('dashboard', { timeout: 900_000 }, () => {
     const pr = await traces('plot-projection');
     assert.ok(pr.find((t) => t.name.startsWith('optimal paths inside')).nx > 10, 'projection: no p–q projection points');
 
+    // The loci's long legend is a column beside the plot, not a block over the axis title.
+    assert.equal(await page.evaluate(() => document.getElementById('plot-loci').layout.legend.orientation), 'v');
+    // Each job row carries its result's message when there is one (the partition's notes).
+    const message = await page.evaluate(() => window.pkb.results.partition.message);
+    if (message) assert.ok((await jobState('partition')).text.includes(message), 'the partition row does not show its message');
     const rear = await page.evaluate(() => window.pkb.results.partition.p_axis.rear_p_ft);
     assert.ok(Math.abs(rear - -2323.26) < 5, `chapter V rear end of the p-axis interval: ${rear}`);
     await shot('chapter5-1280x800');
@@ -379,7 +398,22 @@ describe('dashboard', { timeout: 900_000 }, () => {
     await page.locator('#run-capture').click();
     const s = await jobState('capture_region');
     assert.equal(s.state, 'done', s.text);
+    assert.match(s.text, /converged/, `the job row shows the result's message: ${s.text}`);
     await page.waitForFunction(() => document.getElementById('plot-region').data);
+    // No slice is labelled −0.0°: every slider position's label.
+    const labels = await page.evaluate(() => {
+      const slider = document.getElementById('slice-psi');
+      const out = [];
+      for (let k = Number(slider.min); k <= Number(slider.max); ++k) {
+        slider.value = String(k);
+        slider.dispatchEvent(new Event('input'));
+        out.push(document.getElementById('slice-psi-value').textContent);
+      }
+      slider.value = slider.min;
+      slider.dispatchEvent(new Event('input'));
+      return out;
+    });
+    assert.ok(labels.length > 0 && labels.every((l) => !/^[-−]0\.0°$/.test(l)), `slice labels: ${labels.join(' ')}`);
     const region = await traces('plot-region');
     const mesh = region.find((t) => t.type === 'mesh3d');
     assert.ok(mesh && mesh.nx > 3 && mesh.ni > 1, `3-D: no isosurface mesh (${JSON.stringify(region)})`);
@@ -415,6 +449,9 @@ describe('dashboard', { timeout: 900_000 }, () => {
     await page.waitForFunction(() => document.getElementById('plot-region').data && window.pkb.drawTimes.region !== undefined);
     const mesh = (await traces('plot-region')).find((tr) => tr.type === 'mesh3d');
     assert.ok(mesh && mesh.ni > 100, `chapter V: isosurface of ${mesh && mesh.ni} triangles`);
+    // Fig 9 keeps the partition's ψ scale when the region's q = 0 slice (ψ over ±180°) joins it.
+    const psiRange = await page.evaluate(() => document.getElementById('plot-partition').layout.yaxis.range);
+    assert.ok(psiRange && psiRange[1] - psiRange[0] < 300, `Fig 9 ψ axis: ${JSON.stringify(psiRange)}`);
     await page.evaluate(() => { delete window.pkb.drawTimes.slice3d; });
     const name0 = await page.evaluate(() => document.getElementById('plot-slice').data[0].name);
     await page.locator('#slice-psi').focus();

@@ -1,14 +1,18 @@
 // Unit tests of the server's building blocks (no HTTP).
 #include <stdlib.h>
 
+#include <algorithm>
+#include <chrono>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "config.h"
+#include "progress_line.h"
 #include "job_queue.h"
 #include "result_cache.h"
 #include "routes/route_table.h"
@@ -100,6 +104,35 @@ TEST(RouteTable, PatternsTemplatesAndAllowAgree) {
   EXPECT_EQ(FindRoute("/openapi-json"), nullptr);    // '.' is literal in the pattern too
   EXPECT_FALSE(std::regex_match("/openapi-json", std::regex(FindRoute("/openapi.json")->HttplibPattern())));
   EXPECT_EQ(FindRoute("/v2/nothing"), nullptr);
+}
+
+// The CLI's progress line: its text, one write per interval, and the erase at the end.
+TEST(ProgressLine, TextRateAndErase) {
+  EXPECT_EQ(cli::ProgressLine::Text(0.0, 0.0), "[  0%]    0.0 s elapsed");
+  EXPECT_EQ(cli::ProgressLine::Text(0.5, 10.0), "[ 50%]   10.0 s elapsed, about 10 s left");
+  EXPECT_EQ(cli::ProgressLine::Text(0.25, 3.0), "[ 25%]    3.0 s elapsed, about 9 s left");
+  EXPECT_EQ(cli::ProgressLine::Text(1.0, 4.0), "[100%]    4.0 s elapsed");
+  using Clock = cli::ProgressLine::Clock;
+  Clock::time_point now{};
+  std::ostringstream err;
+  cli::ProgressLine line(err, true, std::chrono::milliseconds(200), [&now] { return now; });
+  line.Update(0.1);                              // the first update is written at once
+  now += std::chrono::milliseconds(50);
+  line.Update(0.2);                              // within the interval: not written
+  now += std::chrono::milliseconds(200);
+  line.Update(0.3);
+  const std::string written = err.str();
+  EXPECT_EQ(std::count(written.begin(), written.end(), '\r'), 2);
+  EXPECT_NE(written.find("[ 30%]"), std::string::npos);
+  EXPECT_EQ(written.find("[ 20%]"), std::string::npos);
+  line.Finish();
+  const std::string all = err.str();
+  EXPECT_EQ(all.back(), '\r');  // erased: blanks over the line, cursor back at its start
+  std::ostringstream silent;
+  cli::ProgressLine off(silent, false);
+  off.Update(0.5);
+  off.Finish();
+  EXPECT_TRUE(silent.str().empty());
 }
 
 }  // namespace
