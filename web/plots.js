@@ -23,7 +23,8 @@ export const PLOT_CONFIG = {
 function baseLayout(extra) {
   return Object.assign({
     margin: { l: 60, r: 20, t: 20, b: 10 },
-    legend: { orientation: 'h', x: 0, y: -0.22, yanchor: 'top' },
+    // Below the x-axis title (at −0.22 the legend's first row ran over the title).
+    legend: { orientation: 'h', x: 0, y: -0.3, yanchor: 'top' },
     font: { size: 12 },
     autosize: true,
     uirevision: 'keep',
