@@ -23,7 +23,7 @@ END = "<!-- end of diagram -->"
 # (layer, component id, label, path regexes relative to the repository), first match wins.
 COMPONENTS = [
     ("server", "cli", "main, analyze and serve commands",
-     [r"server/src/(main\.cc|analyze_command\.|serve_command\.|exit_codes\.h)"]),
+     [r"server/src/(main\.cc|analyze_command\.|serve_command\.|exit_codes\.h|progress_line\.)"]),
     ("server", "config", "ServerConfig and its flags (CLI11)", [r"server/src/config\."]),
     ("server", "http", "HttpServer, routes/ (one route table, a handler file per resource, operation JSON), problems",
      [r"server/src/(http_server\.|routes/|problems\.|response_body\.|static_assets\.)"]),
