@@ -14,10 +14,11 @@ import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
 import fs from 'node:fs';
-import net from 'node:net';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
+
+import { freePort, syntheticResults } from './support.mjs';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const bin = process.env.PKB_BIN || path.join(root, 'build/server/pkbarrier');
@@ -30,14 +31,6 @@ const JOB_TIMEOUT_MS = 240_000;
 let server, serverLog = '', base, browser, page, kinds = [];
 const metrics = {};
 const sseRequests = [];
-
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const s = net.createServer();
-    s.on('error', reject);
-    s.listen(0, '127.0.0.1', () => { const { port } = s.address(); s.close(() => resolve(port)); });
-  });
-}
 
 async function waitReady(url, ms) {
   const until = Date.now() + ms;
@@ -81,53 +74,6 @@ async function shot(name) {
   return file;
 }
 
-
-/**
- * A capture_region result of the contract's shape (api/README.md) for a sphere of radius R
- * in (p, q, ψ·scale): the isosurface a UV sphere of 2·nTheta·nPhi triangles, the values
- * V = r − R on the grid (ψ fastest), and a simulate result on two circles. For the panel
- * test that needs no solver and for a known triangle count.
- */
-function syntheticResults(nTheta, nPhi) {
-  const R = 3000, scale = 1000, vertices = [], triangles = [];
-  for (let a = 0; a <= nTheta; a++) for (let c = 0; c < nPhi; c++) {
-    const th = (Math.PI * a) / nTheta, ph = (2 * Math.PI * c) / nPhi;
-    vertices.push([R * Math.sin(th) * Math.cos(ph), R * Math.sin(th) * Math.sin(ph), (R * Math.cos(th)) / scale]);
-  }
-  for (let a = 0; a < nTheta; a++) for (let c = 0; c < nPhi; c++) {
-    const i0 = a * nPhi + c, i1 = a * nPhi + ((c + 1) % nPhi);
-    triangles.push([i0, i1, i0 + nPhi], [i1, i1 + nPhi, i0 + nPhi]);
-  }
-  const nx = 41, ny = 61, npsi = 72, dx = 200, dy = 200, dpsi = (2 * Math.PI) / npsi;
-  const f = new Float32Array(nx * ny * npsi);
-  for (let i = 0; i < nx; i++) for (let j = 0; j < ny; j++) for (let k = 0; k < npsi; k++) {
-    f[(i * ny + j) * npsi + k] = Math.hypot(-4000 + i * dx, -6000 + j * dy, (-Math.PI + k * dpsi) * scale) - R;
-  }
-  const region = {
-    schema_version: '1', kind: 'capture_region', status: 'ok', message: '', request: {}, game: {},
-    grid: { x_ft: { min: -9000, max: -1000, nodes: nx, spacing: dx }, y_ft: { min: -6000, max: 6000, nodes: ny, spacing: dy },
-      psi_rad: { min: -Math.PI, nodes: npsi, spacing: dpsi }, p_offset_ft: 5000 },
-    time: { horizon_s: 10, t_reached_s: 10, converged: false, steps: 100 },
-    capture_volume_ft2_rad: (4 / 3) * Math.PI * R ** 3 / scale,
-    p_axis: { rear_p_ft: -R, front_p_ft: R, heading_band: Array.from({ length: 31 }, (_, n) => {
-      const p = -R + (n * 2 * R) / 30, h = Math.sqrt(Math.max(0, R * R - p * p)) / scale;
-      return { p_ft: p, heading_min_rad: -h, heading_max_rad: h };
-    }) },
-    isosurface: { vertices, triangles, triangle_count: triangles.length },
-    values: { encoding: 'base64_float32_le', data: Buffer.from(f.buffer).toString('base64') },
-  };
-  const n = 401, t = Array.from({ length: n }, (_, i) => i * 0.05);
-  const circle = (r, w, x0) => ({ x_ft: t.map((s) => x0 + r * Math.cos(w * s)), y_ft: t.map((s) => r * Math.sin(w * s)),
-    heading_rad: t.map((s) => w * s + Math.PI / 2) });
-  const simulate = {
-    schema_version: '1', kind: 'simulate', status: 'ok', message: '', game: {},
-    request: { strategies: { pursuer: 'optimal', evader: 'straight' }, horizon_s: 20 },
-    outcome: 'captured', capture_time_s: 20,
-    trajectory: { t_s: t, ebody: { x_ft: t, y_ft: t, psi_rad: t }, earth: { pursuer: circle(1000, 0.2, 0), evader: circle(800, 0.25, 300) },
-      controls: { pursuer_turn_rate_rad_s: t.map(() => 0.2), evader_turn_rate_rad_s: t.map(() => 0.25) } },
-  };
-  return { region, simulate };
-}
 
 describe('dashboard', { timeout: 900_000 }, () => {
   before(async () => {
@@ -200,6 +146,20 @@ describe('dashboard', { timeout: 900_000 }, () => {
     assert.deepEqual(metrics.pageErrors || [], [], 'uncaught errors on the page');
   });
 
+  test('the first view is the chapter V case, grid and all', async () => {
+    // A fresh page: the form as a first visitor finds it, before any preset is clicked.
+    const fresh = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+    await fresh.goto(`${base}/`, { waitUntil: 'load' });
+    await fresh.waitForFunction(() => document.documentElement.dataset.ready === 'true');
+    const form = await fresh.evaluate(() => Object.fromEntries(['model', 'pursuer_speed', 'evader_speed', 'target_type',
+      'target_delta', 'grid_x_min', 'grid_x_nodes', 'grid_y_nodes', 'grid_psi_nodes', 'horizon', 'start_x']
+      .map((id) => [id, document.getElementById(id).value])));
+    await fresh.close();
+    assert.deepEqual(form, { model: 'constant_velocity', pursuer_speed: '850', evader_speed: '780', target_type: 'pk',
+      target_delta: '2', grid_x_min: '-9000', grid_x_nodes: '41', grid_y_nodes: '61', grid_psi_nodes: '360',
+      horizon: '40', start_x: '-9000' });
+  });
+
   test('every form control has a label and the form is reachable by keyboard', async () => {
     const unlabeled = await page.evaluate(() => [...document.querySelectorAll('#game-form input, #game-form select')]
       .filter((el) => !el.closest('[hidden]') && el.labels.length === 0).map((el) => el.id));
@@ -255,6 +215,11 @@ describe('dashboard', { timeout: 900_000 }, () => {
     const pr = await traces('plot-projection');
     assert.ok(pr.find((t) => t.name.startsWith('optimal paths inside')).nx > 10, 'projection: no p–q projection points');
 
+    // The loci's long legend is a column beside the plot, not a block over the axis title.
+    assert.equal(await page.evaluate(() => document.getElementById('plot-loci').layout.legend.orientation), 'v');
+    // Each job row carries its result's message when there is one (the partition's notes).
+    const message = await page.evaluate(() => window.pkb.results.partition.message);
+    if (message) assert.ok((await jobState('partition')).text.includes(message), 'the partition row does not show its message');
     const rear = await page.evaluate(() => window.pkb.results.partition.p_axis.rear_p_ft);
     assert.ok(Math.abs(rear - -2323.26) < 5, `chapter V rear end of the p-axis interval: ${rear}`);
     await shot('chapter5-1280x800');
@@ -379,7 +344,22 @@ describe('dashboard', { timeout: 900_000 }, () => {
     await page.locator('#run-capture').click();
     const s = await jobState('capture_region');
     assert.equal(s.state, 'done', s.text);
+    assert.match(s.text, /converged/, `the job row shows the result's message: ${s.text}`);
     await page.waitForFunction(() => document.getElementById('plot-region').data);
+    // No slice is labelled −0.0°: every slider position's label.
+    const labels = await page.evaluate(() => {
+      const slider = document.getElementById('slice-psi');
+      const out = [];
+      for (let k = Number(slider.min); k <= Number(slider.max); ++k) {
+        slider.value = String(k);
+        slider.dispatchEvent(new Event('input'));
+        out.push(document.getElementById('slice-psi-value').textContent);
+      }
+      slider.value = slider.min;
+      slider.dispatchEvent(new Event('input'));
+      return out;
+    });
+    assert.ok(labels.length > 0 && labels.every((l) => !/^[-−]0\.0°$/.test(l)), `slice labels: ${labels.join(' ')}`);
     const region = await traces('plot-region');
     const mesh = region.find((t) => t.type === 'mesh3d');
     assert.ok(mesh && mesh.nx > 3 && mesh.ni > 1, `3-D: no isosurface mesh (${JSON.stringify(region)})`);
@@ -415,6 +395,9 @@ describe('dashboard', { timeout: 900_000 }, () => {
     await page.waitForFunction(() => document.getElementById('plot-region').data && window.pkb.drawTimes.region !== undefined);
     const mesh = (await traces('plot-region')).find((tr) => tr.type === 'mesh3d');
     assert.ok(mesh && mesh.ni > 100, `chapter V: isosurface of ${mesh && mesh.ni} triangles`);
+    // Fig 9 keeps the partition's ψ scale when the region's q = 0 slice (ψ over ±180°) joins it.
+    const psiRange = await page.evaluate(() => document.getElementById('plot-partition').layout.yaxis.range);
+    assert.ok(psiRange && psiRange[1] - psiRange[0] < 300, `Fig 9 ψ axis: ${JSON.stringify(psiRange)}`);
     await page.evaluate(() => { delete window.pkb.drawTimes.slice3d; });
     const name0 = await page.evaluate(() => document.getElementById('plot-slice').data[0].name);
     await page.locator('#slice-psi').focus();
