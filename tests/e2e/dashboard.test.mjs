@@ -264,8 +264,10 @@ describe('dashboard', { timeout: 900_000 }, () => {
   });
 
   test('cancel: a long operation stops and says so', async () => {
-    // 400 ν values, 600 s each: several seconds of work, cancelled from its row.
-    const nu = Array.from({ length: 400 }, (_, i) => (-3 + i * 0.0075).toFixed(4)).join(', ');
+    // 180 ν values, 600 s each: several seconds of work (3.6 s from the CLI on a loaded
+    // 2-core machine), cancelled from its row. Within the default result budget: the cost
+    // model predicts 58 MB against 64 MB (31 MB measured); 400 ν (about 68 MB) is refused.
+    const nu = Array.from({ length: 180 }, (_, i) => (-3 + i * (3 / 180)).toFixed(4)).join(', ');
     await page.locator('#traj_nu').fill(nu);
     await page.locator('#traj_horizon').fill('600');
     await page.locator('#sample_spacing').fill('10');
