@@ -77,7 +77,7 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
   result.rear_p_ft = ds.x_ds.p_ft;
   result.front_p_ft = game.target.semi_minor_ft;  // x_PB: P_K = P_K* with boresight on q = 0
   // x_DS ahead of x_PB bounds no interval (partition.h): the VV partition's rule.
-  result.interval_bounded_by_x_ds = result.rear_p_ft <= result.front_p_ft;
+  result.interval_bounded_by_x_ds = detail::XdsBoundsInterval(result.rear_p_ft, result.front_p_ft);
 
   BackwardIntegrator integrator;
   BackwardOptions o = options.dispersal.integration;
@@ -171,7 +171,7 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
 
   // The band: extremes of the crossing headings per p bin over [rear, front] (when x_DS
   // bounds the interval, else over the crossings' own range).
-  const detail::BandRange range = detail::BandRangeOf(result.rear_p_ft, result.front_p_ft, result.crossings, options.band_bins);
+  const detail::BandRange range = detail::BandRangeOf(result.interval_bounded_by_x_ds, result.rear_p_ft, result.front_p_ft, result.crossings, options.band_bins);
   result.band_p_min_ft = range.lo;
   result.band_p_max_ft = range.hi;
   result.band = detail::BandBins<HeadingBandBin>(result.crossings, range.lo, range.hi, range.bins,

@@ -50,20 +50,21 @@ std::vector<Bin> BandBins(const std::vector<Crossing>& crossings, double lo, dou
   return band;
 }
 
-// The band's p range (partition.h BasicPartitionResult): [x_DS, x_PB] when x_DS bounds the
-// interval (x_ds ≤ front), else the crossings' own p range, with one bin when that is a
-// point.
+// x_DS bounds the p-axis interval [x_DS, x_PB] only when it lies behind x_PB (partition.h
+// BasicPartitionResult::interval_bounded_by_x_ds), in either game.
+inline bool XdsBoundsInterval(double x_ds, double front) { return x_ds <= front; }
+
+// The band's p range: [x_DS, x_PB] when x_DS bounds the interval (`bounded`, from
+// XdsBoundsInterval), else the crossings' own p range, with one bin when that is a point.
 struct BandRange {
-  bool bounded = false;
   double lo = 0.0, hi = 0.0;
   int bins = 1;
 };
 template <class Crossing>
-BandRange BandRangeOf(double x_ds, double front, const std::vector<Crossing>& crossings, int bins) {
+BandRange BandRangeOf(bool bounded, double x_ds, double front, const std::vector<Crossing>& crossings, int bins) {
   BandRange r;
-  r.bounded = x_ds <= front;
   r.bins = bins;
-  if (r.bounded) {
+  if (bounded) {
     r.lo = x_ds;
     r.hi = front;
     return r;

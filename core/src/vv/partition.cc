@@ -49,7 +49,7 @@ VvPartitionResult ComputeVvPartition(const VvGame& game, const VvPartitionOption
     return result;
   }
   result.x_ds_p_ft = ds.p_ft;
-  result.interval_bounded_by_x_ds = ds.p_ft <= result.front_p_ft;
+  result.interval_bounded_by_x_ds = detail::XdsBoundsInterval(ds.p_ft, result.front_p_ft);
 
   VvBackwardIntegrator integrator;
   VvBackwardOptions o = options.dispersal.integration;
@@ -135,7 +135,7 @@ VvPartitionResult ComputeVvPartition(const VvGame& game, const VvPartitionOption
   }
 
   // The band over [x_DS, x_PB] when x_DS bounds it, else over the crossings' own range.
-  const detail::BandRange range = detail::BandRangeOf(result.x_ds_p_ft, result.front_p_ft, result.crossings, options.band_bins);
+  const detail::BandRange range = detail::BandRangeOf(result.interval_bounded_by_x_ds, result.x_ds_p_ft, result.front_p_ft, result.crossings, options.band_bins);
   result.band_p_min_ft = range.lo;
   result.band_p_max_ft = range.hi;
   result.band = detail::BandBins<VvHeadingBandBin>(
