@@ -87,7 +87,7 @@ TEST(ParseJsonDocument, DuplicateKeysAreViolationsWithTheirPointers) {
 
 // Found by a 10-minute fuzzing run (issue 12): a body that repeats keys gave 130
 // violations, past the cap every other path keeps. The seed is
-// tests/fuzz/corpus/invalid_violation_cap_130.json (from ../shared/reference/fuzz/).
+// tests/fuzz/corpus/invalid_violation_cap_130.json, in the repo (source: the issue's reference set, reference/fuzz/violation-cap-130.json).
 TEST(ParseJsonDocument, DuplicateKeysGoThroughTheViolationCap) {
   std::ifstream in(std::string(PKB_TEST_DATA_DIR) + "/../fuzz/corpus/invalid_violation_cap_130.json", std::ios::binary);
   ASSERT_TRUE(in) << "the fuzz seed is missing";

@@ -11,8 +11,8 @@
 // RunAnalysis is deliberately not called: it runs the numerics (seconds per input).
 //
 // Seeds: tests/fuzz/corpus. invalid_violation_cap_130.json is the input of issue 12's
-// 10-minute run that broke the 1..101 promise (130 duplicate-key violations), copied from
-// ../shared/reference/fuzz/violation-cap-130.json.
+// 10-minute run that broke the 1..101 promise (130 duplicate-key violations), copied into
+// the repo from the issue's reference set (reference/fuzz/violation-cap-130.json).
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
