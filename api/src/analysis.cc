@@ -37,7 +37,12 @@ AnalysisResult RunAnalysisWith(const ResolvedAnalysis& analysis, const RunContex
   // RunContext promises non-decreasing progress; some core calls restart it for inner
   // integrations (FindDispersalPoint's final trajectories), so forward only new maxima.
   double last_progress = 0.0;
+  // The runtime guard of the work budget for every integrating kind: one allowance of
+  // CVODE steps shared by all the run's integrations (core run_context.h StepAllowance).
+  // Spent, core stops as if cancelled; the outcome is then the measured over-budget.
+  StepAllowance steps(limits.max_integration_steps);
   RunContext monotone = run;
+  monotone.steps = &steps;
   monotone.on_progress = [&run, &last_progress](double f) {
     if (!(f > last_progress)) return;
     last_progress = std::min(f, 1.0);
@@ -59,6 +64,14 @@ AnalysisResult RunAnalysisWith(const ResolvedAnalysis& analysis, const RunContex
     }
   } catch (const std::invalid_argument& e) {
     throw InternalError(std::string("core rejected a validated request (a validation bug): ") + e.what());
+  }
+  if (steps.Spent() && !outcome.over_budget) {
+    const double taken = static_cast<double>(steps.taken());
+    outcome = Outcome::Over(limits.Exceeded(
+        Resource::kWork, limits.other_work_s + taken * limits.integration_step_s,
+        FigureText(taken) + " CVODE steps, past the " + FigureText(limits.max_integration_steps) +
+            " the budget leaves beside the predicted " + FigureText(limits.other_work_s) + " CPU-seconds of " +
+            AnalysisKindToString(r.kind) + "'s other work (" + outcome.message + ")"));
   }
   result.status = outcome.status;
   result.message = std::move(outcome.message);

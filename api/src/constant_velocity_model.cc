@@ -77,7 +77,7 @@ class ConstantVelocityModel : public GameModel {
         r, game_,
         [&](const EndPoint& ep, const BackwardOptions& options, const RunContext& sub) {
           const Trajectory tr = integrator.Integrate(game_, ep.x, ep.lambda, ep.controls, options, sub);
-          return IntegratedTrajectory{TrajectoryJson(tr), tr.status, tr.steps};
+          return IntegratedTrajectory{TrajectoryJson(tr), tr.status};
         },
         limits, run, out);
   }

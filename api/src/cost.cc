@@ -121,12 +121,6 @@ constexpr double kEngagementSampleBytes = 150.0;
 constexpr double kRequestBytes = 24000.0;
 constexpr double kRequestBytesPerValue = 64.0;
 
-std::string Fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
-
 double TurnRates(const GameModel& model) {
   const CvGame& g = model.terminal_game();
   return g.PursuerMaxTurnRate() + g.EvaderMaxTurnRate();
@@ -163,10 +157,10 @@ void Endpoints(const AnalysisRequest& r, Cost* c) {
       ? std::vector<std::string>{"/nu", r.endpoints.loci_by_pk ? "/loci/pk" : "/loci/contour_semi_minor_ft"}
       : std::vector<std::string>{"/nu"};
   c->output.fields = c->memory.fields = c->work.fields = fields;
-  c->output.basis = Fmt(points) + " end points (4 per nu value) x " + Fmt(kEndPointBytes) + " B" +
-                    (loci > 0 ? " + " + Fmt(locus_points) + " locus points x " + Fmt(kLocusPointBytes) + " B" : "");
-  c->memory.basis = "the document (" + Fmt(kDomBytesPerByte + 1.0) + " x its size) and the run";
-  c->work.basis = Fmt(points) + " end points" + (loci > 0 ? " and " + Fmt(locus_points) + " locus points" : "");
+  c->output.basis = FigureText(points) + " end points (4 per nu value) x " + FigureText(kEndPointBytes) + " B" +
+                    (loci > 0 ? " + " + FigureText(locus_points) + " locus points x " + FigureText(kLocusPointBytes) + " B" : "");
+  c->memory.basis = "the document (" + FigureText(kDomBytesPerByte + 1.0) + " x its size) and the run";
+  c->work.basis = FigureText(points) + " end points" + (loci > 0 ? " and " + FigureText(locus_points) + " locus points" : "");
 }
 
 void Trajectories(const AnalysisRequest& r, const GameModel& model, bool vv, Cost* c) {
@@ -188,11 +182,11 @@ void Trajectories(const AnalysisRequest& r, const GameModel& model, bool vv, Cos
   const std::string list = t.by_end_point ? "/end_points" : "/nu";
   c->output.fields = c->memory.fields = {list, "/integration/sample_spacing_s", "/integration/horizon_s"};
   c->work.fields = {list, "/integration/horizon_s", "/integration/rtol", "/integration/max_steps"};
-  c->output.basis = Fmt(trajectories) + " trajectories" + (t.by_end_point ? "" : " (4 per nu value)") + " x (" +
-                    Fmt(samples) + " samples + " + Fmt(events) + " events) x " + Fmt(point_bytes) + " B";
-  c->memory.basis = "the document (" + Fmt(kDomBytesPerByte + 1.0) + " x its size) and the run";
-  c->work.basis = Fmt(trajectories) + " trajectories x " + Fmt(steps) + " CVODE steps (" + Fmt(in.horizon_s) +
-                  " s at rtol " + Fmt(in.rtol) + ")";
+  c->output.basis = FigureText(trajectories) + " trajectories" + (t.by_end_point ? "" : " (4 per nu value)") + " x (" +
+                    FigureText(samples) + " samples + " + FigureText(events) + " events) x " + FigureText(point_bytes) + " B";
+  c->memory.basis = "the document (" + FigureText(kDomBytesPerByte + 1.0) + " x its size) and the run";
+  c->work.basis = FigureText(trajectories) + " trajectories x " + FigureText(steps) + " CVODE steps (" + FigureText(in.horizon_s) +
+                  " s at rtol " + FigureText(in.rtol) + ")";
 }
 
 // The integrations of the dispersal search: CV the ν scan of G(ν), the dwell scan per exit
@@ -223,9 +217,9 @@ void Dispersal(const AnalysisRequest& r, const GameModel& model, bool vv, Cost* 
   c->output.fields = c->memory.fields = {"/integration/sample_spacing_s", "/search/horizon_s", "/search/max_dwell_s"};
   c->work.fields = {"/search/nu_samples", "/search/dwell_samples", "/search/horizon_s", "/search/max_dwell_s",
                     "/integration/rtol"};
-  c->output.basis = "2 trajectories x " + Fmt(samples / 2.0) + " samples (at most 2 x horizon_s + max_dwell_s)";
-  c->memory.basis = "the document (" + Fmt(kDomBytesPerByte + 1.0) + " x its size) and the run";
-  c->work.basis = Fmt(c->trajectories) + " search integrations x " + Fmt(c->integration_steps / c->trajectories) +
+  c->output.basis = "2 trajectories x " + FigureText(samples / 2.0) + " samples (at most 2 x horizon_s + max_dwell_s)";
+  c->memory.basis = "the document (" + FigureText(kDomBytesPerByte + 1.0) + " x its size) and the run";
+  c->work.basis = FigureText(c->trajectories) + " search integrations x " + FigureText(c->integration_steps / c->trajectories) +
                   " CVODE steps";
 }
 
@@ -246,9 +240,9 @@ void Partition(const AnalysisRequest& r, const GameModel& model, bool vv, Cost* 
   c->work.fields = {"/search/nu_samples", "/search/dwell_samples", "/band/nu",
                     vv ? "/band/end_speeds" : "/band/singular_family_samples", "/search/horizon_s",
                     "/band/horizon_s", "/integration/rtol"};
-  c->output.basis = Fmt(band) + " band trajectories' crossings x " + Fmt(kCrossingBytes) + " B";
-  c->memory.basis = "the document (" + Fmt(kDomBytesPerByte + 1.0) + " x its size) and the run";
-  c->work.basis = Fmt(c->trajectories) + " search and band integrations, " + Fmt(c->integration_steps) +
+  c->output.basis = FigureText(band) + " band trajectories' crossings x " + FigureText(kCrossingBytes) + " B";
+  c->memory.basis = "the document (" + FigureText(kDomBytesPerByte + 1.0) + " x its size) and the run";
+  c->work.basis = FigureText(c->trajectories) + " search and band integrations, " + FigureText(c->integration_steps) +
                   " CVODE steps in all";
 }
 
@@ -271,10 +265,10 @@ double LevelSet(const CaptureComputationRequest& comp, const GameModel& model, b
   c->work.value += steps * nodes * stages * per_update;
   c->work.fields = {prefix + "/scheme/cfl", prefix + "/horizon_s", prefix + "/grid", prefix + "/scheme/spatial",
                     prefix + "/scheme/time"};
-  c->work.basis = Fmt(steps) + " time steps (horizon_s x " + Fmt(rate) + "/s / cfl) x " + Fmt(nodes) + " nodes x " +
-                  Fmt(stages) + " stages";
+  c->work.basis = FigureText(steps) + " time steps (horizon_s x " + FigureText(rate) + "/s / cfl) x " + FigureText(nodes) + " nodes x " +
+                  FigureText(stages) + " stages";
   c->memory.fields = {prefix + "/grid"};
-  c->memory.basis = Fmt(nodes) + " grid nodes x " + Fmt(kNodeDoubles * 8.0) + " B and the document";
+  c->memory.basis = FigureText(nodes) + " grid nodes x " + FigureText(kNodeDoubles * 8.0) + " B and the document";
   return nodes * kNodeDoubles * 8.0;
 }
 
@@ -294,8 +288,8 @@ void CaptureRegion(const AnalysisRequest& r, const GameModel& model, bool vv, Co
   SetDocument(payload, arrays + 2.0 * values, c);
   c->output.fields = {"/output/values", "/output/isosurface", "/output/isosurface_stride", "/grid", "/slices/psi_deg",
                       "/probe"};
-  c->output.basis = Fmt(slices) + " slice values, " + Fmt(triangles) + " isosurface triangles (estimated)" +
-                    (values > 0.0 ? ", " + Fmt(c->level_set_nodes) + " base64 values" : "");
+  c->output.basis = FigureText(slices) + " slice values, " + FigureText(triangles) + " isosurface triangles (estimated)" +
+                    (values > 0.0 ? ", " + FigureText(c->level_set_nodes) + " base64 values" : "");
 }
 
 void Simulate(const AnalysisRequest& r, const GameModel& model, bool vv, Cost* c) {
@@ -307,19 +301,19 @@ void Simulate(const AnalysisRequest& r, const GameModel& model, bool vv, Cost* c
   c->work.value += steps * kEngagementStepCpuS;
   SetDocument(samples * kEngagementSampleBytes * (vv ? 15.0 / 13.0 : 1.0), arrays, c);
   c->output.fields = {"/sample_spacing_s", "/horizon_s"};
-  c->output.basis = Fmt(samples) + " samples x " + Fmt(kEngagementSampleBytes) + " B";
+  c->output.basis = FigureText(samples) + " samples x " + FigureText(kEngagementSampleBytes) + " B";
   if (!q.UsesValueFunction()) {
     c->work.fields = {"/step_s", "/horizon_s"};
-    c->work.basis = Fmt(steps) + " engagement steps";
+    c->work.basis = FigureText(steps) + " engagement steps";
     c->memory.fields = c->output.fields;
-    c->memory.basis = "the document (" + Fmt(kDomBytesPerByte + 1.0) + " x its size) and the run";
+    c->memory.basis = "the document (" + FigureText(kDomBytesPerByte + 1.0) + " x its size) and the run";
   } else {
-    c->work.basis += " and " + Fmt(steps) + " engagement steps";
+    c->work.basis += " and " + FigureText(steps) + " engagement steps";
   }
 }
 
 std::string Figure(Resource resource, double v) {
-  return resource == Resource::kWork ? Fmt(v) + " CPU-seconds" : Fmt(v / 1e6) + " MB";
+  return resource == Resource::kWork ? FigureText(v) + " CPU-seconds" : FigureText(v / 1e6) + " MB";
 }
 
 double ListValues(const ValueList& v) { return v.is_range ? 3.0 : static_cast<double>(v.values.size()); }
@@ -440,8 +434,9 @@ RunLimits RunLimits::For(const ResolvedAnalysis& analysis, const Budget& budget)
   }
   if (cost.integration_steps > 0.0 && std::isfinite(budget.max_work_s)) {
     // What is left of the work budget once the rest of the predicted work is done.
-    const double other = cost.work.value - cost.integration_steps * limits.integration_step_s;
-    limits.max_integration_steps = std::floor(std::max(0.0, budget.max_work_s - other) / limits.integration_step_s);
+    limits.other_work_s = std::max(0.0, cost.work.value - cost.integration_steps * limits.integration_step_s);
+    limits.max_integration_steps =
+        std::floor(std::max(0.0, budget.max_work_s - limits.other_work_s) / limits.integration_step_s);
   }
   return limits;
 }
@@ -455,6 +450,12 @@ OverBudget RunLimits::Exceeded(Resource resource, double figure, std::string bas
   o.fields = cost.Of(resource).fields;
   o.basis = std::move(basis);
   return o;
+}
+
+std::string FigureText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
 }
 
 }  // namespace pkbarrier::api

@@ -11,12 +11,6 @@ namespace {
 
 using nlohmann::json;
 
-std::string Fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
-
 json EnvelopeJson(const EndPointEnvelope& e) {
   json j = {{"defined", e.defined}};
   if (e.defined) {
@@ -121,9 +115,9 @@ Outcome RunTrajectoryList(const AnalysisRequest& r, const CvGame& game, const Tr
   Status overall = Status::kOk;
   std::string overall_message;
   std::size_t failed = 0;
-  // The runtime guard: the CVODE steps left of the work budget, and the compact bytes so far.
-  const double own_max_steps = static_cast<double>(options.max_steps);
-  double steps_used = 0.0, bytes = 0.0;
+  // The runtime guard of the output budget: the compact bytes so far (the work budget's
+  // CVODE steps are metered by the run's StepAllowance, analysis.cc).
+  double bytes = 0.0;
   for (std::size_t i = 0; i < items.size(); ++i) {
     const Item& item = items[i];
     json tj;
@@ -143,19 +137,8 @@ Outcome RunTrajectoryList(const AnalysisRequest& r, const CvGame& game, const Tr
       const double n = static_cast<double>(items.size());
       const RunContext sub =
           run.Within(0.1 + 0.9 * static_cast<double>(i) / n, 0.1 + 0.9 * static_cast<double>(i + 1) / n);
-      const double steps_left = limits.max_integration_steps - steps_used;
-      BackwardOptions limited = options;
-      const bool lowered = steps_left < own_max_steps;
-      if (lowered) limited.max_steps = std::max(1L, static_cast<long>(steps_left));
-      IntegratedTrajectory integrated = integrate(item.end_point, limited, sub);
+      IntegratedTrajectory integrated = integrate(item.end_point, options, sub);
       status = integrated.status;
-      steps_used += static_cast<double>(integrated.steps);
-      if (lowered && integrated.steps >= limited.max_steps) {
-        return Outcome::Over(limits.Exceeded(
-            Resource::kWork, steps_used * limits.integration_step_s,
-            Fmt(steps_used) + " CVODE steps over " + std::to_string(i + 1) + " of " + std::to_string(items.size()) +
-                " trajectories, the budget's " + Fmt(limits.max_integration_steps)));
-      }
       tj = std::move(integrated.document);
       tj["end_point"] = EndPointJson(game, item.end_point);
     }

@@ -22,11 +22,10 @@ namespace pkbarrier::api {
 Outcome RunEndpoints(const AnalysisRequest& r, const CvGame& game, const RunContext& run,
                      const AnalysisIntermediates& given, AnalysisIntermediates* produced, nlohmann::json* out);
 
-// One integrated trajectory: its JSON (TrajectoryJson), status and CVODE steps.
+// One integrated trajectory: its JSON (TrajectoryJson) and status.
 struct IntegratedTrajectory {
   nlohmann::json document;
   Status status = Status::kOk;
-  long steps = 0;
 };
 // Integrates one trajectory backward from `end_point`.
 using TrajectoryIntegrator =
@@ -34,9 +33,9 @@ using TrajectoryIntegrator =
 
 // Kind trajectories: the end points (by ν list or by selector) on `game`, each integrated by
 // `integrate`; at most kMaxTrajectories, the rest counted in trajectories_omitted. Held to
-// `limits`: each trajectory may take what is left of limits.max_integration_steps (its
-// max_steps lowered to it), and the list stops, over budget, once it takes all of it or its
-// compact JSON passes the output budget.
+// `limits`: the list stops, over budget, once its compact JSON passes the output budget (the
+// CVODE steps of the work budget are the run's StepAllowance, `run.steps`: once it is
+// spent the list stops as cancelled and RunAnalysis reports the over-budget).
 Outcome RunTrajectoryList(const AnalysisRequest& r, const CvGame& game, const TrajectoryIntegrator& integrate,
                           const RunLimits& limits, const RunContext& run, nlohmann::json* out);
 

@@ -142,7 +142,7 @@ class VariableVelocityModel : public GameModel {
           const VvTrajectory tr = integrator.Integrate(
               game_, ToVvState(ep.x, game_.pursuer_speed_tf_ft_s, game_.evader_speed_tf_ft_s), ToVvCostate(ep.lambda),
               ep.controls, vv_options, sub);
-          return IntegratedTrajectory{TrajectoryJson(tr), tr.status, tr.steps};
+          return IntegratedTrajectory{TrajectoryJson(tr), tr.status};
         },
         limits, run, out);
   }

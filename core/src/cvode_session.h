@@ -213,6 +213,14 @@ class BackwardRun {
                  std::to_string(t_) + " s");
         break;
       }
+      // The computation's step allowance: a refused step ends this run as cancelled, and
+      // run_.Cancelled() stops what follows it.
+      if (run_.steps != nullptr && !run_.steps->Take()) {
+        Fail(Termination::kCancelled, Status::kCancelled,
+             "the computation's step allowance of " + std::to_string(run_.steps->max_steps()) +
+                 " CVODE steps is spent at t = " + std::to_string(t_) + " s");
+        break;
+      }
       realtype t_ret = t_;
       const int flag = CVode(cv_.cvode(), t_end_, cv_.y(), &t_ret, CV_ONE_STEP);
       ++traj_.steps;

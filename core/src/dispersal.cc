@@ -226,9 +226,7 @@ DispersalResult FindDispersalPoint(const CvGame& game, const DispersalOptions& o
   o.stop_at_q_crossing = 1;
   o.box.reset();
   o.singular_arc = SingularArcPlan{chosen->enter_time_s, best.dwell, best.sign};
-  RunContext final_run;  // cancellation and diagnostics only: progress is this function's
-  final_run.cancel = run.cancel;
-  final_run.on_diagnostic = run.on_diagnostic;
+  const RunContext final_run = run.WithoutProgress();  // progress is this function's
   result.trajectory = integrator.Integrate(game, ep.x, ep.lambda, ep.controls, o, final_run);
   const State xm = MirrorState(ep.x);
   const Costate lm = MirrorCostate(ep.lambda);

@@ -2,6 +2,7 @@
 // the runtime guard that ends a run whose real use passes its budget (issue 12).
 #include "pkbarrier/api/cost.h"
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -122,6 +123,38 @@ TEST(RuntimeGuard, TrajectoriesStopAtTheWorkBudgetsCvodeSteps) {
   EXPECT_NE(r.over_budget->basis.find("CVODE steps"), std::string::npos) << r.over_budget->basis;
   // Unlimited, the same request runs to its end.
   EXPECT_FALSE(RunAnalysis(*Valid(doc), {}, Budget::Unlimited()).over_budget);
+}
+
+// Dispersal and partition draw on the same allowance as a trajectory list (every
+// integration of the run takes its CVODE steps from one StepAllowance), in both models.
+TEST(RuntimeGuard, DispersalAndPartitionStopAtTheWorkBudgetsCvodeSteps) {
+  for (const char* model : {"constant_velocity", "variable_velocity"}) {
+    for (const char* kind : {"dispersal", "partition"}) {
+      json game = kGame;
+      game["model"] = model;
+      const json doc = {{"kind", kind}, {"game", game}};
+      const auto analysis = Valid(doc);
+      // A budget that leaves 10 CVODE steps beside the predicted other work: one
+      // integration of the search takes more.
+      const RunLimits reference = RunLimits::For(*analysis, Budget{});
+      ASSERT_GT(reference.integration_step_s, 0.0) << model << " " << kind;
+      Budget b;
+      b.max_work_s = reference.other_work_s + 10.5 * reference.integration_step_s;
+      const RunLimits limits = RunLimits::For(*analysis, b);
+      EXPECT_EQ(limits.max_integration_steps, 10.0) << model << " " << kind;
+      const AnalysisResult r = RunAnalysis(*analysis, {}, b);
+      ASSERT_TRUE(r.over_budget) << model << " " << kind << ": " << r.message;
+      EXPECT_TRUE(r.over_budget->measured);
+      EXPECT_EQ(r.over_budget->resource, Resource::kWork);
+      EXPECT_GT(r.over_budget->figure, b.max_work_s) << model << " " << kind;
+      EXPECT_NE(r.over_budget->basis.find("CVODE steps"), std::string::npos) << r.over_budget->basis;
+      EXPECT_NE(r.over_budget->basis.find(kind), std::string::npos) << r.over_budget->basis;
+    }
+  }
+  // With the default budget the same requests run to their answer (the chapter V x_DS).
+  const AnalysisResult ok = RunAnalysis(*Valid({{"kind", "dispersal"}, {"game", kGame}}), {}, Budget{});
+  EXPECT_FALSE(ok.over_budget);
+  EXPECT_EQ(ok.status, Status::kOk) << ok.message;
 }
 
 TEST(RuntimeGuard, TrajectoriesStopAtTheOutputBudget) {

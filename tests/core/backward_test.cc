@@ -1,6 +1,7 @@
 #include "pkbarrier/backward.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
@@ -229,6 +230,41 @@ TEST(BackwardTest, CancellationStopsTheIntegration) {
   const Trajectory tr = IntegrateBackward(g, ep.x, ep.lambda, BackwardOptions{}, run);
   EXPECT_EQ(tr.status, Status::kCancelled);
   EXPECT_EQ(tr.termination, Termination::kCancelled);
+}
+
+// The step allowance (run_context.h) is shared by every integration of a computation: the
+// steps one takes are gone for the next, and the integration that meets the end of it
+// stops as cancelled, its context then Cancelled() for whatever follows.
+TEST(BackwardTest, AStepAllowanceIsSharedByTheIntegrationsThatDrawOnIt) {
+  const CvGame g = ChapterFiveGame();
+  const EndPoint ep = EndPointsForNu(g, HalfPlane::kUpper, -0.1).at(0);
+  BackwardOptions o;
+  o.horizon_s = 20.0;
+  const Trajectory free_run = IntegrateBackward(g, ep.x, ep.lambda, o);
+  ASSERT_EQ(free_run.status, Status::kOk);
+  ASSERT_GT(free_run.steps, 20);
+  // Enough for one integration and half of a second.
+  StepAllowance allowance(static_cast<double>(free_run.steps) * 1.5);
+  RunContext run;
+  run.steps = &allowance;
+  const Trajectory first = IntegrateBackward(g, ep.x, ep.lambda, o, run);
+  EXPECT_EQ(first.status, Status::kOk);
+  EXPECT_EQ(first.steps, free_run.steps);
+  EXPECT_FALSE(run.Cancelled());
+  const Trajectory second = IntegrateBackward(g, ep.x, ep.lambda, o, run);
+  EXPECT_EQ(second.status, Status::kCancelled);
+  EXPECT_EQ(second.termination, Termination::kCancelled);
+  EXPECT_NE(second.message.find("step allowance"), std::string::npos) << second.message;
+  EXPECT_LT(second.steps, free_run.steps);
+  EXPECT_TRUE(allowance.Spent());
+  EXPECT_TRUE(run.Cancelled());
+  EXPECT_TRUE(run.Within(0.0, 0.5).Cancelled());
+  EXPECT_TRUE(run.WithoutProgress().Cancelled());
+  // No allowance, or an unlimited one, changes nothing.
+  StepAllowance unlimited(std::numeric_limits<double>::infinity());
+  run.steps = &unlimited;
+  EXPECT_EQ(IntegrateBackward(g, ep.x, ep.lambda, o, run).steps, free_run.steps);
+  EXPECT_FALSE(unlimited.Spent());
 }
 
 TEST(BackwardTest, RejectsInvalidArguments) {

@@ -61,9 +61,7 @@ VvDispersalResult FindVvDispersalPoint(const VvGame& game, const VvDispersalOpti
   VvDispersalResult result;
   VvBackwardIntegrator integrator;
   const double vp = game.pursuer_speed_tf_ft_s, ve = game.evader_speed_tf_ft_s;
-  RunContext final_run;  // cancellation and diagnostics only: progress is this function's
-  final_run.cancel = run.cancel;
-  final_run.on_diagnostic = run.on_diagnostic;
+  const RunContext final_run = run.WithoutProgress();  // progress is this function's
 
   // The two trajectories to the k-th crossing from `ep` and its mirror, and λ(t0).
   auto finish = [&](const EndPoint& ep, VvBackwardOptions o, int crossing) {

@@ -58,9 +58,7 @@ VvPartitionResult ComputeVvPartition(const VvGame& game, const VvPartitionOption
   o.common.stop_at_q_crossing = 2;  // enough to pass the end point's own neighbourhood
   o.common.box.reset();
   o.common.singular_arc.reset();
-  RunContext cancel_only;
-  cancel_only.cancel = run.cancel;
-  cancel_only.on_diagnostic = run.on_diagnostic;
+  const RunContext cancel_only = run.WithoutProgress();  // progress is this function's
   const double min_time = options.dispersal.min_crossing_time_s;
   auto trace = [&](const VvGame& g, const EndPoint& ep) {
     if (ep.half_plane != HalfPlane::kUpper || ep.spurious) return;  // as the CV partition

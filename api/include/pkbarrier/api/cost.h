@@ -106,6 +106,9 @@ struct OverBudget {
   std::string Detail() const;
 };
 
+// A figure as the refusals write it: three significant digits ("3.6e+03", "0.001").
+std::string FigureText(double v);
+
 // The predicted cost of running `analysis` (cheap: at most a few milliseconds, for the
 // level-set rate on the largest grids).
 Cost EstimateCost(const ResolvedAnalysis& analysis);
@@ -113,18 +116,23 @@ Cost EstimateCost(const ResolvedAnalysis& analysis);
 std::optional<OverBudget> CheckBudget(const Cost& cost, const Budget& budget);
 
 // The limits a run is held to, from its cost and its budget (the runtime guard): the work
-// budget as core's step limits (LevelSetOptions::max_steps, and the CVODE steps of a
-// trajectory list, each trajectory's BackwardOptions::max_steps lowered to what is left),
-// where they are smaller than the request's own, and the output budget as a meter on the
-// document of a trajectory list and on a level-set isosurface before it is written. A run
+// budget as core's step limits (LevelSetOptions::max_steps, and the CVODE steps of every
+// integrating kind — trajectories, dispersal, partition — as one StepAllowance shared by
+// all the run's integrations, core run_context.h), where they are smaller than the
+// request's own, and the output budget as a meter on the document of a trajectory list and
+// on a level-set isosurface before it is written. A run
 // that meets one of them ends with an OverBudget (measured), and its document is not a
 // result. Unlimited() never stops a run.
 struct RunLimits {
   Budget budget = Budget::Unlimited();
   Cost cost;  // the prediction (its fields name what drives a figure)
-  // CVODE steps over all the trajectories of kind trajectories, and their reference cost.
+  // CVODE steps over all the run's integrations (every integrating kind), and their
+  // reference cost.
   double max_integration_steps = std::numeric_limits<double>::infinity();
   double integration_step_s = 0.0;
+  // The predicted work besides those steps (end-point searches, …): reference CPU-seconds.
+  // The measured work of a run the allowance ended is this plus its steps' cost.
+  double other_work_s = 0.0;
   // Time steps of a level-set solve, and the reference cost of one.
   double max_level_set_steps = std::numeric_limits<double>::infinity();
   double level_set_step_s = 0.0;
