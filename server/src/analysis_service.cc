@@ -1,6 +1,7 @@
 #include "analysis_service.h"
 
 #include "pkbarrier/api/analysis.h"
+#include "pkbarrier/api/cost.h"
 #include "pkbarrier/api/json_output.h"
 #include "pkbarrier/api/problem.h"
 #include "pkbarrier/api/version.h"
@@ -9,6 +10,14 @@ namespace pkbarrier::server {
 namespace {
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+// The cost model's prediction of `analysis`'s result bytes (at least 1 kB: a document's
+// envelope), what the cache reserves for it while it is in flight.
+std::size_t PredictedResultBytes(const api::ResolvedAnalysis& analysis) {
+  const double bytes = api::EstimateCost(analysis).output.value;
+  if (!(bytes > 1e3)) return 1000;
+  return bytes >= 1e15 ? std::size_t{1000000000000000} : static_cast<std::size_t>(bytes);
+}
 
 }  // namespace
 
@@ -62,6 +71,18 @@ void AnalysisService::ForgetLocked(const std::vector<std::shared_ptr<Operation>>
   for (const auto& op : created) store_->Erase(op->id());
 }
 
+bool AnalysisService::RoomForResultsLocked(std::size_t predicted, ResultRoom* room) const {
+  const std::size_t held = cache_->HeldBytes();
+  if (held + reserved_bytes_ == 0 || held + reserved_bytes_ + predicted <= options_.cache_bytes) return true;
+  if (room != nullptr) *room = {held, reserved_bytes_, predicted, options_.cache_bytes};
+  return false;
+}
+
+void AnalysisService::ReserveLocked(const Computation& computation, std::size_t predicted) {
+  reserved_[computation.id()] = predicted;
+  reserved_bytes_ += predicted;
+}
+
 SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::string& request_id) {
   SubmitOutcome out;
   out.hash = analysis->hash();
@@ -71,8 +92,10 @@ SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::strin
   }
   if ((out.cached = cache_->Get(out.hash))) {
     out.kind = SubmitOutcome::Kind::kCached;
+    cache_->Read(out.hash);  // the answer carries the result: its first read
     return out;
   }
+  const std::size_t predicted = PredictedResultBytes(*analysis);
   std::lock_guard<std::mutex> lock(mu_);
   bool joined = false;
   auto op = NewOperationLocked(analysis, request_id, &joined);
@@ -86,11 +109,17 @@ SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::strin
                               .dump());
     return out;
   }
+  if (!RoomForResultsLocked(predicted, &out.room)) {
+    ForgetLocked({op});
+    out.kind = SubmitOutcome::Kind::kResultsUnfetched;
+    return out;
+  }
   if (!queue_->TryPush({computation->id()})) {
     ForgetLocked({op});
     out.kind = draining_ ? SubmitOutcome::Kind::kDraining : SubmitOutcome::Kind::kQueueFull;
     return out;
   }
+  ReserveLocked(*computation, predicted);
   computations_[computation->id()] = computation;
   inflight_[out.hash] = computation;
   out.kind = SubmitOutcome::Kind::kQueued;
@@ -102,7 +131,8 @@ SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::strin
 }
 
 std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<Analysis>& requests,
-                                                    const std::string& request_id, SubmitOutcome::Kind* refused) {
+                                                    const std::string& request_id, SubmitOutcome::Kind* refused,
+                                                    ResultRoom* room) {
   if (draining_) {
     *refused = SubmitOutcome::Kind::kDraining;
     return nullptr;
@@ -110,11 +140,17 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<Analysis>&
   auto batch = std::make_shared<Batch>();
   batch->id = NewResourceId();
   batch->create_time = WallClock::now();
+  std::vector<std::size_t> predicted(requests.size());  // computed here, outside the lock
+  for (std::size_t i = 0; i < requests.size(); ++i) {
+    if (!cache_->Peek(requests[i]->hash())) predicted[i] = PredictedResultBytes(*requests[i]);
+  }
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<std::shared_ptr<Operation>> created;
   std::vector<std::shared_ptr<Computation>> started;  // new computations, to queue
-  std::size_t joins = 0;
-  for (const Analysis& request : requests) {
+  std::vector<std::size_t> started_bytes;             // their predicted results
+  std::size_t joins = 0, new_bytes = 0;
+  for (std::size_t i = 0; i < requests.size(); ++i) {
+    const Analysis& request = requests[i];
     BatchItem item;
     item.hash = request->hash();
     if (auto cached = cache_->Get(item.hash)) {
@@ -130,23 +166,35 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<Analysis>&
     } else {
       // Later items of the same hash join it (inflight_ is rolled back if queueing fails).
       started.push_back(item.op->computation());
+      started_bytes.push_back(predicted[i] > 0 ? predicted[i] : PredictedResultBytes(*request));
+      new_bytes += started_bytes.back();
       inflight_[item.hash] = item.op->computation();
     }
     batch->items.push_back(std::move(item));
   }
   std::vector<std::string> ids;
   for (const auto& c : started) ids.push_back(c->id());
-  if (!ids.empty() && !queue_->TryPush(ids)) {
+  ResultRoom no_room;
+  const bool room_for_results = ids.empty() || RoomForResultsLocked(new_bytes, &no_room);
+  if (!room_for_results || (!ids.empty() && !queue_->TryPush(ids))) {
     ForgetLocked(created);
     for (const auto& c : started) {
       auto it = inflight_.find(c->result_hash());
       if (it != inflight_.end() && it->second == c) inflight_.erase(it);
     }
     for (const auto& op : created) op->Cancel();  // detach the joins from the computations in flight
-    *refused = draining_ ? SubmitOutcome::Kind::kDraining : SubmitOutcome::Kind::kQueueFull;
+    if (!room_for_results) {
+      *refused = SubmitOutcome::Kind::kResultsUnfetched;
+      if (room != nullptr) *room = no_room;
+    } else {
+      *refused = draining_ ? SubmitOutcome::Kind::kDraining : SubmitOutcome::Kind::kQueueFull;
+    }
     return nullptr;
   }
-  for (const auto& c : started) computations_[c->id()] = c;
+  for (std::size_t i = 0; i < started.size(); ++i) {
+    computations_[started[i]->id()] = started[i];
+    ReserveLocked(*started[i], started_bytes[i]);
+  }
   for (std::size_t i = 0; i < joins; ++i) metrics_->CountSingleFlightJoin();
   batch->sequence = ++sequence_;
   batches_[batch->id] = batch;
@@ -259,6 +307,10 @@ void AnalysisService::Finished(const std::shared_ptr<Computation>& op) {
   if (it != inflight_.end() && it->second == op) inflight_.erase(it);
   running_.erase(op);
   computations_.erase(op->id());
+  if (auto r = reserved_.find(op->id()); r != reserved_.end()) {
+    reserved_bytes_ -= r->second;
+    reserved_.erase(r);
+  }
 }
 
 void AnalysisService::CacheIntermediate(const api::ResolvedAnalysis& analysis,
@@ -345,7 +397,10 @@ void AnalysisService::RunOne(const std::shared_ptr<Computation>& op) {
       cached->status = result.status;
       cached->message = std::move(result.message);
       if (dependencies.empty()) cached->intermediates = produced;  // its own (endpoints, dispersal, capture_region)
-      cache_->Put(op->result_hash(), cached);
+      // Held for its first reader until the operation's time to live ends (result_cache.h).
+      cache_->PutHeld(op->result_hash(), cached,
+                      Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                         std::chrono::duration<double>(options_.operation_ttl_s)));
       if (!cache_->Peek(op->result_hash())) {
         log.warn(nlohmann::json{{"event", "result_not_cached"}, {"operation", op->id()}, {"bytes", cached->Bytes()},
                                 {"request_id", op->request_id()}}
@@ -430,6 +485,9 @@ void RegisterServiceMetrics(Metrics* metrics, const AnalysisService& service) {
                       [svc] { return static_cast<double>(svc->cache().Misses()); });
   metrics->AddGauge("pkbarrier_cache_bytes", "Bytes held by the result cache (documents and core objects).",
                     [svc] { return static_cast<double>(svc->cache().Bytes()); });
+  metrics->AddGauge("pkbarrier_cache_held_bytes",
+                    "Bytes of finished results held in the cache for their first reader (not yet fetched).",
+                    [svc] { return static_cast<double>(svc->cache().HeldBytes()); });
 }
 
 }  // namespace pkbarrier::server

@@ -60,9 +60,12 @@ struct ServiceOptions {
 
 struct SubmitOutcome {
   // kJoined: a new operation attached to the computation of an identical request.
-  enum class Kind { kCached, kQueued, kJoined, kQueueFull, kDraining };
+  // kResultsUnfetched: finished results that no client has read yet, with the predicted
+  // results in flight, leave the cache no room for this one (`room` says how much).
+  enum class Kind { kCached, kQueued, kJoined, kQueueFull, kDraining, kResultsUnfetched };
   Kind kind = Kind::kQueued;
   std::string hash;
+  ResultRoom room;  // kResultsUnfetched
   std::shared_ptr<const CachedResult> cached;  // kCached (for the answer only)
   std::shared_ptr<Operation> op;               // kQueued, kJoined
 };
@@ -89,11 +92,22 @@ class AnalysisService {
   AnalysisService& operator=(const AnalysisService&) = delete;
 
   // Cache hit → kCached; an identical request in flight → kJoined (a new operation on
-  // the same computation); else a new queued operation, or kQueueFull / kDraining.
+  // the same computation); else a new queued operation, or kQueueFull / kDraining /
+  // kResultsUnfetched.
+  //
+  // Admission of a new computation (the backpressure that keeps every accepted result
+  // until its first read, result_cache.h): the results held for their first reader, the
+  // predicted results of the computations in flight (api::EstimateCost's output, reserved
+  // from queueing to the end of the run) and this one's must fit in the cache's bound;
+  // otherwise kResultsUnfetched. When nothing is held or reserved a computation is always
+  // admitted (a result larger than the whole cache is then computed and not kept, as
+  // before). The cache can pass its bound by the prediction error of the results in flight
+  // (their real size against the cost model's; bench/RESULTS.md).
   SubmitOutcome Submit(const Analysis& analysis, const std::string& request_id);
-  // All items or none (kQueueFull / kDraining in `*refused`); returns the batch.
+  // All items or none (kQueueFull / kDraining / kResultsUnfetched in `*refused`, with
+  // `*room` for the last); returns the batch.
   std::shared_ptr<Batch> SubmitBatch(const std::vector<Analysis>& analyses, const std::string& request_id,
-                                     SubmitOutcome::Kind* refused);
+                                     SubmitOutcome::Kind* refused, ResultRoom* room = nullptr);
 
   std::shared_ptr<Operation> GetOperation(const std::string& id) const;
   std::vector<std::shared_ptr<Operation>> ListOperations(std::uint64_t after, std::size_t limit) const;
@@ -133,6 +147,11 @@ class AnalysisService {
   void Finished(const std::shared_ptr<Computation>& op);
   // Undoes NewOperationLocked for operations whose computations could not be queued.
   void ForgetLocked(const std::vector<std::shared_ptr<Operation>>& created);
+  // Whether `predicted` more result bytes fit beside the held and reserved ones (see
+  // Submit); fills *room when they do not.
+  bool RoomForResultsLocked(std::size_t predicted, ResultRoom* room) const;
+  // Reserves a queued computation's predicted result bytes until Finished().
+  void ReserveLocked(const Computation& computation, std::size_t predicted);
 
   ServiceOptions options_;
   std::function<api::AnalysisResult(const api::ResolvedAnalysis&, const RunContext&, const api::AnalysisIntermediates&,
@@ -143,12 +162,14 @@ class AnalysisService {
   std::unique_ptr<OperationStore> store_;
   std::unique_ptr<ResultCache> cache_;
 
-  mutable std::mutex mu_;  // computations_, inflight_, running_, batches_, sequence_
+  mutable std::mutex mu_;  // computations_, inflight_, running_, batches_, reserved_, sequence_
   // Computations not finished (queued or running), by id: the queue's jobs.
   std::unordered_map<std::string, std::shared_ptr<Computation>> computations_;
   std::unordered_map<std::string, std::shared_ptr<Computation>> inflight_;  // hash → the joinable one
   std::set<std::shared_ptr<Computation>> running_;
   std::map<std::string, std::shared_ptr<Batch>> batches_;
+  std::unordered_map<std::string, std::size_t> reserved_;  // computation id → its predicted result bytes
+  std::size_t reserved_bytes_ = 0;                         // their sum
   std::uint64_t sequence_ = 0;
 
   std::atomic<bool> draining_{false};

@@ -11,9 +11,10 @@
 // A succeeded computation keeps its result's typed status, never the result: the result
 // lives in the cache alone (result_cache.h), under the operation's result_hash, so that
 // an evicted result is freed (routes/operation_json.h says what a reader then sees). The
-// cache keeps a result no client has read yet until every result that has been read is
-// gone (ResultCache::PutUnread), so a result is lost only when the unread ones alone pass
-// the cache's byte bound (--cache-bytes).
+// cache holds a result for its first reader (ResultCache::PutHeld) until the operation's
+// time to live ends, and admission refuses new work (429 results-unfetched) while held
+// results fill the cache's byte bound (--cache-bytes): an accepted operation does not lose
+// its result before a client has read it.
 // A result whose status is not "ok" (no_solution, out_of_domain, solver_failure) is a
 // result: the numerics answered, the document says why; only bugs, deadlines and
 // cancellation are errors.

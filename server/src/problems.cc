@@ -28,6 +28,23 @@ Problem Draining() {
   return RetryAfter(Document(503, "draining", "Service Unavailable", "the service is shutting down"), "5");
 }
 
+Problem ResultsUnfetched(const ResultRoom& room) {
+  auto mb = [](std::size_t bytes) { return api::FigureText(static_cast<double>(bytes) / 1e6) + " MB"; };
+  nlohmann::json document = Document(
+      429, "results-unfetched", "Too Many Requests",
+      "finished results that no client has fetched yet (" + mb(room.held_bytes) +
+          ") and the predicted results of the operations in flight (" + mb(room.reserved_bytes) +
+          ") leave no room for this request's predicted " + mb(room.predicted_bytes) + " in the result cache of " +
+          mb(room.cache_bytes) +
+          " (--cache-bytes): a result is kept until its first read, so fetch the finished operations' results "
+          "(GET /v1/operations/{id} or /v1/results/{hash}) or retry later");
+  document["held_bytes"] = room.held_bytes;
+  document["reserved_bytes"] = room.reserved_bytes;
+  document["predicted_bytes"] = room.predicted_bytes;
+  document["cache_bytes"] = room.cache_bytes;
+  return RetryAfter(std::move(document), "5");
+}
+
 Problem QueueFull() {
   return RetryAfter(Document(429, "queue-full", "Too Many Requests", "the work queue is full; retry later"), "1");
 }

@@ -21,6 +21,7 @@
 #include "pkbarrier/api/cost.h"
 #include "pkbarrier/api/validation.h"
 #include "request_head.h"
+#include "result_cache.h"
 
 namespace pkbarrier::server {
 
@@ -42,6 +43,9 @@ namespace problems {
 
 // 503 draining + Retry-After 5: the service is shutting down and refuses new work.
 Problem Draining();
+// 429 results-unfetched + Retry-After 5: finished results that no client has fetched yet
+// fill the result cache (AnalysisService::Submit's admission); the figures of `room`.
+Problem ResultsUnfetched(const ResultRoom& room);
 // 429 queue-full + Retry-After 1: no room in the work queue for one analysis.
 Problem QueueFull();
 // 429 queue-full + Retry-After 1: no room for all of a batch's new items at once.

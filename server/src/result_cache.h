@@ -1,9 +1,17 @@
 // Results by content hash (SHA-256 of the canonical request + schema + code version).
 // A small interface so a later step can persist it. Implementations are thread-safe;
 // entries are immutable and shared (a reader keeps its copy alive after eviction).
+//
+// A result an operation produced is held for its first reader (PutHeld): it is not evicted
+// before a client reads it (Read) or its hold lapses (the operation's time to live), so an
+// accepted operation never loses its result to the cache while its client is on its way.
+// Held results count against the byte bound but are never evicted for it; what keeps them
+// within it is admission (AnalysisService::Submit refuses new work, 429, while held results
+// and the predicted results of the operations in flight would pass it).
 #ifndef PKBARRIER_SERVER_RESULT_CACHE_H_
 #define PKBARRIER_SERVER_RESULT_CACHE_H_
 
+#include <chrono>
 #include <cstddef>
 #include <list>
 #include <memory>
@@ -30,6 +38,15 @@ struct CachedResult {
   std::size_t Bytes() const;
 };
 
+// The room a submission's result would need in the cache, when there is none
+// (AnalysisService::Submit's refusal, the 429 results-unfetched problem): bytes.
+struct ResultRoom {
+  std::size_t held_bytes = 0;       // finished results that no client has read yet
+  std::size_t reserved_bytes = 0;   // the predicted results of the computations in flight
+  std::size_t predicted_bytes = 0;  // this submission's predicted result(s)
+  std::size_t cache_bytes = 0;      // the cache's bound (--cache-bytes)
+};
+
 class ResultCache {
  public:
   virtual ~ResultCache() = default;
@@ -41,33 +58,63 @@ class ResultCache {
   // result that is read stays cached, but is not counted as a hit or a miss (those count
   // submissions and dependencies).
   virtual std::shared_ptr<const CachedResult> Read(const std::string& hash) = 0;
+  // Put for reuse only (the intermediates a later analysis may take): evictable at once.
   virtual void Put(const std::string& hash, std::shared_ptr<const CachedResult> result) = 0;
+  // Put held for its first reader until `hold_until` (see above). A result larger than the
+  // whole bound is not kept, held or not.
+  virtual void PutHeld(const std::string& hash, std::shared_ptr<const CachedResult> result,
+                       std::chrono::steady_clock::time_point hold_until) = 0;
+  // All the bytes kept (held or not), and those of the held results whose hold has not
+  // lapsed.
   virtual std::size_t Bytes() const = 0;
+  virtual std::size_t HeldBytes() const = 0;
   virtual std::size_t Entries() const = 0;
   virtual std::size_t Hits() const = 0;
   virtual std::size_t Misses() const = 0;
 };
 
-// LRU bounded by the bytes of the result bodies (a body larger than the budget is not kept).
+// LRU bounded by the bytes of the entries (CachedResult::Bytes; an entry larger than the
+// bound is not kept), with the held results outside the LRU order until their first read
+// or the end of their hold.
 class LruResultCache : public ResultCache {
  public:
+  using TimePoint = std::chrono::steady_clock::time_point;
   explicit LruResultCache(std::size_t max_bytes) : max_bytes_(max_bytes) {}
   std::shared_ptr<const CachedResult> Get(const std::string& hash) override;
   std::shared_ptr<const CachedResult> Peek(const std::string& hash) const override;
   std::shared_ptr<const CachedResult> Read(const std::string& hash) override;
   void Put(const std::string& hash, std::shared_ptr<const CachedResult> result) override;
+  void PutHeld(const std::string& hash, std::shared_ptr<const CachedResult> result, TimePoint hold_until) override;
   std::size_t Bytes() const override;
+  std::size_t HeldBytes() const override;
   std::size_t Entries() const override;
   std::size_t Hits() const override;
   std::size_t Misses() const override;
 
  private:
   using Entry = std::pair<std::string, std::shared_ptr<const CachedResult>>;
+  struct Held {
+    std::shared_ptr<const CachedResult> result;
+    TimePoint until;
+  };
+  // The entry of `hash` (held or in the LRU), or nullptr; a hit moves an LRU entry to the
+  // front when `touch`.
+  std::shared_ptr<const CachedResult> FindLocked(const std::string& hash, bool touch) const;
+  void EraseLocked(const std::string& hash);
+  // Moves the held entries whose hold ended before `now` into the LRU, as its oldest.
+  void LapseHoldsLocked(TimePoint now) const;
+  // Evicts the oldest LRU entries (never `keep`) until `incoming` more bytes fit.
+  void EvictLocked(std::size_t incoming, const std::string& keep) const;
+  void Insert(const std::string& hash, std::shared_ptr<const CachedResult> result, const TimePoint* hold_until);
+
   const std::size_t max_bytes_;
+  // The lapse of a hold and the eviction it allows happen on any call, const ones too.
   mutable std::mutex mu_;
-  std::list<Entry> lru_;  // front: most recent
-  std::unordered_map<std::string, std::list<Entry>::iterator> index_;
-  std::size_t bytes_ = 0, hits_ = 0, misses_ = 0;
+  mutable std::list<Entry> lru_;  // front: most recent
+  mutable std::unordered_map<std::string, std::list<Entry>::iterator> index_;
+  mutable std::unordered_map<std::string, Held> held_;
+  mutable std::size_t bytes_ = 0, held_bytes_ = 0;
+  std::size_t hits_ = 0, misses_ = 0;
 };
 
 }  // namespace pkbarrier::server

@@ -119,6 +119,65 @@ TEST(Operations, AnOperationWhoseResultWasEvictedSaysSo) {
   ExpectProblem(PostJson(c, "/v1/analyses", Endpoints(7), {{"Prefer", "wait=20"}}), 410);
 }
 
+// Backpressure instead of loss (issue 12): a finished result is held for its first reader,
+// and while results nobody has fetched fill the cache new work is refused with 429
+// results-unfetched (Retry-After), so no accepted operation loses its result before it is
+// read. Fetching them makes room again.
+TEST(Operations, UnfetchedResultsRefuseNewWorkInsteadOfBeingEvicted) {
+  ServerConfig config;
+  config.cache_bytes = 100000;  // a few endpoints results (each ~10-30 kB with its end-point set)
+  TestServer s(config);
+  auto c = s.Client();
+  auto wait_done = [&](const std::string& location) {  // without reading the result
+    const auto op = s.service().GetOperation(location.substr(location.rfind('/') + 1));
+    ASSERT_TRUE(op);
+    for (int i = 0; i < 2000 && !op->Snapshot().done(); ++i) std::this_thread::sleep_for(5ms);
+    ASSERT_TRUE(op->Snapshot().done());
+  };
+  std::vector<std::string> accepted;
+  std::optional<httplib::Result> refused;
+  for (int i = 0; i < 200 && !refused; ++i) {
+    auto r = PostJson(c, "/v1/analyses", Endpoints(10 + i));
+    ASSERT_TRUE(r);
+    if (r->status == 429) {
+      refused.emplace(std::move(r));
+      break;
+    }
+    ASSERT_EQ(r->status, 202) << r->body;
+    // An operation done by the time of the 202 carries its result in it: that was its read.
+    if (!json::parse(r->body).contains("response")) accepted.push_back(r->get_header_value("Location"));
+    wait_done(r->get_header_value("Location"));
+  }
+  ASSERT_TRUE(refused) << "200 unread results never filled a 100 kB cache";
+  ASSERT_GE(accepted.size(), 1u);
+  ExpectProblem(*refused, 429);
+  EXPECT_EQ((*refused)->get_header_value("Retry-After"), "5");
+  const json problem = json::parse((*refused)->body);
+  EXPECT_EQ(problem["type"], "https://pkbarrier.dev/problems/results-unfetched");
+  EXPECT_GT(problem["held_bytes"].get<double>(), 0.0);
+  EXPECT_GT(problem["held_bytes"].get<double>() + problem["reserved_bytes"].get<double>() +
+                problem["predicted_bytes"].get<double>(),
+            problem["cache_bytes"].get<double>());
+  EXPECT_EQ(problem["cache_bytes"], 100000);
+  // A batch is refused the same way, whole.
+  const json batch = {{"items", {json::parse(Endpoints(500)), json::parse(Endpoints(501))}}};
+  auto b = PostJson(c, "/v1/batches", batch.dump());
+  ExpectProblem(b, 429);
+  EXPECT_EQ(json::parse(b->body)["type"], "https://pkbarrier.dev/problems/results-unfetched");
+  // Every accepted operation whose result was not read yet still has it: none was evicted
+  // before its first read.
+  for (const std::string& location : accepted) {
+    const json op = Get(c, location);
+    EXPECT_EQ(op["metadata"]["state"], "succeeded") << location;
+    EXPECT_TRUE(op.contains("response")) << location << ": " << op.value("error", json()).dump();
+  }
+  // Read, they make room: the refused request is accepted now.
+  EXPECT_EQ(s.service().cache().HeldBytes(), 0u);
+  auto again = PostJson(c, "/v1/analyses", Endpoints(5), {{"Prefer", "wait=20"}});
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->status, 200) << again->body;
+}
+
 TEST(Operations, ListsCarryNoResults) {
   TestServer s;
   auto c = s.Client();

@@ -82,6 +82,45 @@ TEST(LruResultCache, EvictsLeastRecentlyUsedByBytes) {
   EXPECT_EQ(cache.Misses(), 1u);
 }
 
+// A result held for its first reader (PutHeld) is never evicted to make room; its first
+// Read makes it an ordinary entry, and a lapsed hold makes it the oldest one.
+TEST(LruResultCache, AHeldResultStaysUntilItsFirstReadOrTheEndOfItsHold) {
+  LruResultCache cache(10);
+  auto entry = [](std::string body) { return std::make_shared<CachedResult>(CachedResult{std::move(body), Status::kOk, "", {}}); };
+  const auto later = std::chrono::steady_clock::now() + std::chrono::hours(1);
+  cache.PutHeld("a", entry("aaaa"), later);
+  cache.PutHeld("b", entry("bbbb"), later);
+  EXPECT_EQ(cache.HeldBytes(), 8u);
+  cache.Put("c", entry("cccc"));  // evictable: no room beside the held ones, not kept
+  EXPECT_FALSE(cache.Peek("c"));
+  cache.PutHeld("d", entry("dddd"), later);  // held: kept, the bound passed by 2 bytes
+  EXPECT_EQ(cache.Bytes(), 12u);
+  EXPECT_EQ(cache.HeldBytes(), 12u);
+  ASSERT_TRUE(cache.Get("a"));  // a submission's hit is not a read: still held
+  EXPECT_EQ(cache.HeldBytes(), 12u);
+  ASSERT_TRUE(cache.Read("a"));  // its first read: evictable, but the most recent
+  EXPECT_EQ(cache.HeldBytes(), 8u);
+  EXPECT_EQ(cache.Bytes(), 12u) << "nothing else is evictable, so a stays";
+  ASSERT_TRUE(cache.Read("b"));  // now a, the older read one, goes for the bound
+  EXPECT_FALSE(cache.Peek("a"));
+  EXPECT_TRUE(cache.Peek("b"));
+  EXPECT_TRUE(cache.Peek("d"));
+  EXPECT_EQ(cache.Bytes(), 8u);
+  EXPECT_EQ(cache.HeldBytes(), 4u);
+  // A hold that has lapsed: an ordinary entry, the oldest, evicted first.
+  cache.PutHeld("e", entry("ee"), std::chrono::steady_clock::now() - std::chrono::seconds(1));
+  EXPECT_EQ(cache.HeldBytes(), 4u);
+  cache.Put("f", entry("ffff"));
+  EXPECT_FALSE(cache.Peek("e"));
+  EXPECT_FALSE(cache.Peek("b")) << "the read one goes before a held one";
+  EXPECT_TRUE(cache.Peek("d"));
+  EXPECT_TRUE(cache.Peek("f"));
+  // Larger than the whole bound: not kept, held or not.
+  cache.PutHeld("big", entry(std::string(11, 'x')), later);
+  EXPECT_FALSE(cache.Peek("big"));
+  EXPECT_EQ(cache.Entries(), 2u);
+}
+
 // The one route table drives httplib's patterns, the Allow header and the route labels:
 // they agree for every route, and each path matches one route only.
 TEST(RouteTable, PatternsTemplatesAndAllowAgree) {

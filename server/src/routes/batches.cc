@@ -58,9 +58,12 @@ void PostBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Re
     return;
   }
   SubmitOutcome::Kind refused = SubmitOutcome::Kind::kQueued;
-  auto batch = ctx.service().SubmitBatch(requests.value(), res.get_header_value("X-Request-Id"), &refused);
+  ResultRoom room;
+  auto batch = ctx.service().SubmitBatch(requests.value(), res.get_header_value("X-Request-Id"), &refused, &room);
   if (!batch) {
-    SendProblem(res, refused == SubmitOutcome::Kind::kDraining ? problems::Draining() : problems::QueueFullForBatch());
+    SendProblem(res, refused == SubmitOutcome::Kind::kDraining           ? problems::Draining()
+                     : refused == SubmitOutcome::Kind::kResultsUnfetched ? problems::ResultsUnfetched(room)
+                                                                          : problems::QueueFullForBatch());
     return;
   }
   res.status = 202;

@@ -4,10 +4,11 @@
 //                 "result_hash", "result_status" (when succeeded), "request_id"},
 //    when done, exactly one of "error" (its RFC 9457 problem, problems::OperationProblem)
 //    and "response" (the result document)}.
-// The result is read from the cache (operations hold only its hash): a succeeded
-// operation whose result the cache no longer holds has, instead of "response", the
-// problem problems::ResultEvicted as its "error" (state "succeeded"; submitting the
-// request again computes it again). A page of the operation list (kOmitted) carries no
+// The result is read from the cache (operations hold only its hash; the cache holds it for
+// its first reader, result_cache.h): a succeeded operation whose result the cache no
+// longer holds — read once and evicted since, or larger than the whole cache — has,
+// instead of "response", the problem problems::ResultEvicted as its "error" (state
+// "succeeded"; submitting the request again computes it again). A page of the operation list (kOmitted) carries no
 // results: a succeeded operation there has neither "response" nor "error".
 // Pure functions of their arguments: safe from any thread.
 #ifndef PKBARRIER_SERVER_ROUTES_OPERATION_JSON_H_
