@@ -10,9 +10,13 @@ find_package(Threads REQUIRED)
 find_package(prometheus-cpp CONFIG REQUIRED)
 # CLI11 (header-only): the flags, environment variables and --help of the subcommands.
 find_package(CLI11 CONFIG REQUIRED)
+# SQLite (Debian libsqlite3-dev): the embedded durable store (issue 13, src/store/). Its
+# types stay in the .cc files, so it is linked PRIVATE.
+find_package(SQLite3 REQUIRED)
 set_package_properties(spdlog PROPERTIES TYPE REQUIRED PURPOSE "JSON logs of the service")
 set_package_properties(prometheus-cpp PROPERTIES TYPE REQUIRED PURPOSE "the metrics and their text exposition")
 set_package_properties(CLI11 PROPERTIES TYPE REQUIRED PURPOSE "command-line flags of pkbarrier")
+set_package_properties(SQLite3 PROPERTIES TYPE REQUIRED PURPOSE "the embedded durable store of operations and results")
 
 # The dashboard: web/*.{html,js,css} and Plotly.js (npm plotly.js-dist-min, pinned in
 # package-lock.json) embedded into the binary by web/embed_assets.cmake and served at / and
@@ -87,6 +91,7 @@ add_library(pkbarrier_server
   src/routes/static.cc
   src/serve_command.cc
   src/static_assets.cc
+  src/store/sqlite_database.cc
   src/response_body.cc
   ${PKB_STATIC_ASSETS_CC}
 )
@@ -96,7 +101,7 @@ target_compile_features(pkbarrier_server PUBLIC cxx_std_17)
 # spdlog appears in the public headers of the service (loggers are passed in).
 target_link_libraries(pkbarrier_server
   PUBLIC pkbarrier::api spdlog::spdlog Threads::Threads
-  PRIVATE PkgConfig::HTTPLIB prometheus-cpp::core CLI11::CLI11 pkb_warnings)
+  PRIVATE PkgConfig::HTTPLIB prometheus-cpp::core CLI11::CLI11 SQLite::SQLite3 pkb_warnings)
 
 add_executable(pkbarrier
   src/main.cc

@@ -31,6 +31,8 @@ COMPONENTS = [
      [r"server/src/(connection_reactor\.|request_head\.|request_stream\.)"]),
     ("server", "service", "AnalysisService, Operation and Computation, JobQueue, OperationStore, ResultCache, ids",
      [r"server/src/(analysis_service\.|operation\.|operation_store\.|job_queue\.|result_cache\.|resource_ids\.)"]),
+    ("server", "store", "store/: SqliteDatabase, SqliteStore (the durable store, SQLite)",
+     [r"server/src/store/(sqlite_database\.|sqlite_store\.)"]),
     ("server", "metrics", "Metrics (prometheus-cpp)", [r"server/src/metrics\."]),
     ("api", "validation", "validation: readers of the game and the kinds",
      [r"api/src/(validation\.|read_|readers\.h|capture_request\.|json_document\.)",

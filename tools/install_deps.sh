@@ -10,6 +10,8 @@
 #                                    serializer, served by our own /metrics route)
 #   libcli11-dev                     server/ (CLI11: the flags, environment variables, ranges
 #                                    and --help of `pkbarrier serve` and `pkbarrier analyze`)
+#   libsqlite3-dev                   server/ (SQLite: the embedded durable store of operations,
+#                                    results and intermediates, server/src/store/; issue 13)
 #   prometheus                       tests/server (promtool check metrics on /metrics; the
 #                                    test fails without it)
 #   libgtest-dev libgmock-dev        tests/ (GoogleTest)
@@ -33,7 +35,7 @@
 #                                    which the build embeds into the binary (the dashboard).
 set -euo pipefail
 packages=(cmake g++ make pkg-config python3 libeigen3-dev libsundials-dev nlohmann-json3-dev libssl-dev
-  libcpp-httplib-dev libspdlog-dev prometheus-cpp-dev libcli11-dev prometheus
+  libcpp-httplib-dev libspdlog-dev prometheus-cpp-dev libcli11-dev libsqlite3-dev prometheus
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev wrk curl chromium)
 missing=()
