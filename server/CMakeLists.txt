@@ -92,6 +92,7 @@ add_library(pkbarrier_server
   src/serve_command.cc
   src/static_assets.cc
   src/store/sqlite_database.cc
+  src/store/sqlite_store.cc
   src/response_body.cc
   ${PKB_STATIC_ASSETS_CC}
 )
