@@ -7,3 +7,5 @@ pkb_add_test(server_test
   SOURCES analyses_test.cc operations_test.cc cancel_test.cc batches_test.cc http_test.cc protocol_test.cc
           cache_reuse_test.cc metrics_test.cc unit_test.cc connection_unit_test.cc
   LIBS pkbarrier::server PkgConfig::HTTPLIB pkb_test_support LABELS server)
+# The SQLite durable store (server/src/store/), no HTTP: its own executable, as it forks.
+pkb_add_test(sqlite_store_test SOURCES sqlite_store_test.cc LIBS pkbarrier::server LABELS server)
