@@ -51,7 +51,8 @@ struct ClientStats {
   std::map<std::string, long> kinds;          // submissions per analysis kind
   std::vector<double> latency_ms;             // every submission
   std::map<std::string, std::vector<double>> latency_by_code;
-  std::vector<std::string> operations;        // Location of each 202
+  std::vector<std::string> operations;        // Location of each 202 without its result
+  long delivered = 0;                         // 202s done at once, their result in the body (read then)
   long joined = 0;                            // 202s naming an operation seen before by this client
   long violations = 0;                        // responses breaking the contract
   std::vector<std::string> violation_samples;
@@ -125,6 +126,8 @@ void Client(const Options& opt, int index, Clock::time_point end, ClientStats* s
         violation("202 without an operation Location");
       } else if (seen[location]++ > 0) {
         ++stats->joined;
+      } else if (nlohmann::json::parse(res->body, nullptr, false).contains("response")) {
+        ++stats->delivered;  // its first read: the cache may evict it from now on
       } else {
         stats->operations.push_back(location);
       }
@@ -301,6 +304,7 @@ int main(int argc, char** argv) {
     }
     all.operations.insert(all.operations.end(), s.operations.begin(), s.operations.end());
     all.joined += s.joined;
+    all.delivered += s.delivered;
     all.violations += s.violations;
     for (const auto& v : s.violation_samples) {
       if (all.violation_samples.size() < 10) all.violation_samples.push_back(v);
@@ -347,11 +351,12 @@ int main(int argc, char** argv) {
     std::printf("  %s (%zu): p50 %.1f  p90 %.1f  p99 %.1f  max %.1f\n", k.c_str(), v.size(), Percentile(v, 50),
                 Percentile(v, 90), Percentile(v, 99), Percentile(v, 100));
   }
-  std::printf("operations: %ld accepted (202) = %zu distinct (+%ld repeats of one client's own); "
+  std::printf("operations: %ld accepted (202) = %zu distinct + %ld done in the 202 itself (the result in its body) "
+              "(+%ld repeats of one client's own); "
               "followed for %.1f s: %ld done (%ld succeeded, %ld of them with the result evicted before it was read, "
               "%ld failed, %ld cancelled), %ld not found, %ld unfinished\n",
-              accepted_202, all.operations.size(), all.joined, settle_s, f.done, f.succeeded + f.evicted, f.evicted,
-              f.failed, f.cancelled, f.not_found, f.unfinished);
+              accepted_202, all.operations.size(), all.delivered, all.joined, settle_s, f.done, f.succeeded + f.evicted,
+              f.evicted, f.failed, f.cancelled, f.not_found, f.unfinished);
   if (opt.probe) {
     std::printf("the %dth client (GET of a cached result, a new connection each, every 200 ms): %zu reads, "
                 "%ld failed; ms: p50 %.1f  p90 %.1f  p99 %.1f  max %.1f\n",

@@ -73,8 +73,9 @@ void AnalysisService::ForgetLocked(const std::vector<std::shared_ptr<Operation>>
 
 bool AnalysisService::RoomForResultsLocked(std::size_t predicted, ResultRoom* room) const {
   const std::size_t held = cache_->HeldBytes();
-  if (held + reserved_bytes_ == 0 || held + reserved_bytes_ + predicted <= options_.cache_bytes) return true;
-  if (room != nullptr) *room = {held, reserved_bytes_, predicted, options_.cache_bytes};
+  const std::size_t limit = options_.cache_bytes / 4 * 3;
+  if (held + reserved_bytes_ == 0 || held + reserved_bytes_ + predicted <= limit) return true;
+  if (room != nullptr) *room = {held, reserved_bytes_, predicted, limit, options_.cache_bytes};
   return false;
 }
 

@@ -98,8 +98,9 @@ class AnalysisService {
   // Admission of a new computation (the backpressure that keeps every accepted result
   // until its first read, result_cache.h): the results held for their first reader, the
   // predicted results of the computations in flight (api::EstimateCost's output, reserved
-  // from queueing to the end of the run) and this one's must fit in the cache's bound;
-  // otherwise kResultsUnfetched. When nothing is held or reserved a computation is always
+  // from queueing to the end of the run) and this one's must fit in three quarters of the
+  // cache's bound, the last quarter being kept for results already read (a result that
+  // clients read again and again stays cached); otherwise kResultsUnfetched. When nothing is held or reserved a computation is always
   // admitted (a result larger than the whole cache is then computed and not kept, as
   // before). The cache can pass its bound by the prediction error of the results in flight
   // (their real size against the cost model's; bench/RESULTS.md).

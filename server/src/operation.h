@@ -13,8 +13,8 @@
 // an evicted result is freed (routes/operation_json.h says what a reader then sees). The
 // cache holds a result for its first reader (ResultCache::PutHeld) until the operation's
 // time to live ends, and admission refuses new work (429 results-unfetched) while held
-// results fill the cache's byte bound (--cache-bytes): an accepted operation does not lose
-// its result before a client has read it.
+// results fill three quarters of the cache's byte bound (--cache-bytes): an accepted
+// operation does not lose its result before a client has read it.
 // A result whose status is not "ok" (no_solution, out_of_domain, solver_failure) is a
 // result: the numerics answered, the document says why; only bugs, deadlines and
 // cancellation are errors.

@@ -34,13 +34,14 @@ Problem ResultsUnfetched(const ResultRoom& room) {
       429, "results-unfetched", "Too Many Requests",
       "finished results that no client has fetched yet (" + mb(room.held_bytes) +
           ") and the predicted results of the operations in flight (" + mb(room.reserved_bytes) +
-          ") leave no room for this request's predicted " + mb(room.predicted_bytes) + " in the result cache of " +
-          mb(room.cache_bytes) +
-          " (--cache-bytes): a result is kept until its first read, so fetch the finished operations' results "
-          "(GET /v1/operations/{id} or /v1/results/{hash}) or retry later");
+          ") leave no room for this request's predicted " + mb(room.predicted_bytes) + " in the " +
+          mb(room.held_limit_bytes) + " (three quarters of the result cache of " + mb(room.cache_bytes) +
+          ", --cache-bytes) that results not yet read may take: a result is kept until its first read, so fetch "
+          "the finished operations' results (GET /v1/operations/{id} or /v1/results/{hash}) or retry later");
   document["held_bytes"] = room.held_bytes;
   document["reserved_bytes"] = room.reserved_bytes;
   document["predicted_bytes"] = room.predicted_bytes;
+  document["held_limit_bytes"] = room.held_limit_bytes;
   document["cache_bytes"] = room.cache_bytes;
   return RetryAfter(std::move(document), "5");
 }

@@ -7,7 +7,7 @@
 // accepted operation never loses its result to the cache while its client is on its way.
 // Held results count against the byte bound but are never evicted for it; what keeps them
 // within it is admission (AnalysisService::Submit refuses new work, 429, while held results
-// and the predicted results of the operations in flight would pass it).
+// and the predicted results of the operations in flight would pass three quarters of it).
 #ifndef PKBARRIER_SERVER_RESULT_CACHE_H_
 #define PKBARRIER_SERVER_RESULT_CACHE_H_
 
@@ -44,7 +44,8 @@ struct ResultRoom {
   std::size_t held_bytes = 0;       // finished results that no client has read yet
   std::size_t reserved_bytes = 0;   // the predicted results of the computations in flight
   std::size_t predicted_bytes = 0;  // this submission's predicted result(s)
-  std::size_t cache_bytes = 0;      // the cache's bound (--cache-bytes)
+  std::size_t held_limit_bytes = 0;  // what the three together may take: 3/4 of cache_bytes
+  std::size_t cache_bytes = 0;       // the cache's bound (--cache-bytes)
 };
 
 class ResultCache {

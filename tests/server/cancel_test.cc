@@ -157,7 +157,8 @@ TEST(Operations, UnfetchedResultsRefuseNewWorkInsteadOfBeingEvicted) {
   EXPECT_GT(problem["held_bytes"].get<double>(), 0.0);
   EXPECT_GT(problem["held_bytes"].get<double>() + problem["reserved_bytes"].get<double>() +
                 problem["predicted_bytes"].get<double>(),
-            problem["cache_bytes"].get<double>());
+            problem["held_limit_bytes"].get<double>());
+  EXPECT_EQ(problem["held_limit_bytes"], 75000);  // three quarters: the rest for results already read
   EXPECT_EQ(problem["cache_bytes"], 100000);
   // A batch is refused the same way, whole.
   const json batch = {{"items", {json::parse(Endpoints(500)), json::parse(Endpoints(501))}}};
