@@ -257,7 +257,14 @@ void AnalysisService::Shutdown(Clock::duration grace) {
   std::call_once(shutdown_once_, [&] {
     BeginDrain();
     const Clock::time_point until = Clock::now() + grace;
-    while (Clock::now() < until && (queue_->Size() > 0 || busy_.load() > 0)) {
+    // Until no computation is unfinished: computations_ holds every queued or running one
+    // until its worker's Finished() (the queue's size and the busy count are not enough: a
+    // job popped but not yet marked busy is in neither).
+    auto unfinished_left = [&] {
+      std::lock_guard<std::mutex> lock(mu_);
+      return !computations_.empty();
+    };
+    while (Clock::now() < until && unfinished_left()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     queue_->Close();
