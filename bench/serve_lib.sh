@@ -3,6 +3,8 @@
 #   pkb_start_server NAME BIN LOG [serve flags...]
 # sets $port and $pid, installs an EXIT trap that stops the server (SIGTERM) unless the
 # caller already did, and exits 1 (with the server's log) if it never becomes ready.
+# A binary that has a durable store (--data-dir) gets a fresh temporary one unless the flags
+# name it (so no run reads an earlier run's operations); an older binary runs as it is.
 
 pkb_start_server() {
   local name=$1 bin=$2 log=$3
@@ -16,9 +18,15 @@ pkb_start_server() {
     if ! ss -Hltn "sport = :$p" | grep -q .; then port=$p; break; fi
   done
   [ -n "$port" ] || { echo "$name: no free port found" >&2; exit 2; }
-  "$bin" serve --host 127.0.0.1 --port "$port" "$@" 2>"$log" &
+  local data=()
+  pkb_data_dir=""
+  if [[ " $* " != *" --data-dir "* ]] && "$bin" serve --help 2>/dev/null | grep -q -- "--data-dir"; then
+    pkb_data_dir=$(mktemp -d)
+    data=(--data-dir "$pkb_data_dir")
+  fi
+  "$bin" serve --host 127.0.0.1 --port "$port" "${data[@]}" "$@" 2>"$log" &
   pid=$!
-  trap 'if kill -0 "$pid" 2>/dev/null; then kill -TERM "$pid"; wait "$pid" || true; fi; pkb_cleanup_extra' EXIT
+  trap 'if kill -0 "$pid" 2>/dev/null; then kill -TERM "$pid"; wait "$pid" || true; fi; [ -z "$pkb_data_dir" ] || rm -rf "$pkb_data_dir"; pkb_cleanup_extra' EXIT
   for _ in $(seq 100); do
     curl -sf "http://127.0.0.1:$port/readyz" >/dev/null 2>&1 && return 0
     kill -0 "$pid" 2>/dev/null || { echo "$name: server exited:" >&2; cat "$log" >&2; exit 1; }

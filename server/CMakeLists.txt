@@ -93,6 +93,8 @@ add_library(pkbarrier_server
   src/static_assets.cc
   src/store/sqlite_database.cc
   src/store/sqlite_store.cc
+  src/store/operation_journal.cc
+  src/store/durable_result_cache.cc
   src/response_body.cc
   ${PKB_STATIC_ASSETS_CC}
 )

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's first command: installs what is missing, builds, and starts the service
 # (`pkbarrier serve`) on its embedded defaults: 127.0.0.1:8080, in-process queue and
-# cache. Configure with PKB_* environment variables or flags passed to this script, e.g.
+# cache, operations and results kept in pkbarrier-data/ (SQLite) across restarts.
+# Configure with PKB_* environment variables or flags passed to this script, e.g.
 #   bash tools/run.sh --port 9000 --workers 2
 # Stop it with Ctrl-C (SIGINT) or SIGTERM: it drains and exits 0.
 set -euo pipefail

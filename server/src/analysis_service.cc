@@ -73,7 +73,7 @@ void AnalysisService::ForgetLocked(const std::vector<std::shared_ptr<Operation>>
 
 bool AnalysisService::RoomForResultsLocked(std::size_t predicted, ResultRoom* room) const {
   const std::size_t held = cache_->HeldBytes();
-  const std::size_t limit = options_.cache_bytes / 4 * 3;
+  const std::size_t limit = cache_->HeldLimitBytes();
   if (held + reserved_bytes_ == 0 || held + reserved_bytes_ + predicted <= limit) return true;
   if (room != nullptr) *room = {held, reserved_bytes_, predicted, limit, options_.cache_bytes};
   return false;
@@ -82,6 +82,71 @@ bool AnalysisService::RoomForResultsLocked(std::size_t predicted, ResultRoom* ro
 void AnalysisService::ReserveLocked(const Computation& computation, std::size_t predicted) {
   reserved_[computation.id()] = predicted;
   reserved_bytes_ += predicted;
+}
+
+bool AnalysisService::JournalAcceptedLocked(const Operation& op) {
+  if (options_.journal == nullptr) return true;
+  try {
+    options_.journal->Accepted(op);
+    return true;
+  } catch (const store::StoreError& e) {
+    options_.logger->error(nlohmann::json{{"event", "store_write_failed"}, {"operation", op.id()},
+                                          {"kind", store::StoreErrorKindToString(e.kind())}, {"error", e.what()}}
+                               .dump());
+    return false;
+  }
+}
+
+void AnalysisService::JournalForgetLocked(const std::vector<std::shared_ptr<Operation>>& created) {
+  if (options_.journal == nullptr) return;
+  for (const auto& op : created) options_.journal->Forget(*op);
+}
+
+void AnalysisService::JournalChanged(const Computation& computation) {
+  if (options_.journal == nullptr) return;
+  try {
+    options_.journal->ComputationChanged(computation);
+  } catch (const store::StoreError& e) {
+    options_.logger->error(nlohmann::json{{"event", "store_write_failed"}, {"computation", computation.id()},
+                                          {"error", e.what()}}
+                               .dump());
+  }
+}
+
+void AnalysisService::JournalChanged(const Operation& op) {
+  if (options_.journal == nullptr) return;
+  try {
+    options_.journal->OperationChanged(op);
+  } catch (const store::StoreError& e) {
+    options_.logger->error(
+        nlohmann::json{{"event", "store_write_failed"}, {"operation", op.id()}, {"error", e.what()}}.dump());
+  }
+}
+
+AnalysisService::Recovered AnalysisService::RecoverOperations() {
+  Recovered out;
+  if (options_.journal == nullptr) return out;
+  store::OperationJournal::Recovery r = options_.journal->Recover();
+  std::vector<std::string> ids;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    sequence_ = std::max(sequence_, r.max_sequence);
+    for (const auto& op : r.operations) store_->Put(op);
+    for (const auto& c : r.to_queue) {
+      computations_[c->id()] = c;
+      inflight_[c->result_hash()] = c;
+      ReserveLocked(*c, PredictedResultBytes(c->analysis()));
+      ids.push_back(c->id());
+    }
+  }
+  if (!ids.empty()) queue_->Requeue(ids);
+  out.operations = r.operations.size();
+  out.requeued = ids.size();
+  out.dropped = std::move(r.dropped);
+  options_.logger->info(nlohmann::json{{"event", "operations_recovered"}, {"operations", out.operations},
+                                       {"computations_requeued", out.requeued}, {"dropped", out.dropped}}
+                            .dump());
+  return out;
 }
 
 SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::string& request_id) {
@@ -96,11 +161,21 @@ SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::strin
     cache_->Read(out.hash);  // the answer carries the result: its first read
     return out;
   }
+  if (cache_->CannotStore()) {
+    out.kind = SubmitOutcome::Kind::kStoreUnavailable;
+    return out;
+  }
   const std::size_t predicted = PredictedResultBytes(*analysis);
   std::lock_guard<std::mutex> lock(mu_);
   bool joined = false;
   auto op = NewOperationLocked(analysis, request_id, &joined);
   const std::shared_ptr<Computation>& computation = op->computation();
+  if (!JournalAcceptedLocked(*op)) {
+    if (joined) op->Cancel();  // detach it from the computation in flight (others want it)
+    ForgetLocked({op});
+    out.kind = SubmitOutcome::Kind::kStoreUnavailable;
+    return out;
+  }
   if (joined) {
     out.kind = SubmitOutcome::Kind::kJoined;
     out.op = op;
@@ -111,11 +186,13 @@ SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::strin
     return out;
   }
   if (!RoomForResultsLocked(predicted, &out.room)) {
+    JournalForgetLocked({op});
     ForgetLocked({op});
     out.kind = SubmitOutcome::Kind::kResultsUnfetched;
     return out;
   }
   if (!queue_->TryPush({computation->id()})) {
+    JournalForgetLocked({op});
     ForgetLocked({op});
     out.kind = draining_ ? SubmitOutcome::Kind::kDraining : SubmitOutcome::Kind::kQueueFull;
     return out;
@@ -177,7 +254,14 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<Analysis>&
   for (const auto& c : started) ids.push_back(c->id());
   ResultRoom no_room;
   const bool room_for_results = ids.empty() || RoomForResultsLocked(new_bytes, &no_room);
-  if (!room_for_results || (!ids.empty() && !queue_->TryPush(ids))) {
+  std::vector<std::shared_ptr<Operation>> journaled;
+  bool stored = !cache_->CannotStore() || ids.empty();
+  for (std::size_t i = 0; stored && room_for_results && i < created.size(); ++i) {
+    stored = JournalAcceptedLocked(*created[i]);
+    if (stored) journaled.push_back(created[i]);
+  }
+  if (!room_for_results || !stored || (!ids.empty() && !queue_->TryPush(ids))) {
+    JournalForgetLocked(journaled);
     ForgetLocked(created);
     for (const auto& c : started) {
       auto it = inflight_.find(c->result_hash());
@@ -187,6 +271,8 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<Analysis>&
     if (!room_for_results) {
       *refused = SubmitOutcome::Kind::kResultsUnfetched;
       if (room != nullptr) *room = no_room;
+    } else if (!stored) {
+      *refused = SubmitOutcome::Kind::kStoreUnavailable;
     } else {
       *refused = draining_ ? SubmitOutcome::Kind::kDraining : SubmitOutcome::Kind::kQueueFull;
     }
@@ -225,6 +311,8 @@ std::shared_ptr<const CachedResult> AnalysisService::ReadResult(const std::strin
 Operation::CancelOutcome AnalysisService::CancelOperation(Operation& op, const std::string& request_id) {
   Operation::CancelOutcome out = op.Cancel();
   if (out.cancelled) {
+    JournalChanged(op);
+    if (out.computation_stopped && op.computation()->Snapshot().done()) JournalChanged(*op.computation());
     options_.logger->info(nlohmann::json{{"event", "operation_cancelled"}, {"operation", op.id()},
                                          {"computation", op.computation()->id()},
                                          {"computation_stopped", out.computation_stopped},
@@ -245,7 +333,9 @@ std::size_t AnalysisService::CancelBatch(const Batch& batch, const std::string& 
   return n;
 }
 
-bool AnalysisService::Ready() const { return !draining_ && queue_->Size() < queue_->Capacity(); }
+bool AnalysisService::Ready() const {
+  return !draining_ && queue_->Size() < queue_->Capacity() && !cache_->CannotStore();
+}
 
 void AnalysisService::BeginDrain() {
   if (!draining_.exchange(true)) {
@@ -339,6 +429,7 @@ void AnalysisService::RunOne(const std::shared_ptr<Computation>& op) {
   const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
                                     std::chrono::duration<double>(options_.deadline_s));
   if (!op->MarkRunning(deadline)) return;  // cancelled while queued
+  JournalChanged(*op);
   {
     std::lock_guard<std::mutex> lock(mu_);
     running_.insert(op);
@@ -439,6 +530,10 @@ void AnalysisService::RunOne(const std::shared_ptr<Computation>& op) {
                           {"seconds", seconds}, {"request_id", op->request_id()}}
                .dump());
   if (publish) publish();
+  // A computation the shutdown stopped stays queued/running in the store: it runs again
+  // after the restart.
+  const OperationSnapshot end = op->Snapshot();
+  if (!(end.error && end.error->reason == OperationError::Reason::kShutdown)) JournalChanged(*op);
 }
 
 void AnalysisService::WatchdogLoop() {
@@ -463,6 +558,13 @@ void AnalysisService::WatchdogLoop() {
     if (now >= next_expiry) {
       next_expiry = now + std::chrono::milliseconds(200);
       const std::size_t n = store_->Expire(ttl);
+      if (options_.journal != nullptr) {
+        try {
+          options_.journal->ExpireDoneBefore(WallClock::now() - std::chrono::duration_cast<WallClock::duration>(ttl));
+        } catch (const store::StoreError& e) {
+          options_.logger->error(nlohmann::json{{"event", "store_write_failed"}, {"error", e.what()}}.dump());
+        }
+      }
       std::lock_guard<std::mutex> l(mu_);
       for (auto it = batches_.begin(); it != batches_.end();) {
         bool all_done = true;

@@ -37,6 +37,7 @@
 #include "pkbarrier/run_context.h"
 #include "resource_ids.h"
 #include "result_cache.h"
+#include "store/operation_journal.h"
 
 namespace pkbarrier::server {
 
@@ -55,6 +56,9 @@ struct ServiceOptions {
   // problem and keeps nothing.
   api::Budget budget;
   AnalysisFunction analyze;  // empty: api::RunAnalysis
+  // The durable store's write-through (borrowed; it must outlive the service), or null:
+  // operations live in memory only (--data-dir '').
+  store::OperationJournal* journal = nullptr;
   std::shared_ptr<spdlog::logger> logger;  // required
 };
 
@@ -62,7 +66,9 @@ struct SubmitOutcome {
   // kJoined: a new operation attached to the computation of an identical request.
   // kResultsUnfetched: finished results that no client has read yet, with the predicted
   // results in flight, leave the cache no room for this one (`room` says how much).
-  enum class Kind { kCached, kQueued, kJoined, kQueueFull, kDraining, kResultsUnfetched };
+  // kStoreUnavailable: the durable store could not write the operation, or cannot keep
+  // results now (disk full, unwritable): nothing was accepted.
+  enum class Kind { kCached, kQueued, kJoined, kQueueFull, kDraining, kResultsUnfetched, kStoreUnavailable };
   Kind kind = Kind::kQueued;
   std::string hash;
   ResultRoom room;  // kResultsUnfetched
@@ -110,6 +116,16 @@ class AnalysisService {
   std::shared_ptr<Batch> SubmitBatch(const std::vector<Analysis>& analyses, const std::string& request_id,
                                      SubmitOutcome::Kind* refused, ResultRoom* room = nullptr);
 
+  // After a restart, before any submission: every operation the journal stored, done ones
+  // as they ended, queued and running ones queued again (ServiceOptions::journal; nothing
+  // without one). Throws store::StoreError when the store cannot be read.
+  struct Recovered {
+    std::size_t operations = 0;    // restored
+    std::size_t requeued = 0;      // computations queued again
+    std::vector<std::string> dropped;  // stored operations whose request this build refuses
+  };
+  Recovered RecoverOperations();
+
   std::shared_ptr<Operation> GetOperation(const std::string& id) const;
   std::vector<std::shared_ptr<Operation>> ListOperations(std::uint64_t after, std::size_t limit) const;
   std::shared_ptr<Batch> GetBatch(const std::string& id) const;
@@ -123,7 +139,8 @@ class AnalysisService {
   // Cancels every operation of `batch` that is not done; returns how many.
   std::size_t CancelBatch(const Batch& batch, const std::string& request_id);
 
-  // Readiness: false while draining or when the queue is full.
+  // Readiness: false while draining, when the queue is full, or while the durable store
+  // cannot keep results.
   bool Ready() const;
   bool draining() const { return draining_.load(); }
   // Refuse new work from now on (readiness → 503).
@@ -153,6 +170,13 @@ class AnalysisService {
   bool RoomForResultsLocked(std::size_t predicted, ResultRoom* room) const;
   // Reserves a queued computation's predicted result bytes until Finished().
   void ReserveLocked(const Computation& computation, std::size_t predicted);
+  // The journal's writes (no-ops without one). JournalAcceptedLocked: false (logged) when
+  // the store refused the row; the others log a failure and go on (the operation then
+  // runs again after a restart: at-least-once).
+  bool JournalAcceptedLocked(const Operation& op);
+  void JournalForgetLocked(const std::vector<std::shared_ptr<Operation>>& created);
+  void JournalChanged(const Computation& computation);
+  void JournalChanged(const Operation& op);
 
   ServiceOptions options_;
   std::function<api::AnalysisResult(const api::ResolvedAnalysis&, const RunContext&, const api::AnalysisIntermediates&,

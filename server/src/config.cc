@@ -46,6 +46,15 @@ void AddFlags(CLI::App& app, ServerConfig* c) {
   Flag(app, "cache-bytes", &c->cache_bytes, "BYTES", "result cache budget (result JSON and core objects)",
        "PKB_CACHE_BYTES")
       ->check(CLI::Range(std::size_t{0}, std::size_t{1} << 40));
+  Flag(app, "data-dir", &c->data_dir, "DIR",
+       "directory of the durable store (pkbarrier.db, SQLite): operations and results survive a restart; '' keeps "
+       "everything in memory",
+       "PKB_DATA_DIR");
+  Flag(app, "data-max-mb", &c->data_max_mb, "MB",
+       "bound on the result bodies kept in the data directory; read results beyond it are evicted, least recently "
+       "read first",
+       "PKB_DATA_MAX_MB")
+      ->check(CLI::Range(1.0, 1e9));
   Flag(app, "grace-s", &c->grace_s, "SECONDS",
        "on SIGTERM/SIGINT, how long running operations may take to finish before they are cancelled", "PKB_GRACE_S")
       ->check(CLI::Range(0.0, 3600.0));
@@ -148,6 +157,8 @@ nlohmann::json ServerConfig::ToJson() const {
           {"operation_ttl_s", operation_ttl_s},
           {"deadline_s", deadline_s},
           {"cache_bytes", cache_bytes},
+          {"data_dir", data_dir},
+          {"data_max_mb", data_max_mb},
           {"grace_s", grace_s},
           {"keep_alive_s", keep_alive_s},
           {"max_connections", max_connections},

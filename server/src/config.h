@@ -67,6 +67,14 @@ struct ServerConfig {
   double deadline_s = 300.0;
   // Result cache budget, bytes of result JSON (PKB_CACHE_BYTES).
   std::size_t cache_bytes = std::size_t{256} << 20;
+  // The durable store's directory (PKB_DATA_DIR): operations and results in
+  // DATA_DIR/pkbarrier.db (SQLite, WAL), kept across restarts; created when missing,
+  // relative to the working directory. Empty: everything in memory, lost on exit.
+  std::string data_dir = "pkbarrier-data";
+  // Bound on the result bodies kept there, MB (PKB_DATA_MAX_MB): read results are evicted
+  // least recently read first beyond it; results not read yet are never evicted, and new
+  // work is refused (429 results-unfetched) while they fill it.
+  double data_max_mb = 4096.0;
   // On SIGTERM/SIGINT: seconds running operations may take to finish before they are
   // cancelled (PKB_GRACE_S).
   double grace_s = 20.0;

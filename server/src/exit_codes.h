@@ -9,6 +9,7 @@ inline constexpr int kExitNotOk = 1;         // the analysis ran; status != "ok"
 inline constexpr int kExitBadInput = 2;      // unreadable, malformed or invalid request; bad usage
 inline constexpr int kExitInternalError = 3; // a bug in pkbarrier
 inline constexpr int kExitCannotListen = 4;  // serve: the address could not be bound (in use)
+inline constexpr int kExitStoreUnavailable = 5;  // serve: the data directory cannot be opened or written
 
 // The exit codes as `pkbarrier help` and `pkbarrier analyze --help` describe them.
 inline constexpr char kExitCodes[] =
@@ -28,7 +29,9 @@ inline constexpr char kServeExitCodes[] =
     "  0  stopped by SIGTERM/SIGINT after draining\n"
     "  2  bad usage: an unknown flag or a value out of its range\n"
     "  4  the address could not be bound: another process listens on the port (or the\n"
-    "     address is not this host's, or the port needs privileges); the reason is on stderr\n";
+    "     address is not this host's, or the port needs privileges); the reason is on stderr\n"
+    "  5  the data directory (--data-dir) cannot be created, opened or written, or its\n"
+    "     database is not pkbarrier's; the reason is on stderr\n";
 
 }  // namespace pkbarrier::cli
 

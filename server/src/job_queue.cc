@@ -12,6 +12,16 @@ bool InMemoryJobQueue::TryPush(const std::vector<std::string>& jobs) {
   return true;
 }
 
+bool InMemoryJobQueue::Requeue(const std::vector<std::string>& jobs) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (closed_) return false;
+    for (const std::string& j : jobs) jobs_.push_back(j);
+  }
+  cv_.notify_all();
+  return true;
+}
+
 std::optional<std::string> InMemoryJobQueue::Pop() {
   std::unique_lock<std::mutex> lock(mu_);
   cv_.wait(lock, [&] { return closed_ || !jobs_.empty(); });

@@ -19,6 +19,9 @@ class JobQueue {
   virtual ~JobQueue() = default;
   // All or nothing: false (nothing queued) when the jobs do not all fit, or after Close().
   virtual bool TryPush(const std::vector<std::string>& jobs) = 0;
+  // Jobs accepted before a restart (store/operation_journal.h): queued whatever the
+  // capacity, since they were accepted once. False after Close().
+  virtual bool Requeue(const std::vector<std::string>& jobs) = 0;
   // Blocks until a job is available (FIFO) or the queue is closed and empty (nullopt).
   virtual std::optional<std::string> Pop() = 0;
   // Wakes every Pop(); later TryPush() fail. Queued jobs are still handed out.
@@ -32,6 +35,7 @@ class InMemoryJobQueue : public JobQueue {
  public:
   explicit InMemoryJobQueue(std::size_t capacity) : capacity_(capacity) {}
   bool TryPush(const std::vector<std::string>& jobs) override;
+  bool Requeue(const std::vector<std::string>& jobs) override;
   std::optional<std::string> Pop() override;
   void Close() override;
   std::size_t Size() const override;

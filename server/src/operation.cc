@@ -26,6 +26,17 @@ Computation::Computation(std::string id, std::shared_ptr<const api::ResolvedAnal
   s_.create_time = WallClock::now();
 }
 
+Computation::Computation(std::string id, std::shared_ptr<const api::ResolvedAnalysis> analysis, std::string request_id,
+                         const OperationSnapshot& restored)
+    : Computation(std::move(id), std::move(analysis), std::move(request_id)) {
+  s_ = restored;
+  if (s_.done()) {
+    // Its end on the steady clock: as long ago as its wall-clock end (the time to live).
+    const auto ago = std::max(WallClock::duration::zero(), WallClock::now() - s_.end_time);
+    done_at_ = Clock::now() - std::chrono::duration_cast<Clock::duration>(ago);
+  }
+}
+
 OperationSnapshot Computation::Snapshot() const {
   std::lock_guard<std::mutex> lock(mu_);
   return s_;
@@ -131,6 +142,14 @@ Operation::Operation(std::string id, std::uint64_t sequence, std::shared_ptr<Com
       computation_(std::move(computation)),
       request_id_(std::move(request_id)),
       create_time_(WallClock::now()) {}
+
+Operation::Operation(std::string id, std::uint64_t sequence, std::shared_ptr<Computation> computation,
+                     std::string request_id, WallClock::time_point create_time)
+    : id_(std::move(id)),
+      sequence_(sequence),
+      computation_(std::move(computation)),
+      request_id_(std::move(request_id)),
+      create_time_(create_time) {}
 
 OperationSnapshot Operation::SnapshotLocked() const {
   if (own_end_) return *own_end_;

@@ -96,6 +96,11 @@ class Computation {
   // `id` names it in the logs (the id of the operation that started it); `analysis` is
   // the validated, resolved request (shared: it is immutable).
   Computation(std::string id, std::shared_ptr<const api::ResolvedAnalysis> analysis, std::string request_id);
+  // A done computation as the durable store last wrote it (store/operation_journal.h),
+  // after a restart: `restored` (done) is final, nothing runs it again; it became done
+  // when its end_time says.
+  Computation(std::string id, std::shared_ptr<const api::ResolvedAnalysis> analysis, std::string request_id,
+              const OperationSnapshot& restored);
 
   const std::string& id() const { return id_; }
   const char* kind() const { return api::AnalysisKindToString(analysis_->kind()); }
@@ -146,6 +151,10 @@ class Operation {
  public:
   // Attaches to `computation` (which must have accepted it: Computation::TryAttach).
   Operation(std::string id, std::uint64_t sequence, std::shared_ptr<Computation> computation, std::string request_id);
+  // The same, for an operation restored after a restart: its id, sequence and creation
+  // time as they were.
+  Operation(std::string id, std::uint64_t sequence, std::shared_ptr<Computation> computation, std::string request_id,
+            WallClock::time_point create_time);
 
   const std::string& id() const { return id_; }
   std::uint64_t sequence() const { return sequence_; }

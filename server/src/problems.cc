@@ -46,6 +46,14 @@ Problem ResultsUnfetched(const ResultRoom& room) {
   return RetryAfter(std::move(document), "5");
 }
 
+Problem StoreUnavailable() {
+  return RetryAfter(Document(503, "store-unavailable", "Service Unavailable",
+                             "the durable store (the data directory, --data-dir) cannot keep operations and results "
+                             "now (the disk is full or unwritable; the service's log says which); nothing was "
+                             "accepted; retry later"),
+                    "5");
+}
+
 Problem QueueFull() {
   return RetryAfter(Document(429, "queue-full", "Too Many Requests", "the work queue is full; retry later"), "1");
 }

@@ -46,6 +46,9 @@ Problem Draining();
 // 429 results-unfetched + Retry-After 5: finished results that no client has fetched yet
 // fill the result cache (AnalysisService::Submit's admission); the figures of `room`.
 Problem ResultsUnfetched(const ResultRoom& room);
+// 503 store-unavailable + Retry-After 5: the durable store (--data-dir) cannot write now
+// (disk full, unwritable, its bound reached by results not yet read); nothing was accepted.
+Problem StoreUnavailable();
 // 429 queue-full + Retry-After 1: no room in the work queue for one analysis.
 Problem QueueFull();
 // 429 queue-full + Retry-After 1: no room for all of a batch's new items at once.

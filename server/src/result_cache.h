@@ -69,6 +69,13 @@ class ResultCache {
   // lapsed.
   virtual std::size_t Bytes() const = 0;
   virtual std::size_t HeldBytes() const = 0;
+  // What held results (with the results in flight) may take before admission refuses new
+  // work: three quarters of the bound in memory, the last quarter kept for results already
+  // read (a result clients read again and again stays); the store's bound when durable.
+  virtual std::size_t HeldLimitBytes() const = 0;
+  // Whether results cannot be kept as they should now (the durable store is full or
+  // unwritable): admission then refuses new work (503 store-unavailable). In memory: never.
+  virtual bool CannotStore() const { return false; }
   virtual std::size_t Entries() const = 0;
   virtual std::size_t Hits() const = 0;
   virtual std::size_t Misses() const = 0;
@@ -88,6 +95,7 @@ class LruResultCache : public ResultCache {
   void PutHeld(const std::string& hash, std::shared_ptr<const CachedResult> result, TimePoint hold_until) override;
   std::size_t Bytes() const override;
   std::size_t HeldBytes() const override;
+  std::size_t HeldLimitBytes() const override { return max_bytes_ / 4 * 3; }
   std::size_t Entries() const override;
   std::size_t Hits() const override;
   std::size_t Misses() const override;

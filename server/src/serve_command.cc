@@ -6,6 +6,8 @@
 
 #include <atomic>
 #include <ctime>
+#include <filesystem>
+#include <memory>
 #include <iostream>
 #include <thread>
 
@@ -13,6 +15,9 @@
 #include <spdlog/spdlog.h>
 
 #include "analysis_service.h"
+#include "store/durable_result_cache.h"
+#include "store/operation_journal.h"
+#include "store/sqlite_store.h"
 #include "config.h"
 #include "exit_codes.h"
 #include "http_server.h"
@@ -80,6 +85,29 @@ int RunServeCommand(const std::vector<std::string>& args) {
                      .dump());
     config.max_connections = allowed;
   }
+  // The durable store (--data-dir): opened before anything is served, so that a directory
+  // that cannot be used is an error at startup, not a loss later.
+  std::unique_ptr<store::SqliteStore> durable;
+  std::unique_ptr<store::OperationJournal> journal;
+  if (!config.data_dir.empty()) {
+    const std::filesystem::path dir(config.data_dir);
+    const std::filesystem::path file = dir / "pkbarrier.db";
+    try {
+      std::error_code error;
+      std::filesystem::create_directories(dir, error);
+      if (error) throw std::runtime_error("cannot create the directory " + dir.string() + ": " + error.message());
+      store::SqliteStore::Options store_options;
+      store_options.max_bytes = static_cast<std::uint64_t>(config.data_max_mb * 1e6);
+      durable = std::make_unique<store::SqliteStore>(file.string(), store_options);
+      journal = std::make_unique<store::OperationJournal>(*durable);
+    } catch (const std::exception& e) {
+      logger->error(nlohmann::json{{"event", "store_open_failed"}, {"data_dir", config.data_dir}, {"error", e.what()}}
+                        .dump());
+      std::cerr << "pkbarrier serve: cannot use the data directory " << config.data_dir << ": " << e.what()
+                << "\n(choose another --data-dir, free some space, or --data-dir '' to keep everything in memory)\n";
+      return cli::kExitStoreUnavailable;
+    }
+  }
   Metrics metrics;
   ServiceOptions options;
   options.workers = config.EffectiveWorkers();
@@ -89,9 +117,23 @@ int RunServeCommand(const std::vector<std::string>& args) {
   options.cache_bytes = config.cache_bytes;
   options.budget = config.RequestBudget();
   options.logger = logger;
+  options.journal = journal.get();
+  std::unique_ptr<ResultCache> cache;
+  if (durable) {
+    cache = std::make_unique<store::DurableResultCache>(config.cache_bytes, *durable, *logger);
+  } else {
+    cache = std::make_unique<LruResultCache>(config.cache_bytes);
+  }
   AnalysisService service(options, &metrics, std::make_unique<InMemoryJobQueue>(config.queue_capacity),
-                          std::make_unique<InMemoryOperationStore>(),
-                          std::make_unique<LruResultCache>(config.cache_bytes));
+                          std::make_unique<InMemoryOperationStore>(), std::move(cache));
+  try {
+    service.RecoverOperations();
+  } catch (const std::exception& e) {
+    logger->error(nlohmann::json{{"event", "store_recovery_failed"}, {"error", e.what()}}.dump());
+    std::cerr << "pkbarrier serve: cannot read the operations back from " << config.data_dir << ": " << e.what()
+              << "\n";
+    return cli::kExitStoreUnavailable;
+  }
   RegisterServiceMetrics(&metrics, service);
   metrics.SetBuildInfo(api::kCodeVersion, api::kSchemaVersion);
 #ifdef PKB_HAVE_OPENAPI

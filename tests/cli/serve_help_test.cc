@@ -26,6 +26,7 @@ const std::map<std::string, Expected> kFlags = {
     {"queue_capacity", {"OPERATIONS", "1024"}}, {"max_body_bytes", {"BYTES", "1048576"}},
     {"operation_ttl_s", {"SECONDS", "3600"}}, {"deadline_s", {"SECONDS", "300"}},
     {"cache_bytes", {"BYTES", "268435456"}}, {"grace_s", {"SECONDS", "20"}},
+    {"data_dir", {"DIR", "pkbarrier-data"}}, {"data_max_mb", {"MB", "4096"}},
     {"keep_alive_s", {"SECONDS", "30"}},    {"log_level", {"LEVEL", "info"}},
     {"max_connections", {"CONNECTIONS", "1024"}}, {"request_timeout_s", {"SECONDS", "10"}},
     {"max_header_bytes", {"BYTES", "65536"}}, {"max_header_fields", {"FIELDS", "100"}},

@@ -14,6 +14,7 @@ import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
 import fs from 'node:fs';
+import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
@@ -28,7 +29,7 @@ const firstRenderBudgetMs = Number(process.env.PKB_E2E_FIRST_RENDER_MS || 1000);
 // Generous: the CI machine has 2 cores, shared with other builds.
 const JOB_TIMEOUT_MS = 240_000;
 
-let server, serverLog = '', base, browser, page, kinds = [];
+let server, serverLog = '', base, browser, page, kinds = [], dataDir;
 const metrics = {};
 const sseRequests = [];
 
@@ -82,7 +83,10 @@ describe('dashboard', { timeout: 900_000 }, () => {
     fs.mkdirSync(artifacts, { recursive: true });
     const port = await freePort();
     base = `http://127.0.0.1:${port}`;
-    server = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', String(port), '--log-level', 'warn'],
+    // A data directory of its own (the durable store), so that no earlier run's operations are in it.
+    dataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'pkb-e2e-'));
+    server = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', String(port), '--log-level', 'warn',
+                         '--data-dir', dataDir],
       { stdio: ['ignore', 'pipe', 'pipe'] });
     server.stdout.on('data', (d) => { serverLog += d; });
     server.stderr.on('data', (d) => { serverLog += d; });
@@ -105,7 +109,12 @@ describe('dashboard', { timeout: 900_000 }, () => {
 
   after(async () => {
     if (browser) await browser.close();
-    if (server && server.exitCode === null) server.kill('SIGTERM');
+    if (server && server.exitCode === null) {
+      const exited = new Promise((resolve) => server.once('exit', resolve));
+      server.kill('SIGTERM');
+      await exited;
+    }
+    if (dataDir) fs.rmSync(dataDir, { recursive: true, force: true });
     fs.mkdirSync(artifacts, { recursive: true });
     fs.writeFileSync(path.join(artifacts, 'metrics.json'), JSON.stringify(metrics, null, 2));
     console.log(`e2e metrics: ${JSON.stringify(metrics)}`);

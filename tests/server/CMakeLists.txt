@@ -8,4 +8,6 @@ pkb_add_test(server_test
           cache_reuse_test.cc metrics_test.cc unit_test.cc connection_unit_test.cc
   LIBS pkbarrier::server PkgConfig::HTTPLIB pkb_test_support LABELS server)
 # The SQLite durable store (server/src/store/), no HTTP: its own executable, as it forks.
-pkb_add_test(sqlite_store_test SOURCES sqlite_store_test.cc LIBS pkbarrier::server LABELS server)
+pkb_add_test(sqlite_store_test SOURCES sqlite_store_test.cc LIBS pkbarrier::server pkb_test_support LABELS server)
+# The journal and the durable result cache over a real SQLite file (no HTTP).
+pkb_add_test(durable_store_test SOURCES durable_store_test.cc LIBS pkbarrier::server pkb_test_support LABELS server)

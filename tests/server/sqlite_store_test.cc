@@ -22,6 +22,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/temp_dir.h"
+
 #include "store/sqlite_database.h"
 #include "store/sqlite_store.h"
 
@@ -35,30 +37,7 @@ constexpr int kSqliteFull = 13;
 constexpr int kSqliteNotADatabase = 26;
 constexpr std::int64_t kEpochMs = 1700000000000;  // a fixed wall-clock origin, ms since 1970
 
-// A fresh directory under /tmp; on destruction its mode is restored and it is removed.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = "/tmp/pkb_sqlite_store_XXXXXX";
-    if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = pattern;
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  ~TempDir() {
-    std::error_code ignored;
-    for (const auto& entry : fs::recursive_directory_iterator(path_, ignored)) {
-      fs::permissions(entry.path(), fs::perms::owner_all, fs::perm_options::add, ignored);
-    }
-    fs::permissions(path_, fs::perms::owner_all, fs::perm_options::add, ignored);
-    fs::remove_all(path_, ignored);
-  }
-  const std::string& path() const { return path_; }
-  std::string File(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
+using TempDir = pkbarrier::testing::TempDir;  // tests/support/temp_dir.h
 
 OperationRecord MakeOperation(std::uint64_t sequence,
                               OperationState state = OperationState::kQueued) {

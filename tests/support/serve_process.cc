@@ -5,7 +5,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -24,6 +26,12 @@ std::string NewLogPath() {
          std::to_string(counter++) + ".log";
 }
 
+std::string NewDataDir() {
+  const char* tmp = std::getenv("TMPDIR");
+  std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/pkb_data_XXXXXX";
+  return ::mkdtemp(pattern.data()) != nullptr ? pattern : std::string();
+}
+
 }  // namespace
 
 std::string ReadWholeFile(const std::string& path) {
@@ -33,7 +41,8 @@ std::string ReadWholeFile(const std::string& path) {
   return s.str();
 }
 
-ServeProcess::ServeProcess(std::string binary) : binary_(std::move(binary)), stderr_path_(NewLogPath()) {}
+ServeProcess::ServeProcess(std::string binary)
+    : binary_(std::move(binary)), stderr_path_(NewLogPath()), data_dir_(NewDataDir()) {}
 
 ServeProcess::~ServeProcess() {
   if (pid_ > 0) {
@@ -41,9 +50,16 @@ ServeProcess::~ServeProcess() {
     ::waitpid(pid_, nullptr, 0);
   }
   ::unlink(stderr_path_.c_str());
+  std::error_code ignored;
+  if (!data_dir_.empty()) std::filesystem::remove_all(data_dir_, ignored);
 }
 
-bool ServeProcess::Start(const std::vector<std::string>& args) {
+bool ServeProcess::Start(const std::vector<std::string>& given) {
+  std::vector<std::string> args = given;
+  if (!args.empty() && args[0] == "serve" && std::find(args.begin(), args.end(), "--data-dir") == args.end()) {
+    args.push_back("--data-dir");
+    args.push_back(data_dir_);
+  }
   pid_ = ::fork();
   if (pid_ < 0) return false;
   if (pid_ == 0) {

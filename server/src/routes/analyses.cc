@@ -48,6 +48,9 @@ void PostAnalysis(const RouteContext& ctx, const httplib::Request& req, httplib:
     case SubmitOutcome::Kind::kQueueFull:
       SendProblem(res, problems::QueueFull());
       return;
+    case SubmitOutcome::Kind::kStoreUnavailable:
+      SendProblem(res, problems::StoreUnavailable());
+      return;
     case SubmitOutcome::Kind::kResultsUnfetched:
       SendProblem(res, problems::ResultsUnfetched(out.room));
       return;

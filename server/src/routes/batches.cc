@@ -63,6 +63,7 @@ void PostBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Re
   if (!batch) {
     SendProblem(res, refused == SubmitOutcome::Kind::kDraining           ? problems::Draining()
                      : refused == SubmitOutcome::Kind::kResultsUnfetched ? problems::ResultsUnfetched(room)
+                     : refused == SubmitOutcome::Kind::kStoreUnavailable ? problems::StoreUnavailable()
                                                                           : problems::QueueFullForBatch());
     return;
   }

@@ -14,6 +14,8 @@ void Livez(const RouteContext&, const httplib::Request&, httplib::Response& res)
 void Readyz(const RouteContext& ctx, const httplib::Request&, httplib::Response& res) {
   if (ctx.service().draining()) {
     SendProblem(res, problems::Draining());
+  } else if (ctx.service().cache().CannotStore()) {
+    SendProblem(res, problems::StoreUnavailable());
   } else if (!ctx.service().Ready()) {
     SendProblem(res, problems::NotReadyQueueFull());
   } else {

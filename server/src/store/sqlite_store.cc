@@ -198,6 +198,27 @@ bool SqliteStore::UpdateOperation(const OperationRecord& record) {
   return db_.Changes() > 0;
 }
 
+std::size_t SqliteStore::UpdateComputation(const std::string& computation_id, const OperationRecord& progress) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement update = db_.Prepare(
+      "UPDATE operations SET state = ?2, progress = ?3, start_time_ms = ?4, end_time_ms = ?5, "
+      "result_status = ?6, error = ?7 WHERE computation_id = ?1 AND state IN (?8, ?9)");
+  update.Bind(1, std::string_view(computation_id));
+  BindOperationProgress(update, progress);
+  update.Bind(8, OperationStateToString(OperationState::kQueued))
+      .Bind(9, OperationStateToString(OperationState::kRunning));
+  update.Run();
+  return static_cast<std::size_t>(db_.Changes());
+}
+
+bool SqliteStore::EraseOperation(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement erase = db_.Prepare("DELETE FROM operations WHERE id = ?1");
+  erase.Bind(1, std::string_view(id));
+  erase.Run();
+  return db_.Changes() > 0;
+}
+
 std::optional<OperationRecord> SqliteStore::GetOperation(const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
   Statement query = db_.Prepare("SELECT " + kOperationColumns + " FROM operations WHERE id = ?1");
@@ -353,6 +374,11 @@ bool SqliteStore::MarkRead(const std::string& hash, std::int64_t now_ms) {
 std::uint64_t SqliteStore::ResultBytes() {
   std::lock_guard<std::mutex> lock(mu_);
   return counts_.results;
+}
+
+std::uint64_t SqliteStore::HeldResultBytes() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return counts_.held_results;
 }
 
 // --- intermediates ---

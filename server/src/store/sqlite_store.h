@@ -110,6 +110,13 @@ class SqliteStore {
   // Writes the mutable part of the operation `record.id` (state, progress, start and end
   // times, result_status, error_json); false when there is no such operation.
   bool UpdateOperation(const OperationRecord& record);
+  // Writes the mutable part of `progress` (as UpdateOperation) to every operation of the
+  // computation `computation_id` that is not done (queued or running): the operations that
+  // share one computation follow it, except those their clients cancelled. Returns how many.
+  std::size_t UpdateComputation(const std::string& computation_id, const OperationRecord& progress);
+  // Deletes the operation `id` (a submission refused after it was written); false when
+  // there is none.
+  bool EraseOperation(const std::string& id);
   std::optional<OperationRecord> GetOperation(const std::string& id);
   // Operations with sequence > after_sequence in sequence order, at most `limit`.
   std::vector<OperationRecord> ListOperations(std::uint64_t after_sequence, std::size_t limit);
@@ -134,6 +141,8 @@ class SqliteStore {
   // now_ms. False when there is no such result.
   bool MarkRead(const std::string& hash, std::int64_t now_ms);
   std::uint64_t ResultBytes();  // the bytes of every stored result body
+  std::uint64_t HeldResultBytes();  // the bytes of the held ones (never evicted)
+  std::uint64_t max_bytes() const { return options_.max_bytes; }
 
   // --- intermediates ---
   // Stores (or replaces) the blob under `key`, used at now_ms, and evicts what the size

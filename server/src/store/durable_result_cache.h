@@ -1,0 +1,83 @@
+// The result cache when the service has a data directory (issue 13): results in the
+// durable store (sqlite_store.h), the in-memory LRU (result_cache.h) in front of it for
+// the bodies being read. A result an operation produced is written to the store, held for
+// its first reader; the store keeps it across restarts and never evicts it before that
+// read, so the memory tier may evict it at once. After a restart a result is read back
+// from the store (its body and typed status; the core objects behind it are not stored
+// yet, so an analysis that depends on it computes them again).
+//
+// Admission (AnalysisService::Submit) compares the store's held bytes with the store's
+// bound (HeldLimitBytes). A store that cannot take a result (disk full, the held results
+// at its bound) leaves it held in memory, where it lives as long as the process, and
+// reports it (CannotStore()); the service then refuses new work with 503 for a while and
+// tries again.
+//
+// The intermediates' rendered documents (Put) stay in memory only.
+//
+// The store's recency of a result (its eviction order) is its first read's time: later
+// reads are served from memory, or from the store without a write.
+//
+// Thread-safe: the LRU and the store each have their own mutex; unread_ has its own.
+#ifndef PKBARRIER_SERVER_STORE_DURABLE_RESULT_CACHE_H_
+#define PKBARRIER_SERVER_STORE_DURABLE_RESULT_CACHE_H_
+
+#include <atomic>
+#include <cstddef>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <unordered_set>
+
+#include <spdlog/logger.h>
+
+#include "result_cache.h"
+#include "store/sqlite_store.h"
+
+namespace pkbarrier::server::store {
+
+class DurableResultCache : public ResultCache {
+ public:
+  // `memory_bytes`: the LRU's bound (--cache-bytes). Borrows `store` and `logger`.
+  DurableResultCache(std::size_t memory_bytes, SqliteStore& store, spdlog::logger& logger);
+
+  std::shared_ptr<const CachedResult> Get(const std::string& hash) override;
+  std::shared_ptr<const CachedResult> Peek(const std::string& hash) const override;
+  std::shared_ptr<const CachedResult> Read(const std::string& hash) override;
+  void Put(const std::string& hash, std::shared_ptr<const CachedResult> result) override;
+  void PutHeld(const std::string& hash, std::shared_ptr<const CachedResult> result,
+               std::chrono::steady_clock::time_point hold_until) override;
+  std::size_t Bytes() const override;  // in memory
+  // Held in the store, and held in memory because the store could not take them.
+  std::size_t HeldBytes() const override;
+  // The store's bound (unbounded: the largest size_t).
+  std::size_t HeldLimitBytes() const override;
+  std::size_t Entries() const override { return memory_.Entries(); }
+  std::size_t Hits() const override { return hits_.load(); }
+  std::size_t Misses() const override { return misses_.load(); }
+
+  // For 5 s after a result could not be stored (the Retry-After of the 503): then the
+  // next result tries the store again.
+  bool CannotStore() const override;
+
+ private:
+  // The stored result `hash` as a cache entry (put into the memory tier), or nullptr.
+  std::shared_ptr<const CachedResult> Load(const std::string& hash) const;
+
+  // Marks `hash` read in the store if it is still held there (its first read).
+  void FirstRead(const std::string& hash);
+
+  mutable LruResultCache memory_;
+  SqliteStore& store_;
+  spdlog::logger& logger_;
+  // Results held in the store that were put or loaded by this process and not read yet:
+  // only their first read writes to the store (later reads do not move its recency).
+  mutable std::mutex unread_mu_;
+  mutable std::unordered_set<std::string> unread_;
+  std::atomic<std::size_t> hits_{0}, misses_{0};
+  // When the last failed write happened (steady ns since epoch; 0: none since the last success).
+  std::atomic<std::int64_t> store_failed_at_ns_{0};
+};
+
+}  // namespace pkbarrier::server::store
+
+#endif  // PKBARRIER_SERVER_STORE_DURABLE_RESULT_CACHE_H_
