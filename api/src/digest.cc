@@ -1,6 +1,7 @@
-// SHA-256 and base64 through OpenSSL's EVP interface (digest.h).
+// SHA-256 and base64 through OpenSSL's EVP interface, CRYPTO_memcmp (digest.h).
 #include "pkbarrier/api/digest.h"
 
+#include <openssl/crypto.h>
 #include <openssl/evp.h>
 
 #include <algorithm>
@@ -40,6 +41,11 @@ std::string Base64(const unsigned char* data, std::size_t size) {
     out.append(buffer.data(), static_cast<std::size_t>(written));
   }
   return out;
+}
+
+bool ConstantTimeEquals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;  // the length of a digest is no secret
+  return a.empty() || CRYPTO_memcmp(a.data(), b.data(), a.size()) == 0;
 }
 
 }  // namespace pkbarrier::api

@@ -37,5 +37,22 @@ TEST(Base64, Rfc4648Vectors) {
   EXPECT_EQ(encoded.substr(encoded.size() - 4), "//8=");
 }
 
+// Equal, unequal (first byte, last byte), different lengths, empty; and the digests the
+// service compares (64 hex characters each).
+TEST(ConstantTimeEquals, EqualUnequalAndDifferentLengths) {
+  EXPECT_TRUE(ConstantTimeEquals("", ""));
+  EXPECT_TRUE(ConstantTimeEquals("token-0123456789", "token-0123456789"));
+  EXPECT_FALSE(ConstantTimeEquals("token-0123456789", "Token-0123456789"));
+  EXPECT_FALSE(ConstantTimeEquals("token-0123456789", "token-012345678X"));
+  EXPECT_FALSE(ConstantTimeEquals("token-0123456789", "token-012345678"));
+  EXPECT_FALSE(ConstantTimeEquals("token-012345678", "token-0123456789"));
+  EXPECT_FALSE(ConstantTimeEquals("", "x"));
+  const std::string nul_inside("ab\0cd", 5);
+  EXPECT_TRUE(ConstantTimeEquals(nul_inside, std::string("ab\0cd", 5)));
+  EXPECT_FALSE(ConstantTimeEquals(nul_inside, std::string("ab\0ce", 5)));
+  EXPECT_TRUE(ConstantTimeEquals(Sha256Hex("abc"), Sha256Hex("abc")));
+  EXPECT_FALSE(ConstantTimeEquals(Sha256Hex("abc"), Sha256Hex("abd")));
+}
+
 }  // namespace
 }  // namespace pkbarrier::api
