@@ -136,19 +136,21 @@ int Computation::wanted() const {
 }
 
 Operation::Operation(std::string id, std::uint64_t sequence, std::shared_ptr<Computation> computation,
-                     std::string request_id)
+                     std::string request_id, std::string owner)
     : id_(std::move(id)),
       sequence_(sequence),
       computation_(std::move(computation)),
       request_id_(std::move(request_id)),
+      owner_(std::move(owner)),
       create_time_(WallClock::now()) {}
 
 Operation::Operation(std::string id, std::uint64_t sequence, std::shared_ptr<Computation> computation,
-                     std::string request_id, WallClock::time_point create_time)
+                     std::string request_id, WallClock::time_point create_time, std::string owner)
     : id_(std::move(id)),
       sequence_(sequence),
       computation_(std::move(computation)),
       request_id_(std::move(request_id)),
+      owner_(std::move(owner)),
       create_time_(create_time) {}
 
 OperationSnapshot Operation::SnapshotLocked() const {

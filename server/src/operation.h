@@ -3,7 +3,7 @@
 // A Computation is one run of one resolved analysis — queued, running, then succeeded,
 // failed or cancelled — shared by every operation that asked for the same result while it
 // was in flight (single flight). An Operation is one submission's view of it: its own id,
-// creation time and request id, and its own end when its client cancels it. Cancelling an
+// creation time, request id and owner, and its own end when its client cancels it. Cancelling an
 // operation ends that operation at once; its computation stops (its cancel token fires)
 // only when no other operation attached to it still wants it. A deadline or the shutdown
 // stops the computation, and every operation attached to it ends with that error.
@@ -150,17 +150,22 @@ class Computation {
 class Operation {
  public:
   // Attaches to `computation` (which must have accepted it: Computation::TryAttach).
-  Operation(std::string id, std::uint64_t sequence, std::shared_ptr<Computation> computation, std::string request_id);
-  // The same, for an operation restored after a restart: its id, sequence and creation
-  // time as they were.
+  // `owner`: the owner id of the token that submitted it (access_tokens.h), "" without one.
   Operation(std::string id, std::uint64_t sequence, std::shared_ptr<Computation> computation, std::string request_id,
-            WallClock::time_point create_time);
+            std::string owner = {});
+  // The same, for an operation restored after a restart: its id, sequence, creation
+  // time and owner as they were.
+  Operation(std::string id, std::uint64_t sequence, std::shared_ptr<Computation> computation, std::string request_id,
+            WallClock::time_point create_time, std::string owner = {});
 
   const std::string& id() const { return id_; }
   std::uint64_t sequence() const { return sequence_; }
   const char* kind() const { return computation_->kind(); }
   const std::string& result_hash() const { return computation_->result_hash(); }
   const std::string& request_id() const { return request_id_; }
+  // Who submitted it: a token's owner id; "" when the service had no tokens then. Only
+  // that token may cancel it.
+  const std::string& owner() const { return owner_; }
   const std::shared_ptr<Computation>& computation() const { return computation_; }
 
   // The computation's state, with this operation's own creation time, or this
@@ -189,6 +194,7 @@ class Operation {
   const std::uint64_t sequence_;
   const std::shared_ptr<Computation> computation_;
   const std::string request_id_;
+  const std::string owner_;
   const WallClock::time_point create_time_;
   // Guarded by computation_->mu_: this operation's end when its client cancelled it.
   std::optional<OperationSnapshot> own_end_;

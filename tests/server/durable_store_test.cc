@@ -116,6 +116,53 @@ TEST(OperationJournal, RecoverRebuildsWhatWasWritten) {
   EXPECT_EQ(r.to_queue[0]->wanted(), 1);
 }
 
+// The submitting token's owner id (access_tokens.h) is a column of the operation's row
+// (schema step 2): written when accepted, restored with the operation.
+// Writes the queued operation `id` (numbered `sequence`, submitted by `owner`) on a
+// computation of its own.
+void AcceptOperation(OperationJournal& journal, const std::string& id, int sequence, const std::string& owner) {
+  auto computation = std::make_shared<Computation>("c" + id, Endpoints(10 + sequence), "r");
+  ASSERT_TRUE(computation->TryAttach());
+  journal.Accepted(Operation(id, static_cast<std::uint64_t>(sequence), computation, "r", owner));
+}
+
+TEST(OperationJournal, TheOwnerIsWrittenAndRestored) {
+  TempDir dir;
+  {
+    SqliteStore store(dir.File());
+    OperationJournal journal(store);
+    AcceptOperation(journal, "o1", 1, "0123456789ab");
+    AcceptOperation(journal, "o2", 2, "");
+    ASSERT_TRUE(store.GetOperation("o1"));
+    EXPECT_EQ(store.GetOperation("o1")->owner, "0123456789ab");
+  }
+  SqliteStore reopened(dir.File());
+  const OperationJournal::Recovery r = OperationJournal(reopened).Recover();
+  ASSERT_EQ(r.operations.size(), 2u);
+  EXPECT_EQ(r.operations[0]->owner(), "0123456789ab");
+  EXPECT_EQ(r.operations[1]->owner(), "");
+}
+
+// A database of schema version 1 (before owners) is migrated: its operations have no owner.
+TEST(SqliteStoreMigration, VersionOneOperationsGetAnEmptyOwner) {
+  TempDir dir;
+  {
+    SqliteStore store(dir.File());
+    OperationJournal journal(store);
+    AcceptOperation(journal, "o1", 1, "0123456789ab");
+  }
+  {
+    SqliteDatabase v1(dir.File());
+    v1.Execute("ALTER TABLE operations DROP COLUMN owner");  // the table as version 1 made it
+    v1.Execute("PRAGMA user_version=1");
+  }
+  SqliteStore migrated(dir.File());
+  EXPECT_EQ(SqliteDatabase(dir.File()).SchemaVersion(), 2);
+  const auto record = migrated.GetOperation("o1");
+  ASSERT_TRUE(record);
+  EXPECT_EQ(record->owner, "");
+}
+
 TEST(DurableResultCache, AResultOutlivesTheProcessAndItsFirstReadReleasesIt) {
   TempDir dir;
   auto logger = NullLogger();

@@ -116,6 +116,7 @@ void OperationJournal::Accepted(const Operation& op) {
   r.result_hash = op.result_hash();
   r.kind = op.kind();
   r.request_id = op.request_id();
+  r.owner = op.owner();
   r.request_json = op.computation()->analysis().canonical().dump();
   r.create_time_ms = ToMs(s.create_time);
   store_.PutOperation(r);
@@ -171,7 +172,7 @@ OperationJournal::Recovery OperationJournal::Recover() {
         computation = fresh;
       }
       out.operations.push_back(
-          std::make_shared<Operation>(r.id, r.sequence, computation, r.request_id, FromMs(r.create_time_ms)));
+          std::make_shared<Operation>(r.id, r.sequence, computation, r.request_id, FromMs(r.create_time_ms), r.owner));
     }
     if (page.size() < kPage) break;
   }

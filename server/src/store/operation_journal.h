@@ -1,6 +1,6 @@
 // The operations' write-through to the durable store, and their recovery after a restart
 // (issue 13): every accepted operation is a row of the store's operations table
-// (sqlite_store.h) from the moment it is accepted; its state is written at each of its
+// (sqlite_store.h), with its owner, from the moment it is accepted; its state is written at each of its
 // transitions (running, done; not its progress); a restart — graceful or kill -9 —
 // rebuilds every stored operation: done ones as they ended, queued and running ones
 // queued again on one fresh computation per stored computation (at-least-once: results

@@ -45,12 +45,15 @@ const std::vector<std::string> kSchemaSteps = {
     "  bytes INTEGER NOT NULL,"
     "  last_used_ms INTEGER NOT NULL);"
     "CREATE INDEX intermediates_by_use ON intermediates(last_used_ms, key);",
+    // 1 -> 2: who submitted each operation (only that token may cancel it); "" for those
+    // stored before, or without tokens.
+    "ALTER TABLE operations ADD COLUMN owner TEXT NOT NULL DEFAULT '';",
 };
 
 // The columns OperationFromRow reads, in its order.
 const std::string kOperationColumns =
     "id, sequence, computation_id, result_hash, kind, request_id, request_json, state, progress, "
-    "create_time_ms, start_time_ms, end_time_ms, result_status, error";
+    "create_time_ms, start_time_ms, end_time_ms, result_status, error, owner";
 
 constexpr OperationState kAllOperationStates[] = {
     OperationState::kQueued, OperationState::kRunning, OperationState::kSucceeded,
@@ -130,6 +133,7 @@ OperationRecord OperationFromRow(const std::string& path, const Statement& row) 
   record.end_time_ms = OptionalInt64(row, 11);
   if (!row.IsNull(12)) record.result_status = StatusFromText(path, row.ColumnText(12));
   record.error_json = OptionalText(row, 13);
+  record.owner = row.ColumnText(14);
   return record;
 }
 
@@ -173,8 +177,8 @@ void SqliteStore::PutOperation(const OperationRecord& record) {
   Statement insert = db_.Prepare(
       "INSERT INTO operations (id, state, progress, start_time_ms, end_time_ms, result_status, "
       "error, "
-      "sequence, computation_id, result_hash, kind, request_id, request_json, create_time_ms) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
+      "sequence, computation_id, result_hash, kind, request_id, request_json, create_time_ms, owner) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15)");
   insert.Bind(1, std::string_view(record.id));
   BindOperationProgress(insert, record);
   insert.Bind(8, static_cast<std::int64_t>(record.sequence))
@@ -183,7 +187,8 @@ void SqliteStore::PutOperation(const OperationRecord& record) {
       .Bind(11, std::string_view(record.kind))
       .Bind(12, std::string_view(record.request_id))
       .Bind(13, std::string_view(record.request_json))
-      .Bind(14, record.create_time_ms);
+      .Bind(14, record.create_time_ms)
+      .Bind(15, std::string_view(record.owner));
   insert.Run();
 }
 

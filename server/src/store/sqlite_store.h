@@ -3,9 +3,10 @@
 // operation and every computed result. This is the storage layer only: the service's
 // OperationStore, ResultCache and JobQueue are not yet built on it.
 //
-// Tables (schema version 1, in PRAGMA user_version):
+// Tables (schema version 2, in PRAGMA user_version; version 2 added operations.owner):
 //   operations     one row per accepted operation: its identity, its canonical request
-//                  (so that a restart can validate and queue it again) and its state
+//                  (so that a restart can validate and queue it again), its state and
+//                  its owner (the submitting token's owner id, access_tokens.h)
 //   results        result documents by content hash, with their typed status
 //   intermediates  opaque blobs by key (a result hash and a slot name): the core objects
 //                  later analyses reuse (their codec is not part of this layer)
@@ -54,6 +55,7 @@ struct OperationRecord {
   std::string result_hash;     // the content hash of its result (the results key)
   std::string kind;            // the analysis kind ("endpoints", "partition", ...)
   std::string request_id;      // the request that submitted it (for the logs)
+  std::string owner;           // the owner id of the token that submitted it; "" without one
   std::string request_json;    // the canonical request, as JSON text
   OperationState state = OperationState::kQueued;
   double progress = 0.0;  // fraction done, in [0, 1]
