@@ -50,7 +50,8 @@ AnalysisService::AnalysisService(ServiceOptions options, Metrics* metrics, std::
 AnalysisService::~AnalysisService() { Shutdown(Clock::duration::zero()); }
 
 std::shared_ptr<Operation> AnalysisService::NewOperationLocked(const Analysis& analysis,
-                                                               const std::string& request_id, bool* joined) {
+                                                               const std::string& request_id,
+                                                               const std::string& owner, bool* joined) {
   std::shared_ptr<Computation> computation;
   auto it = inflight_.find(analysis->hash());
   // A computation that is done, or being cancelled, is not joined: a new one starts.
@@ -62,7 +63,7 @@ std::shared_ptr<Operation> AnalysisService::NewOperationLocked(const Analysis& a
     computation = std::make_shared<Computation>(id, analysis, request_id);
     computation->TryAttach();
   }
-  auto op = std::make_shared<Operation>(id, ++sequence_, computation, request_id);
+  auto op = std::make_shared<Operation>(id, ++sequence_, computation, request_id, owner);
   store_->Put(op);
   return op;
 }
@@ -149,7 +150,8 @@ AnalysisService::Recovered AnalysisService::RecoverOperations() {
   return out;
 }
 
-SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::string& request_id) {
+SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::string& request_id,
+                                      const std::string& owner) {
   SubmitOutcome out;
   out.hash = analysis->hash();
   if (draining_) {
@@ -168,7 +170,7 @@ SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::strin
   const std::size_t predicted = PredictedResultBytes(*analysis);
   std::lock_guard<std::mutex> lock(mu_);
   bool joined = false;
-  auto op = NewOperationLocked(analysis, request_id, &joined);
+  auto op = NewOperationLocked(analysis, request_id, owner, &joined);
   const std::shared_ptr<Computation>& computation = op->computation();
   if (!JournalAcceptedLocked(*op)) {
     if (joined) op->Cancel();  // detach it from the computation in flight (others want it)
@@ -210,13 +212,14 @@ SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::strin
 
 std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<Analysis>& requests,
                                                     const std::string& request_id, SubmitOutcome::Kind* refused,
-                                                    ResultRoom* room) {
+                                                    ResultRoom* room, const std::string& owner) {
   if (draining_) {
     *refused = SubmitOutcome::Kind::kDraining;
     return nullptr;
   }
   auto batch = std::make_shared<Batch>();
   batch->id = NewResourceId();
+  batch->owner = owner;
   batch->create_time = WallClock::now();
   std::vector<std::size_t> predicted(requests.size());  // computed here, outside the lock
   for (std::size_t i = 0; i < requests.size(); ++i) {
@@ -237,7 +240,7 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<Analysis>&
       continue;
     }
     bool joined = false;
-    item.op = NewOperationLocked(request, request_id, &joined);
+    item.op = NewOperationLocked(request, request_id, owner, &joined);
     created.push_back(item.op);
     if (joined) {
       ++joins;

@@ -84,6 +84,7 @@ struct BatchItem {
 
 struct Batch {
   std::string id;
+  std::string owner;  // the owner id of the token that submitted it; "" without one
   std::uint64_t sequence = 0;
   WallClock::time_point create_time;
   std::vector<BatchItem> items;
@@ -110,11 +111,15 @@ class AnalysisService {
   // admitted (a result larger than the whole cache is then computed and not kept, as
   // before). The cache can pass its bound by the prediction error of the results in flight
   // (their real size against the cost model's; bench/RESULTS.md).
-  SubmitOutcome Submit(const Analysis& analysis, const std::string& request_id);
+  // `owner`: the submitting token's owner id (access_tokens.h), kept with the operation
+  // (and in the durable store); "" without tokens.
+  SubmitOutcome Submit(const Analysis& analysis, const std::string& request_id, const std::string& owner = {});
   // All items or none (kQueueFull / kDraining / kResultsUnfetched in `*refused`, with
-  // `*room` for the last); returns the batch.
+  // `*room` for the last); returns the batch. `owner` as for Submit: the batch's and its
+  // new operations'.
   std::shared_ptr<Batch> SubmitBatch(const std::vector<Analysis>& analyses, const std::string& request_id,
-                                     SubmitOutcome::Kind* refused, ResultRoom* room = nullptr);
+                                     SubmitOutcome::Kind* refused, ResultRoom* room = nullptr,
+                                     const std::string& owner = {});
 
   // After a restart, before any submission: every operation the journal stored, done ones
   // as they ended, queued and running ones queued again (ServiceOptions::journal; nothing
@@ -157,7 +162,8 @@ class AnalysisService {
  private:
   // A new operation on the in-flight computation of `analysis` (joined: true), or on a new
   // one (to be queued by the caller). Stored.
-  std::shared_ptr<Operation> NewOperationLocked(const Analysis& analysis, const std::string& request_id, bool* joined);
+  std::shared_ptr<Operation> NewOperationLocked(const Analysis& analysis, const std::string& request_id,
+                                                const std::string& owner, bool* joined);
   void CacheIntermediate(const api::ResolvedAnalysis& analysis, const api::AnalysisIntermediates& intermediates);
   void WorkerLoop();
   void RunOne(const std::shared_ptr<Computation>& op);
