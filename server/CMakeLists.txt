@@ -65,6 +65,7 @@ add_custom_command(
 set_source_files_properties(${PKB_STATIC_ASSETS_CC} PROPERTIES OBJECT_DEPENDS "${pkb_web_files};${PKB_PLOTLY_JS};${pkb_web_generated}")
 
 add_library(pkbarrier_server
+  src/access_tokens.cc
   src/analysis_service.cc
   src/config.cc
   src/connection_reactor.cc

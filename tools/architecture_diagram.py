@@ -25,6 +25,8 @@ COMPONENTS = [
     ("server", "cli", "main, analyze and serve commands",
      [r"server/src/(main\.cc|analyze_command\.|serve_command\.|exit_codes\.h|progress_line\.)"]),
     ("server", "config", "ServerConfig and its flags (CLI11)", [r"server/src/config\."]),
+    ("server", "access", "AccessTokens: bearer tokens, scopes, owner ids; the loopback rule",
+     [r"server/src/access_tokens\."]),
     ("server", "http", "HttpServer, routes/ (one route table, a handler file per resource, operation JSON), problems",
      [r"server/src/(http_server\.|routes/|problems\.|response_body\.|static_assets\.)"]),
     ("server", "connections", "ConnectionReactor: connections between requests, request framing, the request stream",

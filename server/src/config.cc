@@ -74,6 +74,14 @@ void AddFlags(CLI::App& app, ServerConfig* c) {
   Flag(app, "max-header-fields", &c->max_header_fields, "FIELDS", "most header fields in a request; 431 beyond it",
        "PKB_MAX_HEADER_FIELDS")
       ->check(CLI::Range(std::size_t{1}, std::size_t{10000}));
+  Flag(app, "tokens-file", &c->tokens_file, "PATH",
+       "bearer tokens, one `SCOPES TOKEN` a line (scopes read,submit); with them (or PKB_TOKENS, the same lines "
+       "separated by ';') every request but /livez, /readyz, OPTIONS and the dashboard needs one",
+       "PKB_TOKENS_FILE");
+  app.add_flag("--insecure", c->insecure,
+               "serve on an address other hosts may reach (not loopback) without tokens; refused otherwise")
+      ->envname("PKB_INSECURE")
+      ->capture_default_str();
   Flag(app, "log-level", &c->log_level, "LEVEL", "the log level (JSON lines on stderr)", "PKB_LOG_LEVEL")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   AddBudgetFlags(app, &c->budget, true);
@@ -165,6 +173,8 @@ nlohmann::json ServerConfig::ToJson() const {
           {"request_timeout_s", request_timeout_s},
           {"max_header_bytes", max_header_bytes},
           {"max_header_fields", max_header_fields},
+          {"tokens_file", tokens_file},
+          {"insecure", insecure},
           {"log_level", log_level},
           {"max_result_mb", budget.max_result_mb},
           {"max_memory_mb", budget.max_memory_mb},

@@ -94,6 +94,15 @@ struct ServerConfig {
   // and most header fields (PKB_MAX_HEADER_FIELDS): 431 beyond either.
   std::size_t max_header_bytes = 65536;
   std::size_t max_header_fields = 100;
+  // Bearer tokens and their scopes (PKB_TOKENS_FILE, --tokens-file; access_tokens.h has
+  // the format), with those of the environment variable PKB_TOKENS (read by the serve
+  // command, never a flag: no token on a command line). Empty, and PKB_TOKENS unset: no
+  // authentication.
+  std::string tokens_file;
+  // Serve on an address other hosts may reach (not 127.0.0.0/8, ::1, localhost) without
+  // tokens (PKB_INSECURE, --insecure): refused at startup unless this is set (logged as a
+  // warning).
+  bool insecure = false;
   // spdlog level name (PKB_LOG_LEVEL, --log-level): trace, debug, info, warn, error, off.
   std::string log_level = "info";
   // What a request and a batch may cost (--max-result-mb, ...; BudgetConfig).

@@ -27,7 +27,9 @@ inline constexpr char kExitCodes[] =
 inline constexpr char kServeExitCodes[] =
     "exit codes of serve:\n"
     "  0  stopped by SIGTERM/SIGINT after draining\n"
-    "  2  bad usage: an unknown flag or a value out of its range\n"
+    "  2  bad usage: an unknown flag or a value out of its range; a --tokens-file that cannot\n"
+    "     be read or a bad line in it or in PKB_TOKENS (the line number is on stderr); or a\n"
+    "     --host other hosts may reach without tokens or --insecure\n"
     "  4  the address could not be bound: another process listens on the port (or the\n"
     "     address is not this host's, or the port needs privileges); the reason is on stderr\n"
     "  5  the data directory (--data-dir) cannot be created, opened or written, or its\n"

@@ -20,7 +20,7 @@
 namespace pkbarrier::server {
 namespace {
 
-constexpr char kExposedHeaders[] = "Location, ETag, Retry-After, X-Request-Id, Preference-Applied";
+constexpr char kExposedHeaders[] = "Location, ETag, Retry-After, X-Request-Id, Preference-Applied, WWW-Authenticate";
 // Every method some route has, for OPTIONS * (RFC 9110 §9.3.7).
 constexpr char kServerAllow[] = "GET, HEAD, POST, OPTIONS";
 
@@ -118,6 +118,19 @@ std::string RawResponse(const Problem& problem, const std::string& request_id) {
   return head + "\r\n" + body;
 }
 
+// The 401 or 403 problem when the service has tokens and the request may not reach
+// `endpoint` (access_tokens.h); nullopt when it may.
+std::optional<Problem> AccessRefusal(const RouteContext& context, const Endpoint& endpoint, const httplib::Request& req) {
+  if (context.tokens().empty() || !endpoint.scope) return std::nullopt;
+  const std::string authorization = req.get_header_value("Authorization");  // a copy: the view below reads it
+  const std::optional<std::string_view> token = BearerToken(authorization);
+  if (!token) return problems::Unauthorized(false);
+  const std::optional<Caller> caller = context.tokens().Find(*token);
+  if (!caller) return problems::Unauthorized(true);
+  if (!caller->Has(*endpoint.scope)) return problems::MissingScope(ScopeToString(*endpoint.scope));
+  return std::nullopt;
+}
+
 }  // namespace
 
 // httplib's server, with its connections served by the reactor.
@@ -139,11 +152,11 @@ class HttpServer::Httplib : public httplib::Server {
 };
 
 HttpServer::HttpServer(const ServerConfig& config, AnalysisService* service, Metrics* metrics,
-                       std::shared_ptr<spdlog::logger> logger, OpenApiProvider openapi)
+                       std::shared_ptr<spdlog::logger> logger, OpenApiProvider openapi, AccessTokens tokens)
     : config_(config),
       metrics_(metrics),
       logger_(logger),
-      context_(std::make_unique<RouteContext>(config, service, metrics, std::move(logger), openapi)),
+      context_(std::make_unique<RouteContext>(config, service, metrics, std::move(logger), openapi, std::move(tokens))),
       http_(std::make_unique<Httplib>()) {
   http_->new_task_queue = [] { return new RunAtOnce; };
   http_->set_socket_options(ReuseAddressOnly);
@@ -292,7 +305,8 @@ void HttpServer::InstallHooks() {
   httplib::Server& s = *http_;
   const std::size_t max_body_bytes = config_.max_body_bytes;
 
-  s.set_pre_routing_handler([max_body_bytes](const httplib::Request& req, httplib::Response& res) {
+  const RouteContext* context = context_.get();
+  s.set_pre_routing_handler([max_body_bytes, context](const httplib::Request& req, httplib::Response& res) {
     res.set_header("X-Request-Id", ValidRequestId(req.get_header_value("X-Request-Id")));
     res.set_header("Access-Control-Allow-Origin", "*");
     res.set_header("Access-Control-Expose-Headers", kExposedHeaders);
@@ -310,7 +324,7 @@ void HttpServer::InstallHooks() {
       res.status = 204;
       res.set_header("Allow", allow);
       res.set_header("Access-Control-Allow-Methods", allow);
-      res.set_header("Access-Control-Allow-Headers", "Content-Type, Prefer, If-None-Match, X-Request-Id");
+      res.set_header("Access-Control-Allow-Headers", "Content-Type, Prefer, If-None-Match, X-Request-Id, Authorization");
       res.set_header("Access-Control-Max-Age", "600");
       return httplib::Server::HandlerResponse::Handled;
     }
@@ -320,6 +334,10 @@ void HttpServer::InstallHooks() {
     }
     if (!route->AllowsMethod(req.method)) {
       SendProblem(res, problems::MethodNotAllowed(req.method, route->Allow()));
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    if (const std::optional<Problem> refused = AccessRefusal(*context, *route->EndpointFor(req.method), req)) {
+      SendProblem(res, *refused);
       return httplib::Server::HandlerResponse::Handled;
     }
     // Refuse bodies we would not read safely, before reading them (the payload limit of

@@ -34,6 +34,11 @@
 //    (all are counted in pkbarrier_http_requests_total).
 //  - Access log: every line has duration_ms (from the request's first byte to its last
 //    byte written) and response_bytes (status line, headers and body).
+//  - Access (access_tokens.h): with tokens, each request to an endpoint with a scope in the
+//    route table needs `Authorization: Bearer TOKEN` of a token with that scope: 401 +
+//    WWW-Authenticate without one or for an unknown one, 403 without the scope; checked
+//    after routing (404, 405 first), before the body's checks. OPTIONS, /livez, /readyz
+//    and the dashboard need none. Without tokens every request is allowed.
 //  - Sockets: TCP_NODELAY on every connection; the listen backlog is widened to SOMAXCONN
 //    after bind (the packaged cpp-httplib listens with a backlog of 5).
 //
@@ -58,7 +63,7 @@ namespace pkbarrier::server {
 class HttpServer {
  public:
   HttpServer(const ServerConfig& config, AnalysisService* service, Metrics* metrics,
-             std::shared_ptr<spdlog::logger> logger, OpenApiProvider openapi = nullptr);
+             std::shared_ptr<spdlog::logger> logger, OpenApiProvider openapi = nullptr, AccessTokens tokens = {});
   ~HttpServer();
 
   // Binds config.host:config.port (0: any free port). Returns the bound port, or −1

@@ -100,6 +100,27 @@ Problem MethodNotAllowed(const std::string& method, const std::string& allow) {
                  {{"Allow", allow}});
 }
 
+Problem Unauthorized(bool token_given) {
+  std::string challenge = "Bearer realm=\"pkbarrier\"";
+  if (token_given) challenge += ", error=\"invalid_token\"";
+  return Problem(Document(401, "unauthorized", "Unauthorized",
+                          token_given ? "the bearer token is not one of this service's"
+                                      : "this service needs a bearer token: send Authorization: Bearer TOKEN"),
+                 {{"WWW-Authenticate", challenge}});
+}
+
+Problem MissingScope(const std::string& scope) {
+  nlohmann::json document =
+      Document(403, "forbidden", "Forbidden", "the bearer token does not have the scope \"" + scope + "\" this needs");
+  document["scope"] = scope;
+  return document;
+}
+
+Problem NotTheSubmitter(const std::string& what) {
+  return Document(403, "forbidden", "Forbidden",
+                  "only the token that submitted this " + what + " may cancel it");
+}
+
 Problem AlreadyDone() { return Document(409, "already-done", "Conflict", "the operation is already done"); }
 
 Problem BatchAlreadyDone() {

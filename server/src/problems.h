@@ -73,6 +73,14 @@ Problem NoSuchDashboardFile();
 Problem NoOpenApiDocument();
 // 405 method-not-allowed + Allow: `allow` lists the route's methods.
 Problem MethodNotAllowed(const std::string& method, const std::string& allow);
+// 401 unauthorized + WWW-Authenticate: Bearer realm="pkbarrier" (RFC 6750 §3; with
+// error="invalid_token" when `token_given`): the service has access tokens and the request
+// has no `Authorization: Bearer` token (`token_given` false), or one it does not know.
+Problem Unauthorized(bool token_given);
+// 403 forbidden: the request's token is known but lacks `scope` ("read", "submit").
+Problem MissingScope(const std::string& scope);
+// 403 forbidden: cancelling an operation or batch (`what`) that another token submitted.
+Problem NotTheSubmitter(const std::string& what);
 // 409 already-done: cancelling an operation (or every operation of a batch) that is done.
 Problem AlreadyDone();
 Problem BatchAlreadyDone();

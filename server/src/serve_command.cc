@@ -5,6 +5,7 @@
 #include <sys/resource.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <memory>
@@ -14,6 +15,7 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "access_tokens.h"
 #include "analysis_service.h"
 #include "store/durable_result_cache.h"
 #include "store/operation_journal.h"
@@ -71,6 +73,22 @@ int RunServeCommand(const std::vector<std::string>& args) {
     return cli::kExitOk;
   }
   ServerConfig config = line.value().config;
+  // Access tokens: from --tokens-file and PKB_TOKENS; no token text in any message.
+  const char* tokens_env = std::getenv("PKB_TOKENS");
+  auto tokens = AccessTokens::Load(config.tokens_file, tokens_env ? tokens_env : "");
+  if (!tokens) {
+    std::cerr << "pkbarrier serve: " << tokens.error()
+              << "\n(each line is `SCOPES TOKEN`: scopes read,submit; a token of at least " << kMinTokenLength
+              << " visible characters)\n";
+    return cli::kExitBadInput;
+  }
+  const bool reachable_from_other_hosts = !IsLoopbackHost(config.host);
+  if (reachable_from_other_hosts && tokens.value().empty() && !config.insecure) {
+    std::cerr << "pkbarrier serve: refusing to serve on " << config.host
+              << " (reachable from other hosts) without access tokens: configure --tokens-file PATH or PKB_TOKENS, "
+                 "or pass --insecure to serve everyone without authentication\n";
+    return cli::kExitBadInput;
+  }
   // Block the termination signals in every thread; one thread waits for them.
   sigset_t signals;
   sigemptyset(&signals);
@@ -79,6 +97,12 @@ int RunServeCommand(const std::vector<std::string>& args) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   auto logger = MakeJsonLogger("pkbarrier", config.log_level);
+  if (reachable_from_other_hosts && tokens.value().empty()) {
+    logger->warn(nlohmann::json{{"event", "insecure"}, {"host", config.host},
+                                {"detail", "--insecure: serving an address other hosts may reach without access "
+                                           "tokens; anyone who reaches it may read, submit and cancel"}}
+                     .dump());
+  }
   if (const std::size_t allowed = ConnectionsTheDescriptorLimitAllows(); config.max_connections > allowed) {
     logger->warn(nlohmann::json{{"event", "max_connections_lowered"}, {"asked", config.max_connections},
                                 {"allowed_by_descriptor_limit", allowed}}
@@ -141,7 +165,8 @@ int RunServeCommand(const std::vector<std::string>& args) {
 #else
   OpenApiProvider openapi = nullptr;
 #endif
-  HttpServer http(config, &service, &metrics, logger, openapi);
+  const std::size_t token_count = tokens.value().size();
+  HttpServer http(config, &service, &metrics, logger, openapi, std::move(tokens.value()));
   const int port = http.Bind();
   if (port < 0) {
     logger->error(nlohmann::json{{"event", "bind_failed"}, {"host", config.host}, {"port", config.port},
@@ -153,6 +178,7 @@ int RunServeCommand(const std::vector<std::string>& args) {
   }
   nlohmann::json effective = config.ToJson();
   effective["bound_port"] = port;
+  effective["access_tokens"] = token_count;  // how many, never which
   logger->info(nlohmann::json{{"event", "starting"}, {"version", api::kCodeVersion}, {"config", effective}}.dump());
 
   std::atomic<bool> listening_done{false};

@@ -28,6 +28,7 @@ const std::map<std::string, Expected> kFlags = {
     {"cache_bytes", {"BYTES", "268435456"}}, {"grace_s", {"SECONDS", "20"}},
     {"data_dir", {"DIR", "pkbarrier-data"}}, {"data_max_mb", {"MB", "4096"}},
     {"keep_alive_s", {"SECONDS", "30"}},    {"log_level", {"LEVEL", "info"}},
+    {"tokens_file", {"PATH", ""}},          {"insecure", {"", ""}},  // a switch: no value, no default
     {"max_connections", {"CONNECTIONS", "1024"}}, {"request_timeout_s", {"SECONDS", "10"}},
     {"max_header_bytes", {"BYTES", "65536"}}, {"max_header_fields", {"FIELDS", "100"}},
     {"max_result_mb", {"MB", "64"}},        {"max_memory_mb", {"MB", "2000"}},
@@ -60,7 +61,11 @@ TEST(ServeHelp, ListsEveryFlagWithUnitDefaultAndEnvironmentVariable) {
     std::string line = help.out.substr(at + 1, help.out.find('\n', at + 1) - at - 1);
     // The line: "--flag UNIT[:TYPE range]=DEFAULT (Env:PKB_...)", the description below it.
     EXPECT_EQ(line.find("  " + flag + " " + expected->second.unit), 0u) << line;
-    EXPECT_NE(line.find("=" + expected->second.default_value + " "), std::string::npos) << line;
+    if (expected->second.default_value.empty()) {
+      EXPECT_EQ(line.substr(0, line.find("(Env:")).find('='), std::string::npos) << line;
+    } else {
+      EXPECT_NE(line.find("=" + expected->second.default_value + " "), std::string::npos) << line;
+    }
     EXPECT_NE(line.find("(Env:" + Env(key) + ")"), std::string::npos) << line;
     // The description follows on the line, or (a long flag) on the next one.
     std::string description = line.substr(line.find(')', line.find("(Env:")) + 1);

@@ -4,7 +4,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkb_add_test(server_test
-  SOURCES analyses_test.cc operations_test.cc cancel_test.cc batches_test.cc http_test.cc protocol_test.cc
+  SOURCES analyses_test.cc auth_test.cc operations_test.cc cancel_test.cc batches_test.cc http_test.cc protocol_test.cc
           cache_reuse_test.cc metrics_test.cc unit_test.cc connection_unit_test.cc
   LIBS pkbarrier::server PkgConfig::HTTPLIB pkb_test_support LABELS server)
 # The SQLite durable store (server/src/store/), no HTTP: its own executable, as it forks.

@@ -112,7 +112,9 @@ class CapturingSink : public spdlog::sinks::base_sink<std::mutex> {
 
 class TestServer {
  public:
-  explicit TestServer(ServerConfig config = {}, AnalysisFunction analyze = nullptr) : config_(config) {
+  // `tokens`: the bearer tokens it accepts (access_tokens.h); none: no authentication.
+  explicit TestServer(ServerConfig config = {}, AnalysisFunction analyze = nullptr, AccessTokens tokens = {})
+      : config_(config) {
     config_.host = "127.0.0.1";
     config_.port = 0;
     if (config_.workers == 0) config_.workers = 2;
@@ -137,7 +139,7 @@ class TestServer {
 #else
     OpenApiProvider openapi = nullptr;
 #endif
-    http_ = std::make_unique<HttpServer>(config_, service_.get(), &metrics_, logger_, openapi);
+    http_ = std::make_unique<HttpServer>(config_, service_.get(), &metrics_, logger_, openapi, std::move(tokens));
     port_ = http_->Start();
   }
   ~TestServer() { Stop(); }

@@ -40,7 +40,7 @@ void PostAnalysis(const RouteContext& ctx, const httplib::Request& req, httplib:
     return;
   }
   const std::string request_id = res.get_header_value("X-Request-Id");
-  SubmitOutcome out = ctx.service().Submit(request.value(), request_id);
+  SubmitOutcome out = ctx.service().Submit(request.value(), request_id, ctx.OwnerOf(req));
   switch (out.kind) {
     case SubmitOutcome::Kind::kCached:
       SendResult(res, out.hash, out.cached);

@@ -59,7 +59,8 @@ void PostBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Re
   }
   SubmitOutcome::Kind refused = SubmitOutcome::Kind::kQueued;
   ResultRoom room;
-  auto batch = ctx.service().SubmitBatch(requests.value(), res.get_header_value("X-Request-Id"), &refused, &room);
+  auto batch = ctx.service().SubmitBatch(requests.value(), res.get_header_value("X-Request-Id"), &refused, &room,
+                                         ctx.OwnerOf(req));
   if (!batch) {
     SendProblem(res, refused == SubmitOutcome::Kind::kDraining           ? problems::Draining()
                      : refused == SubmitOutcome::Kind::kResultsUnfetched ? problems::ResultsUnfetched(room)
@@ -80,7 +81,7 @@ void GetBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Res
 
 void CancelBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
   auto batch = FindBatch(ctx, req, res);
-  if (!batch) return;
+  if (!batch || !MayCancel(ctx, req, batch->owner, "batch", res)) return;
   if (ctx.service().CancelBatch(*batch, res.get_header_value("X-Request-Id")) == 0) {
     SendProblem(res, problems::BatchAlreadyDone());
     return;

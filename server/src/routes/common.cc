@@ -26,13 +26,26 @@ bool IsJsonContentType(const std::string& ct) {
 }  // namespace
 
 RouteContext::RouteContext(const ServerConfig& config, AnalysisService* service, Metrics* metrics,
-                           std::shared_ptr<spdlog::logger> logger, OpenApiProvider openapi)
+                           std::shared_ptr<spdlog::logger> logger, OpenApiProvider openapi, AccessTokens tokens)
     : config_(config),
       service_(service),
       metrics_(metrics),
       logger_(std::move(logger)),
       openapi_(openapi),
+      tokens_(std::move(tokens)),
       max_held_(std::max(1, config.http_threads / 2)) {}
+
+std::optional<Caller> RouteContext::CallerOf(const httplib::Request& req) const {
+  if (tokens_.empty()) return std::nullopt;
+  const std::string authorization = req.get_header_value("Authorization");  // a copy: the view below reads it
+  const std::optional<std::string_view> token = BearerToken(authorization);
+  return token ? tokens_.Find(*token) : std::nullopt;
+}
+
+std::string RouteContext::OwnerOf(const httplib::Request& req) const {
+  const std::optional<Caller> caller = CallerOf(req);
+  return caller ? caller->owner : std::string();
+}
 
 api::Limits RouteContext::BodyLimits() const {
   api::Limits limits;
@@ -121,6 +134,13 @@ bool AcceptsNewWork(const RouteContext& ctx, const httplib::Request& req, httpli
     return false;
   }
   return true;
+}
+
+bool MayCancel(const RouteContext& ctx, const httplib::Request& req, const std::string& owner, const std::string& what,
+               httplib::Response& res) {
+  if (ctx.tokens().empty() || owner.empty() || ctx.OwnerOf(req) == owner) return true;
+  SendProblem(res, problems::NotTheSubmitter(what));
+  return false;
 }
 
 }  // namespace pkbarrier::server

@@ -1,6 +1,6 @@
 // What the route handlers (routes/*.cc, one file per resource) share: the RouteContext
-// (the service, the configuration, the logger and the HTTP threads that long-polls and
-// streams may hold) and the helpers that read requests and write answers.
+// (the service, the configuration, the access tokens, the logger and the HTTP threads that
+// long-polls and streams may hold) and the helpers that read requests and write answers.
 //
 // Thread-safety: a RouteContext is shared by every HTTP thread; its members are const or
 // atomic. Handlers run on httplib's pool.
@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/logger.h>
 
+#include "access_tokens.h"
 #include "analysis_service.h"
 #include "config.h"
 #include "metrics.h"
@@ -40,13 +41,20 @@ inline constexpr char kProblemJson[] = "application/problem+json";
 class RouteContext {
  public:
   RouteContext(const ServerConfig& config, AnalysisService* service, Metrics* metrics,
-               std::shared_ptr<spdlog::logger> logger, OpenApiProvider openapi);
+               std::shared_ptr<spdlog::logger> logger, OpenApiProvider openapi, AccessTokens tokens = {});
 
   const ServerConfig& config() const { return config_; }
   AnalysisService& service() const { return *service_; }
   const Metrics& metrics() const { return *metrics_; }
   spdlog::logger& logger() const { return *logger_; }
   OpenApiProvider openapi_provider() const { return openapi_; }
+  // The bearer tokens the service accepts; empty: no authentication.
+  const AccessTokens& tokens() const { return tokens_; }
+  // The caller the request's bearer token names, or nullopt (no tokens configured, no
+  // token, or an unknown one: the HTTP layer has answered 401 to the last two already).
+  std::optional<Caller> CallerOf(const httplib::Request& req) const;
+  // The owner id of what the request submits: its caller's, or "" without tokens.
+  std::string OwnerOf(const httplib::Request& req) const;
   // The parsing limits of a request body (config.max_body_bytes).
   api::Limits BodyLimits() const;
 
@@ -78,6 +86,7 @@ class RouteContext {
   Metrics* const metrics_;
   const std::shared_ptr<spdlog::logger> logger_;
   const OpenApiProvider openapi_;
+  const AccessTokens tokens_;
   const int max_held_;
   mutable std::atomic<int> held_{0};
   std::atomic<bool> stopping_{false};
@@ -96,6 +105,12 @@ std::optional<WaitPreference> PreferWait(const httplib::Request& req);
 // The checks before a POST that submits work: a JSON body (415) and not draining (503).
 // False when it answered.
 bool AcceptsNewWork(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
+
+// Whether the request may cancel what `owner` submitted (an operation or batch, `what`):
+// always without tokens or for something submitted without one, else only the same
+// token's. False after answering 403.
+bool MayCancel(const RouteContext& ctx, const httplib::Request& req, const std::string& owner, const std::string& what,
+               httplib::Response& res);
 
 }  // namespace pkbarrier::server
 

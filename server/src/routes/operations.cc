@@ -84,7 +84,7 @@ void GetOperation(const RouteContext& ctx, const httplib::Request& req, httplib:
 
 void CancelOperation(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
   auto op = FindOperation(ctx, req, res);
-  if (!op) return;
+  if (!op || !MayCancel(ctx, req, op->owner(), "operation", res)) return;
   // Takes effect at once or not at all: the answer is the operation, cancelled, or 409.
   const Operation::CancelOutcome out = ctx.service().CancelOperation(*op, res.get_header_value("X-Request-Id"));
   if (!out.cancelled) {

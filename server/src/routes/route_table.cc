@@ -10,6 +10,8 @@ constexpr char kSegment[] = "";        // any character but '/'
 constexpr char kNoColon[] = ":";       // an operation or batch id stops before ":cancel"
 constexpr bool kHead = true, kNoHead = false;
 constexpr bool kQuiet = true, kLogged = false;
+// The scope each endpoint needs when the service has tokens.
+const std::optional<Scope> kPublic = std::nullopt, kRead = Scope::kRead, kSubmit = Scope::kSubmit;
 
 }  // namespace
 
@@ -17,22 +19,22 @@ const char* MethodToString(Method method) { return method == Method::kGet ? "GET
 
 const std::vector<Route>& RouteTable() {
   static const std::vector<Route> table = {
-      {"/v1/analyses", {{Method::kPost, PostAnalysis}}, kSegment, kNoHead, kLogged},
-      {"/v1/operations", {{Method::kGet, ListOperations}}, kSegment, kNoHead, kLogged},
-      {"/v1/operations/{id}", {{Method::kGet, GetOperation}}, kNoColon, kNoHead, kLogged},
-      {"/v1/operations/{id}:cancel", {{Method::kPost, CancelOperation}}, kNoColon, kNoHead, kLogged},
-      {"/v1/operations/{id}/events", {{Method::kGet, OperationEvents}}, kNoColon, kNoHead, kLogged},
-      {"/v1/results/{hash}", {{Method::kGet, GetResult}}, kSegment, kHead, kQuiet},
-      {"/v1/batches", {{Method::kPost, PostBatch}}, kSegment, kNoHead, kLogged},
-      {"/v1/batches/{id}", {{Method::kGet, GetBatch}}, kNoColon, kNoHead, kLogged},
-      {"/v1/batches/{id}:cancel", {{Method::kPost, CancelBatch}}, kNoColon, kNoHead, kLogged},
-      {"/v1/batches/{id}/results", {{Method::kGet, BatchResults}}, kNoColon, kNoHead, kLogged},
-      {"/livez", {{Method::kGet, Livez}}, kSegment, kHead, kQuiet},
-      {"/readyz", {{Method::kGet, Readyz}}, kSegment, kHead, kQuiet},
-      {"/metrics", {{Method::kGet, GetMetrics}}, kSegment, kHead, kQuiet},
-      {"/openapi.json", {{Method::kGet, GetOpenApi}}, kSegment, kHead, kQuiet},
-      {"/", {{Method::kGet, DashboardIndex}}, kSegment, kHead, kQuiet},
-      {"/web/{file}", {{Method::kGet, DashboardFile}}, kSegment, kHead, kQuiet},
+      {"/v1/analyses", {{Method::kPost, PostAnalysis, kSubmit}}, kSegment, kNoHead, kLogged},
+      {"/v1/operations", {{Method::kGet, ListOperations, kRead}}, kSegment, kNoHead, kLogged},
+      {"/v1/operations/{id}", {{Method::kGet, GetOperation, kRead}}, kNoColon, kNoHead, kLogged},
+      {"/v1/operations/{id}:cancel", {{Method::kPost, CancelOperation, kSubmit}}, kNoColon, kNoHead, kLogged},
+      {"/v1/operations/{id}/events", {{Method::kGet, OperationEvents, kRead}}, kNoColon, kNoHead, kLogged},
+      {"/v1/results/{hash}", {{Method::kGet, GetResult, kRead}}, kSegment, kHead, kQuiet},
+      {"/v1/batches", {{Method::kPost, PostBatch, kSubmit}}, kSegment, kNoHead, kLogged},
+      {"/v1/batches/{id}", {{Method::kGet, GetBatch, kRead}}, kNoColon, kNoHead, kLogged},
+      {"/v1/batches/{id}:cancel", {{Method::kPost, CancelBatch, kSubmit}}, kNoColon, kNoHead, kLogged},
+      {"/v1/batches/{id}/results", {{Method::kGet, BatchResults, kRead}}, kNoColon, kNoHead, kLogged},
+      {"/livez", {{Method::kGet, Livez, kPublic}}, kSegment, kHead, kQuiet},
+      {"/readyz", {{Method::kGet, Readyz, kPublic}}, kSegment, kHead, kQuiet},
+      {"/metrics", {{Method::kGet, GetMetrics, kRead}}, kSegment, kHead, kQuiet},
+      {"/openapi.json", {{Method::kGet, GetOpenApi, kRead}}, kSegment, kHead, kQuiet},
+      {"/", {{Method::kGet, DashboardIndex, kPublic}}, kSegment, kHead, kQuiet},
+      {"/web/{file}", {{Method::kGet, DashboardFile, kPublic}}, kSegment, kHead, kQuiet},
   };
   return table;
 }
@@ -55,11 +57,14 @@ std::string Route::Allow() const {
 }
 
 bool Route::AllowsMethod(const std::string& method) const {
-  if (method == "OPTIONS") return true;
+  return method == "OPTIONS" || EndpointFor(method) != nullptr;
+}
+
+const Endpoint* Route::EndpointFor(const std::string& method) const {
   for (const Endpoint& e : endpoints) {
-    if (method == MethodToString(e.method) || (method == "HEAD" && e.method == Method::kGet && head)) return true;
+    if (method == MethodToString(e.method) || (method == "HEAD" && e.method == Method::kGet && head)) return &e;
   }
-  return false;
+  return nullptr;
 }
 
 std::string Route::HttplibPattern() const {

@@ -1,15 +1,18 @@
 // The one route table of the service: each route's path template (the OpenAPI path, also
 // the `route` label of the metrics and access logs), its methods and handlers, and how
-// its successful reads are logged. It drives the httplib registration (the path pattern
+// its successful reads are logged, and the scope each endpoint needs when the service has
+// access tokens (access_tokens.h). It drives the httplib registration (the path pattern
 // is made from the template), the Allow header (405 and OPTIONS) and the route labels.
 //
 // Thread-safety: the table is built once (a thread-safe static) and then only read.
 #ifndef PKBARRIER_SERVER_ROUTES_ROUTE_TABLE_H_
 #define PKBARRIER_SERVER_ROUTES_ROUTE_TABLE_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "access_tokens.h"
 #include "routes/common.h"
 
 namespace pkbarrier::server {
@@ -22,6 +25,9 @@ const char* MethodToString(Method method);
 struct Endpoint {
   Method method;
   Handler handler;
+  // The scope a bearer token needs for it when tokens are configured (HEAD: GET's);
+  // nullopt: public (probes, the dashboard), no token needed.
+  std::optional<Scope> scope;
 };
 
 struct Route {
@@ -39,6 +45,9 @@ struct Route {
   std::string Allow() const;
   // Whether `method` is one of Allow()'s.
   bool AllowsMethod(const std::string& method) const;
+  // The endpoint that answers `method` (HEAD: the GET one), or nullptr (OPTIONS, or a
+  // method not allowed).
+  const Endpoint* EndpointFor(const std::string& method) const;
   // The std::regex pattern httplib matches the whole path against; "{name}" is a group.
   std::string HttplibPattern() const;
   // Whether `path` matches the template (by hand: std::regex cost several microseconds
