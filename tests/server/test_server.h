@@ -153,7 +153,9 @@ class TestServer {
   int port() const { return port_; }
   httplib::Client Client() const {
     httplib::Client c("127.0.0.1", port_);
-    c.set_read_timeout(30, 0);
+    // Long enough that only a hang runs out of it: a 1,000-item sweep of a 1 MB base takes
+    // 40-50 s under ASan on a loaded 2-core machine (the hostile suite; 30 s was passed).
+    c.set_read_timeout(300, 0);
     return c;
   }
   AnalysisService& service() { return *service_; }
