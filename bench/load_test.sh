@@ -5,7 +5,9 @@
 # accepted operation followed to done), stops the server with SIGTERM and checks it exits 0.
 # Builds nothing (tools/build.sh builds both programs). Exit status: load_test's, or 1 when
 # the server did not exit 0.
-# Environment: PKB_BIN, LOAD_TEST (the programs), CLIENTS (64), DURATION_S (60), QUEUE (16).
+# Environment: PKB_BIN, LOAD_TEST (the programs), CLIENTS (64), DURATION_S (60), QUEUE (16),
+# DATA_DIR (unset: a fresh temporary data directory, the durable default; set and empty:
+# --data-dir '', everything in memory; otherwise that directory).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${PKB_BIN:-build/server/pkbarrier}
@@ -20,7 +22,9 @@ log=$(mktemp)
 # shellcheck source=bench/serve_lib.sh
 source bench/serve_lib.sh
 pkb_cleanup_extra() { rm -f "$log"; }
-pkb_start_server load_test.sh "$BIN" "$log" --workers 2 --queue-capacity "$QUEUE"
+data=()
+if [ -n "${DATA_DIR+x}" ]; then data=(--data-dir "$DATA_DIR"); fi
+pkb_start_server load_test.sh "$BIN" "$log" --workers 2 --queue-capacity "$QUEUE" "${data[@]}"
 echo "load_test.sh: server pid $pid on 127.0.0.1:$port (workers 2, queue capacity $QUEUE)"
 set +e
 "$LOAD_TEST" --port "$port" --clients "$CLIENTS" --duration-s "$DURATION_S"
