@@ -83,8 +83,9 @@ Problem FromAnotherRun(const std::string& what, const std::string& id_run_start,
   nlohmann::json document =
       Document(404, "from-another-run", "Not Found",
                "this " + what + " id was made by another run of the service (started " + id_run_start +
-                   ", before a restart or in another process); this run started " + this_run_start + ", and " +
-                   what + "s do not survive a restart: submit the request again");
+                   ", before a restart or in another process); this run started " + this_run_start +
+                   " and does not have it: operations survive a restart only with a data directory (--data-dir) "
+                   "and until their time to live ends, batches not at all; submit the request again");
   document["id_run_start"] = id_run_start;
   document["run_start"] = this_run_start;
   return document;

@@ -63,9 +63,9 @@ Problem NoSuchResource();  // no route matches the path
 Problem NoSuchOperation();
 Problem NoSuchBatch();
 // 404 from-another-run: an id made by another run of the service (ids carry the start
-// time of the run that made them, resource_ids.h), typically one before a restart, whose
-// operations and batches were lost with it. `what` is "operation" or "batch"; the times
-// are RFC 3339.
+// time of the run that made them, resource_ids.h) that this run does not have: one before a
+// restart of an in-memory service (--data-dir ''), an operation past its time to live, or a
+// batch (batches are not stored). `what` is "operation" or "batch"; the times are RFC 3339.
 Problem FromAnotherRun(const std::string& what, const std::string& id_run_start, const std::string& this_run_start);
 Problem NoSuchResult();
 Problem NotAResultHash();

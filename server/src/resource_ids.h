@@ -1,8 +1,8 @@
-// The ids of operations and batches. Until operations are stored durably they do not
-// survive a restart, so an id says which run of the service made it: 12 hex digits of
-// that run's start time (milliseconds since 1970, UTC) followed by 16 random hex digits
-// (28 in all). A lookup that fails can then tell an id of this run (expired, or never
-// made) from one of another run (lost with it), and say which.
+// The ids of operations and batches. Operations survive a restart only with a data
+// directory (--data-dir) and batches not at all, so an id says which run of the service
+// made it: 12 hex digits of that run's start time (milliseconds since 1970, UTC) followed
+// by 16 random hex digits (28 in all). A lookup that fails can then tell an id of this run (expired, or never
+// made) from one of another run (not stored, or expired), and say which.
 //
 // Thread-safe: the run's start time is fixed at first use; ids draw on a per-thread
 // random generator.
