@@ -13,6 +13,9 @@ find_package(CLI11 CONFIG REQUIRED)
 # SQLite (Debian libsqlite3-dev): the embedded durable store (issue 13, src/store/). Its
 # types stay in the .cc files, so it is linked PRIVATE.
 find_package(SQLite3 REQUIRED)
+# hiredis (Debian libhiredis-dev): the client of the distributed store (issue 13,
+# src/store/redis_*: `--store redis://…`, `pkbarrier worker`). Linked PRIVATE likewise.
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 set_package_properties(spdlog PROPERTIES TYPE REQUIRED PURPOSE "JSON logs of the service")
 set_package_properties(prometheus-cpp PROPERTIES TYPE REQUIRED PURPOSE "the metrics and their text exposition")
 set_package_properties(CLI11 PROPERTIES TYPE REQUIRED PURPOSE "command-line flags of pkbarrier")
@@ -67,6 +70,7 @@ set_source_files_properties(${PKB_STATIC_ASSETS_CC} PROPERTIES OBJECT_DEPENDS "$
 add_library(pkbarrier_server
   src/access_tokens.cc
   src/analysis_service.cc
+  src/analysis_service_cluster.cc
   src/config.cc
   src/connection_reactor.cc
   src/http_server.cc
@@ -96,6 +100,9 @@ add_library(pkbarrier_server
   src/store/sqlite_store.cc
   src/store/operation_journal.cc
   src/store/durable_result_cache.cc
+  src/store/redis_connection.cc
+  src/store/redis_cluster.cc
+  src/store/cluster_result_cache.cc
   src/response_body.cc
   ${PKB_STATIC_ASSETS_CC}
 )
@@ -105,7 +112,8 @@ target_compile_features(pkbarrier_server PUBLIC cxx_std_17)
 # spdlog appears in the public headers of the service (loggers are passed in).
 target_link_libraries(pkbarrier_server
   PUBLIC pkbarrier::api spdlog::spdlog Threads::Threads
-  PRIVATE PkgConfig::HTTPLIB prometheus-cpp::core CLI11::CLI11 SQLite::SQLite3 pkb_warnings)
+  PRIVATE PkgConfig::HTTPLIB prometheus-cpp::core CLI11::CLI11 SQLite::SQLite3 PkgConfig::HIREDIS
+          pkb_warnings)
 
 add_executable(pkbarrier
   src/main.cc

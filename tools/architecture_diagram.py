@@ -35,6 +35,10 @@ COMPONENTS = [
      [r"server/src/(analysis_service\.|operation\.|operation_store\.|job_queue\.|result_cache\.|resource_ids\.)"]),
     ("server", "store", "store/: SqliteStore, OperationJournal, DurableResultCache (the durable store, SQLite)",
      [r"server/src/store/(sqlite_database\.|sqlite_store\.|operation_journal\.|durable_result_cache\.)"]),
+    ("server", "cluster", "store/: RedisConnection, RedisCluster, ClusterResultCache; the service's cluster half "
+     "(the distributed store, Redis Streams)",
+     [r"server/src/(store/redis_connection\.|store/redis_cluster\.|store/cluster_result_cache\.|"
+      r"analysis_service_cluster\.)"]),
     ("server", "metrics", "Metrics (prometheus-cpp)", [r"server/src/metrics\."]),
     ("api", "validation", "validation: readers of the game and the kinds",
      [r"api/src/(validation\.|read_|readers\.h|capture_request\.|json_document\.)",

@@ -12,6 +12,11 @@
 #                                    and --help of `pkbarrier serve` and `pkbarrier analyze`)
 #   libsqlite3-dev                   server/ (SQLite: the embedded durable store of operations,
 #                                    results and intermediates, server/src/store/; issue 13)
+#   libhiredis-dev                   server/ (hiredis: the client of the distributed store,
+#                                    `--store redis://…` and `pkbarrier worker`; issue 13)
+#   redis-server                     tests/cli (the distributed store's tests start their own
+#                                    redis-server on a free loopback port; they skip, saying
+#                                    so, only where it is missing) and docker/compose.yaml
 #   prometheus                       tests/server (promtool check metrics on /metrics; the
 #                                    test fails without it)
 #   libgtest-dev libgmock-dev        tests/ (GoogleTest)
@@ -35,7 +40,7 @@
 #                                    which the build embeds into the binary (the dashboard).
 set -euo pipefail
 packages=(cmake g++ make pkg-config python3 libeigen3-dev libsundials-dev nlohmann-json3-dev libssl-dev
-  libcpp-httplib-dev libspdlog-dev prometheus-cpp-dev libcli11-dev libsqlite3-dev prometheus
+  libcpp-httplib-dev libspdlog-dev prometheus-cpp-dev libcli11-dev libsqlite3-dev libhiredis-dev redis-server prometheus
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev wrk curl chromium)
 missing=()

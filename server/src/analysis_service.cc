@@ -43,7 +43,13 @@ AnalysisService::AnalysisService(ServiceOptions options, Metrics* metrics, std::
       return api::RunAnalysisWith(a, run, given, produced, budget);
     };
   }
-  for (int i = 0; i < std::max(1, options_.workers); ++i) workers_.emplace_back([this] { WorkerLoop(); });
+  if (clustered()) {
+    // With the distributed store the workers take jobs from Redis (none: an API-only process).
+    for (int i = 0; i < options_.workers; ++i) workers_.emplace_back([this] { ClusterWorkerLoop(); });
+    StartClusterEvents();
+  } else {
+    for (int i = 0; i < std::max(1, options_.workers); ++i) workers_.emplace_back([this] { WorkerLoop(); });
+  }
   watchdog_ = std::thread([this] { WatchdogLoop(); });
 }
 
@@ -104,6 +110,7 @@ void AnalysisService::JournalForgetLocked(const std::vector<std::shared_ptr<Oper
 }
 
 void AnalysisService::JournalChanged(const Computation& computation) {
+  if (clustered()) return PublishClusterState(computation);
   if (options_.journal == nullptr) return;
   try {
     options_.journal->ComputationChanged(computation);
@@ -158,6 +165,7 @@ SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::strin
     out.kind = SubmitOutcome::Kind::kDraining;
     return out;
   }
+  if (clustered()) return SubmitToCluster(analysis, request_id, owner);
   if ((out.cached = cache_->Get(out.hash))) {
     out.kind = SubmitOutcome::Kind::kCached;
     cache_->Read(out.hash);  // the answer carries the result: its first read
@@ -217,6 +225,7 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<Analysis>&
     *refused = SubmitOutcome::Kind::kDraining;
     return nullptr;
   }
+  if (clustered()) return SubmitBatchToCluster(requests, request_id, refused, owner);
   auto batch = std::make_shared<Batch>();
   batch->id = NewResourceId();
   batch->owner = owner;
@@ -295,16 +304,27 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<Analysis>&
   return batch;
 }
 
-std::shared_ptr<Operation> AnalysisService::GetOperation(const std::string& id) const { return store_->Get(id); }
-
-std::vector<std::shared_ptr<Operation>> AnalysisService::ListOperations(std::uint64_t after, std::size_t limit) const {
-  return store_->List(after, limit);
+std::shared_ptr<Operation> AnalysisService::GetOperation(const std::string& id) {
+  if (auto op = store_->Get(id)) return op;
+  return clustered() ? LoadClusterOperation(id) : nullptr;
 }
 
-std::shared_ptr<Batch> AnalysisService::GetBatch(const std::string& id) const {
-  std::lock_guard<std::mutex> lock(mu_);
-  auto it = batches_.find(id);
-  return it == batches_.end() ? nullptr : it->second;
+std::vector<std::shared_ptr<Operation>> AnalysisService::ListOperations(std::uint64_t after, std::size_t limit) {
+  if (!clustered()) return store_->List(after, limit);
+  std::vector<std::shared_ptr<Operation>> out;
+  for (const std::string& id : options_.cluster->ListOperationIds(after, limit)) {
+    if (auto op = GetOperation(id)) out.push_back(std::move(op));  // an expired one is skipped
+  }
+  return out;
+}
+
+std::shared_ptr<Batch> AnalysisService::GetBatch(const std::string& id) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = batches_.find(id);
+    if (it != batches_.end()) return it->second;
+  }
+  return clustered() ? LoadClusterBatch(id) : nullptr;
 }
 
 std::shared_ptr<const CachedResult> AnalysisService::ReadResult(const std::string& hash) const {
@@ -312,6 +332,7 @@ std::shared_ptr<const CachedResult> AnalysisService::ReadResult(const std::strin
 }
 
 Operation::CancelOutcome AnalysisService::CancelOperation(Operation& op, const std::string& request_id) {
+  if (op.computation()->mirror()) return CancelInCluster(op, request_id);
   Operation::CancelOutcome out = op.Cancel();
   if (out.cancelled) {
     JournalChanged(op);
@@ -337,7 +358,17 @@ std::size_t AnalysisService::CancelBatch(const Batch& batch, const std::string& 
 }
 
 bool AnalysisService::Ready() const {
+  if (clustered()) return !draining_ && options_.cluster->Healthy();
   return !draining_ && queue_->Size() < queue_->Capacity() && !cache_->CannotStore();
+}
+
+std::size_t AnalysisService::QueueDepth() const {
+  if (!clustered()) return queue_->Size();
+  try {
+    return options_.cluster->QueueLength();
+  } catch (const store::RedisError&) {
+    return 0;
+  }
 }
 
 void AnalysisService::BeginDrain() {
@@ -373,7 +404,9 @@ void AnalysisService::Shutdown(Clock::duration grace) {
       c->Fail({OperationError::Reason::kShutdown, 0.0, {}});
       ++cancelled;
     }
+    workers_stopping_ = true;
     for (auto& t : workers_) t.join();
+    if (clustered()) options_.cluster->Close();  // the subscriber, which calls into this service
     {
       std::lock_guard<std::mutex> lock(stop_mu_);
       stopping_ = true;
@@ -446,7 +479,12 @@ void AnalysisService::RunOne(const std::shared_ptr<Computation>& op) {
                .dump());
   RunContext run;
   run.cancel = &op->cancel_token();
-  run.on_progress = [&op](double f) { op->SetProgress(f); };
+  run.on_progress = [this, &op](double f) {
+    if (!clustered()) return op->SetProgress(f);
+    const std::uint64_t seen = op->Snapshot().version;
+    op->SetProgress(f);
+    if (op->Snapshot().version != seen) PublishClusterState(*op);
+  };
   run.on_diagnostic = [&log, &op](const std::string& message) {
     log.warn(nlohmann::json{{"event", "numerics_diagnostic"}, {"operation", op->id()},
                             {"request_id", op->request_id()}, {"message", message}}
@@ -541,6 +579,11 @@ void AnalysisService::RunOne(const std::shared_ptr<Computation>& op) {
 
 void AnalysisService::WatchdogLoop() {
   Clock::time_point next_expiry = Clock::now();
+  Clock::time_point next_lease = Clock::now();
+  // A third of the lease, at most 1 s (also the pace of the readiness probe to Redis).
+  const auto lease_renewal = std::min<Clock::duration>(
+      std::chrono::seconds(1),
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.lease_s / 3)));
   const auto ttl = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.operation_ttl_s));
   std::unique_lock<std::mutex> lock(stop_mu_);
   while (!stopping_) {
@@ -558,6 +601,11 @@ void AnalysisService::WatchdogLoop() {
         op->RequestCancel(Computation::CancelReason::kDeadline);
       }
     }
+    if (clustered() && now >= next_lease) {
+      next_lease = now + lease_renewal;
+      KeepClusterLeases();
+      if (!options_.cluster->Healthy()) options_.cluster->Ping();  // readiness comes back without traffic
+    }
     if (now >= next_expiry) {
       next_expiry = now + std::chrono::milliseconds(200);
       const std::size_t n = store_->Expire(ttl);
@@ -569,6 +617,9 @@ void AnalysisService::WatchdogLoop() {
         }
       }
       std::lock_guard<std::mutex> l(mu_);
+      for (auto it = mirrors_.begin(); it != mirrors_.end();) {
+        it = it->second.expired() ? mirrors_.erase(it) : std::next(it);
+      }
       for (auto it = batches_.begin(); it != batches_.end();) {
         bool all_done = true;
         for (const auto& item : it->second->items) {
@@ -598,6 +649,16 @@ void RegisterServiceMetrics(Metrics* metrics, const AnalysisService& service) {
                       [svc] { return static_cast<double>(svc->cache().Misses()); });
   metrics->AddGauge("pkbarrier_cache_bytes", "Bytes held by the result cache (documents and core objects).",
                     [svc] { return static_cast<double>(svc->cache().Bytes()); });
+  metrics->AddCounter("pkbarrier_jobs_finished_total",
+                      "Distributed store: jobs whose end this process's workers recorded.",
+                      [svc] { return static_cast<double>(svc->JobsFinished()); });
+  metrics->AddCounter("pkbarrier_jobs_finished_twice_total",
+                      "Distributed store: jobs this process ran to their end after another worker had recorded "
+                      "theirs (a job run to completion twice).",
+                      [svc] { return static_cast<double>(svc->JobsFinishedTwice()); });
+  metrics->AddCounter("pkbarrier_jobs_reclaimed_total",
+                      "Distributed store: jobs this process took over from a worker whose lease ran out.",
+                      [svc] { return static_cast<double>(svc->JobsReclaimed()); });
   metrics->AddGauge("pkbarrier_cache_held_bytes",
                     "Bytes of finished results held in the cache for their first reader (not yet fetched).",
                     [svc] { return static_cast<double>(svc->cache().HeldBytes()); });

@@ -38,6 +38,7 @@
 #include "resource_ids.h"
 #include "result_cache.h"
 #include "store/operation_journal.h"
+#include "store/redis_cluster.h"
 
 namespace pkbarrier::server {
 
@@ -59,6 +60,18 @@ struct ServiceOptions {
   // The durable store's write-through (borrowed; it must outlive the service), or null:
   // operations live in memory only (--data-dir '').
   store::OperationJournal* journal = nullptr;
+  // The distributed store (`--store redis://…`, borrowed; it must outlive the service), or
+  // null. With one, the queue, the operations, the batches and the results live in Redis
+  // (store/redis_cluster.h), shared by every process on it: the `workers` threads take
+  // jobs from the Redis stream whoever submitted them (0: none, an API-only process), and
+  // an operation submitted elsewhere is read from Redis and followed through its events
+  // (a mirror, operation.h). The cache must then be a store::ClusterResultCache.
+  store::RedisCluster* cluster = nullptr;
+  // This process's consumer name in the stream's group (unique per process).
+  std::string consumer;
+  // How long a job's worker may stay silent before another worker takes the job over
+  // (its lease, renewed every third of it while the job runs), seconds.
+  double lease_s = 15.0;
   std::shared_ptr<spdlog::logger> logger;  // required
 };
 
@@ -131,9 +144,11 @@ class AnalysisService {
   };
   Recovered RecoverOperations();
 
-  std::shared_ptr<Operation> GetOperation(const std::string& id) const;
-  std::vector<std::shared_ptr<Operation>> ListOperations(std::uint64_t after, std::size_t limit) const;
-  std::shared_ptr<Batch> GetBatch(const std::string& id) const;
+  // With the distributed store these read what another process submitted from Redis
+  // (and throw store::RedisError when it cannot be reached: the HTTP layer answers 503).
+  std::shared_ptr<Operation> GetOperation(const std::string& id);
+  std::vector<std::shared_ptr<Operation>> ListOperations(std::uint64_t after, std::size_t limit);
+  std::shared_ptr<Batch> GetBatch(const std::string& id);
   // The cached result of `hash` for a reader (it counts as a use: the LRU keeps it), or
   // nullptr when it is not (or no longer) cached.
   std::shared_ptr<const CachedResult> ReadResult(const std::string& hash) const;
@@ -154,10 +169,19 @@ class AnalysisService {
   // then stop and join the workers. Idempotent.
   void Shutdown(Clock::duration grace);
 
-  std::size_t QueueDepth() const { return queue_->Size(); }
+  // Queued (with the distributed store: queued and running, cluster-wide).
+  std::size_t QueueDepth() const;
   int BusyWorkers() const { return busy_.load(); }
   const ResultCache& cache() const { return *cache_; }
   spdlog::logger& logger() const { return *options_.logger; }
+
+  // The distributed store's job counts, this process's (metrics): jobs whose end this
+  // worker recorded; ends that found another worker's recorded already (a job run to
+  // completion twice: 0 unless a lease ran out under a live worker); jobs taken over from a
+  // worker whose lease ran out.
+  std::size_t JobsFinished() const { return jobs_finished_.load(); }
+  std::size_t JobsFinishedTwice() const { return jobs_finished_twice_.load(); }
+  std::size_t JobsReclaimed() const { return jobs_reclaimed_.load(); }
 
  private:
   // A new operation on the in-flight computation of `analysis` (joined: true), or on a new
@@ -184,6 +208,32 @@ class AnalysisService {
   void JournalChanged(const Computation& computation);
   void JournalChanged(const Operation& op);
 
+  // --- the distributed store (analysis_service_cluster.cc) ---
+  bool clustered() const { return options_.cluster != nullptr; }
+  SubmitOutcome SubmitToCluster(const Analysis& analysis, const std::string& request_id, const std::string& owner);
+  // Places one new operation in Redis (joined or queued) with its local mirror; nullptr
+  // when the queue is full. Throws store::RedisError.
+  std::shared_ptr<Operation> PlaceInCluster(const Analysis& analysis, const std::string& request_id,
+                                            const std::string& owner, bool* joined);
+  std::shared_ptr<Batch> SubmitBatchToCluster(const std::vector<Analysis>& analyses, const std::string& request_id,
+                                              SubmitOutcome::Kind* refused, const std::string& owner);
+  // The local mirror of computation `id` at `state`/`rev`, made when there is none.
+  std::shared_ptr<Computation> MirrorLocked(const std::string& id, const Analysis& analysis, const std::string& state,
+                                            std::uint64_t rev);
+  // Reads an operation submitted by any process from Redis (nullptr: none). Throws
+  // store::RedisError.
+  std::shared_ptr<Operation> LoadClusterOperation(const std::string& id);
+  std::shared_ptr<Batch> LoadClusterBatch(const std::string& id);
+  Operation::CancelOutcome CancelInCluster(Operation& op, const std::string& request_id);
+  void StartClusterEvents();
+  void ResyncMirrors();
+  void ClusterWorkerLoop();
+  // Runs the job's computation and records its end (retrying while Redis is down, until
+  // the service stops: then the job stays pending and another worker takes it over).
+  void RunClusterJob(const store::RedisCluster::Job& job);
+  void PublishClusterState(const Computation& computation);
+  void KeepClusterLeases();
+
   ServiceOptions options_;
   std::function<api::AnalysisResult(const api::ResolvedAnalysis&, const RunContext&, const api::AnalysisIntermediates&,
                                     api::AnalysisIntermediates*)>
@@ -202,8 +252,14 @@ class AnalysisService {
   std::unordered_map<std::string, std::size_t> reserved_;  // computation id → its predicted result bytes
   std::size_t reserved_bytes_ = 0;                         // their sum
   std::uint64_t sequence_ = 0;
+  // The distributed store's: mirrors by computation id (those of operations this process
+  // has read), and the stream entry of each job this process runs (for its lease).
+  std::unordered_map<std::string, std::weak_ptr<Computation>> mirrors_;
+  std::unordered_map<std::string, std::string> leased_entries_;  // computation id → entry id
+  std::atomic<std::size_t> jobs_finished_{0}, jobs_finished_twice_{0}, jobs_reclaimed_{0};
 
   std::atomic<bool> draining_{false};
+  std::atomic<bool> workers_stopping_{false};  // Shutdown joins the workers: no more retries
   std::atomic<int> busy_{0};
   std::vector<std::thread> workers_;
   std::thread watchdog_;

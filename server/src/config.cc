@@ -26,7 +26,8 @@ void AddFlags(CLI::App& app, ServerConfig* c) {
                              "", "NONEMPTY"));
   Flag(app, "port", &c->port, "PORT", "TCP port; 0 picks a free one (logged after bind)", "PKB_PORT")
       ->check(CLI::Range(0, 65535));
-  Flag(app, "workers", &c->workers, "THREADS", "numerical worker threads; 0: one per core", "PKB_WORKERS")
+  Flag(app, "workers", &c->workers, "THREADS",
+       "numerical worker threads; 0: one per core (serve with --store: none, an API-only node)", "PKB_WORKERS")
       ->check(CLI::Range(0, 1024));
   Flag(app, "http-threads", &c->http_threads, "THREADS",
        "HTTP worker threads; each answers one request at a time, long-polls and streams hold at most half of them",
@@ -55,6 +56,19 @@ void AddFlags(CLI::App& app, ServerConfig* c) {
        "read first",
        "PKB_DATA_MAX_MB")
       ->check(CLI::Range(1.0, 1e9));
+  Flag(app, "store", &c->store, "URL",
+       "the distributed store, redis://[USER:PASSWORD@]HOST:PORT[/DB]: queue, operations and results in Redis, "
+       "shared by many API and worker processes (--data-dir is then not used); '' keeps the embedded store",
+       "PKB_STORE")
+      ->check(CLI::Validator(
+          [](std::string& s) {
+            return s.empty() || s.rfind("redis://", 0) == 0 ? std::string()
+                                                             : std::string("must start with redis://");
+          },
+          "", "REDIS_URL"));
+  Flag(app, "lease-s", &c->lease_s, "SECONDS",
+       "with --store: a job whose worker is silent this long is taken over by another worker", "PKB_LEASE_S")
+      ->check(CLI::Range(0.5, 3600.0));
   Flag(app, "grace-s", &c->grace_s, "SECONDS",
        "on SIGTERM/SIGINT, how long running operations may take to finish before they are cancelled", "PKB_GRACE_S")
       ->check(CLI::Range(0.0, 3600.0));
@@ -151,8 +165,19 @@ api::Budget BudgetConfig::ToBudget() const {
 
 int ServerConfig::EffectiveWorkers() const {
   if (workers > 0) return workers;
+  if (!store.empty() && !worker_role) return 0;  // an API-only node
   const unsigned n = std::thread::hardware_concurrency();
   return n == 0 ? 1 : static_cast<int>(n);
+}
+
+std::string ServerConfig::RedactedStore() const {
+  // redis://user:secret@host → redis://user:***@host: no password in a log line.
+  const auto scheme = store.find("://");
+  const auto at = store.rfind('@');
+  if (scheme == std::string::npos || at == std::string::npos || at < scheme) return store;
+  const auto colon = store.find(':', scheme + 3);
+  if (colon == std::string::npos || colon > at) return "redis://***@" + store.substr(at + 1);
+  return store.substr(0, colon + 1) + "***" + store.substr(at);
 }
 
 nlohmann::json ServerConfig::ToJson() const {
@@ -167,6 +192,8 @@ nlohmann::json ServerConfig::ToJson() const {
           {"cache_bytes", cache_bytes},
           {"data_dir", data_dir},
           {"data_max_mb", data_max_mb},
+          {"store", RedactedStore()},
+          {"lease_s", lease_s},
           {"grace_s", grace_s},
           {"keep_alive_s", keep_alive_s},
           {"max_connections", max_connections},

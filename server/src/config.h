@@ -49,7 +49,8 @@ struct ServerConfig {
   std::string host = "127.0.0.1";
   // TCP port (PKB_PORT, --port); 0 picks a free port (read back after bind and logged).
   int port = 8080;
-  // Numerical worker threads (PKB_WORKERS, --workers); 0 = the number of cores.
+  // Numerical worker threads (PKB_WORKERS, --workers); 0 = the number of cores, except
+  // for `serve` with --store: none (an API-only node; `pkbarrier worker` runs the workers).
   int workers = 0;
   // HTTP worker threads (PKB_HTTP_THREADS, --http-threads): each answers one request at
   // a time; connections between requests hold none. Long-polls and event streams hold one
@@ -75,6 +76,16 @@ struct ServerConfig {
   // least recently read first beyond it; results not read yet are never evicted, and new
   // work is refused (429 results-unfetched) while they fill it.
   double data_max_mb = 4096.0;
+  // The distributed store (PKB_STORE, --store): redis://[USER:PASSWORD@]HOST:PORT[/DB]. With
+  // it, the queue, operations, batches and results live in Redis, shared by every API and
+  // worker process on it (store/redis_cluster.h), and --data-dir is not used. Empty: the
+  // embedded store (--data-dir).
+  std::string store;
+  // With --store: how long a job's worker may stay silent before another worker takes the
+  // job over, seconds (PKB_LEASE_S); renewed every third of it while the job runs.
+  double lease_s = 15.0;
+  // `pkbarrier worker` (not a flag): numerical workers and /livez, /readyz, /metrics only.
+  bool worker_role = false;
   // On SIGTERM/SIGINT: seconds running operations may take to finish before they are
   // cancelled (PKB_GRACE_S).
   double grace_s = 20.0;
@@ -109,6 +120,8 @@ struct ServerConfig {
   BudgetConfig budget;
 
   int EffectiveWorkers() const;
+  // --store with its password replaced by "***" (for logs).
+  std::string RedactedStore() const;
   api::Budget RequestBudget() const { return budget.ToBudget(); }
   nlohmann::json ToJson() const;
 };

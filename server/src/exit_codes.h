@@ -10,6 +10,8 @@ inline constexpr int kExitBadInput = 2;      // unreadable, malformed or invalid
 inline constexpr int kExitInternalError = 3; // a bug in pkbarrier
 inline constexpr int kExitCannotListen = 4;  // serve: the address could not be bound (in use)
 inline constexpr int kExitStoreUnavailable = 5;  // serve: the data directory cannot be opened or written
+inline constexpr int kExitRedisUnreachable = 6;  // serve/worker: --store names a Redis that does not answer
+inline constexpr int kExitRedisAuth = 7;         // serve/worker: Redis refused --store's user or password
 
 // The exit codes as `pkbarrier help` and `pkbarrier analyze --help` describe them.
 inline constexpr char kExitCodes[] =
@@ -33,7 +35,9 @@ inline constexpr char kServeExitCodes[] =
     "  4  the address could not be bound: another process listens on the port (or the\n"
     "     address is not this host's, or the port needs privileges); the reason is on stderr\n"
     "  5  the data directory (--data-dir) cannot be created, opened or written, or its\n"
-    "     database is not pkbarrier's; the reason is on stderr\n";
+    "     database is not pkbarrier's; the reason is on stderr\n"
+    "  6  (serve, worker) the Redis of --store cannot be reached at startup\n"
+    "  7  (serve, worker) Redis refused the user or password of --store\n";
 
 }  // namespace pkbarrier::cli
 

@@ -16,6 +16,7 @@
 #include "pkbarrier/api/problem.h"
 #include "request_stream.h"
 #include "routes/route_table.h"
+#include "store/redis_connection.h"
 
 namespace pkbarrier::server {
 namespace {
@@ -268,7 +269,7 @@ std::string HttpServer::Refuse(const Refusal& refusal) {
 }
 
 void HttpServer::LogAccess(const Access& a) {
-  const Route* matched = FindRoute(a.path);
+  const Route* matched = FindRoute(a.path, config_.worker_role);
   const std::string route = matched ? matched->path_template : "unmatched";
   // Label values stay few: a method no route has is "OTHER" (the log line has it as sent).
   const bool known = a.method == "GET" || a.method == "HEAD" || a.method == "POST" || a.method == "OPTIONS";
@@ -288,6 +289,7 @@ void HttpServer::LogAccess(const Access& a) {
 
 void HttpServer::RegisterRoutes() {
   for (const Route& route : RouteTable()) {
+    if (config_.worker_role && !route.on_worker) continue;  // `pkbarrier worker`: probes and metrics only
     for (const Endpoint& e : route.endpoints) {
       auto handler = [context = context_.get(), h = e.handler](const httplib::Request& q, httplib::Response& r) {
         h(*context, q, r);
@@ -314,7 +316,7 @@ void HttpServer::InstallHooks() {
       SendProblem(res, problems::BadHost(req.get_header_value_count("Host")));
       return httplib::Server::HandlerResponse::Handled;
     }
-    const Route* route = FindRoute(req.path);
+    const Route* route = FindRoute(req.path, context->config().worker_role);
     if (req.method == "OPTIONS") {
       if (route == nullptr && req.path != "*") {
         SendProblem(res, problems::NoSuchResource());
@@ -364,11 +366,12 @@ void HttpServer::InstallHooks() {
     return httplib::Server::HandlerResponse::Unhandled;
   });
 
-  s.set_error_handler(httplib::Server::HandlerWithResponse([](const httplib::Request& req, httplib::Response& res) {
+  s.set_error_handler(httplib::Server::HandlerWithResponse([context](const httplib::Request& req,
+                                                                    httplib::Response& res) {
     // A handler already answered: a body, or (response_body.h) a body provider.
     if (!res.body.empty() || res.content_provider_) return httplib::Server::HandlerResponse::Unhandled;
     if (res.status == 404) {
-      const Route* route = FindRoute(req.path);
+      const Route* route = FindRoute(req.path, context->config().worker_role);
       SendProblem(res, route ? problems::MethodNotAllowed(req.method, route->Allow()) : problems::NoSuchResource());
     } else if (res.status == 413) {
       SendProblem(res, problems::PayloadTooLarge());
@@ -382,6 +385,12 @@ void HttpServer::InstallHooks() {
     std::string what = "unknown exception";
     try {
       if (ep) std::rethrow_exception(ep);
+    } catch (const store::RedisError& e) {
+      // The distributed store cannot be reached: nothing was lost, the client retries.
+      logger_->warn(Dump({{"event", "store_unavailable"}, {"path", req.path}, {"error", e.what()},
+                          {"request_id", res.get_header_value("X-Request-Id")}}));
+      SendProblem(res, problems::StoreUnavailable());
+      return;
     } catch (const std::exception& e) {
       what = e.what();
     } catch (...) {

@@ -4,6 +4,7 @@
 //   pkbarrier --version          print the code and schema versions
 //   pkbarrier help               print usage
 //   pkbarrier serve [flags]      run the HTTP service (serve_command.h; --help lists the flags)
+//   pkbarrier worker [flags]     run numerical workers on a Redis store (serve_command.h)
 #include <iostream>
 #include <string>
 #include <vector>
@@ -23,6 +24,9 @@ const std::string kUsage = std::string(
     "                    or absent, run it and print the result JSON on stdout\n"
     "  serve [flags]     run the HTTP service (default 127.0.0.1:8080); `pkbarrier serve --help`\n"
     "                    lists its flags with their units, defaults and PKB_* environment variables\n"
+    "  worker --store redis://HOST:PORT [flags]\n"
+    "                    run numerical workers that take their jobs from Redis (the distributed\n"
+    "                    store), with /livez, /readyz and /metrics on --port (default 8081)\n"
     "  help              print this help\n"
     "  --version         print the version\n"
     "\n") + pkbarrier::cli::kExitCodes + "\n" + pkbarrier::cli::kServeExitCodes;
@@ -42,6 +46,9 @@ int main(int argc, char** argv) {
   }
   if (command == "serve") {
     return pkbarrier::server::RunServeCommand({args.begin() + 1, args.end()});
+  }
+  if (command == "worker") {
+    return pkbarrier::server::RunWorkerCommand({args.begin() + 1, args.end()});
   }
   if (command == "--version" || command == "version") {
     std::cout << "pkbarrier " << pkbarrier::api::kCodeVersion << " (schema " << pkbarrier::api::kSchemaVersion

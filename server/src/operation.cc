@@ -37,6 +37,30 @@ Computation::Computation(std::string id, std::shared_ptr<const api::ResolvedAnal
   }
 }
 
+std::shared_ptr<Computation> Computation::Mirror(std::string id, std::shared_ptr<const api::ResolvedAnalysis> analysis,
+                                                std::string request_id, const OperationSnapshot& state,
+                                                std::uint64_t rev) {
+  auto c = std::make_shared<Computation>(std::move(id), std::move(analysis), std::move(request_id), state);
+  c->mirror_ = true;
+  c->remote_rev_ = rev;
+  return c;
+}
+
+bool Computation::ApplyRemote(std::uint64_t rev, const OperationSnapshot& state) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (rev <= remote_rev_ || s_.done()) return false;
+  remote_rev_ = rev;
+  const std::uint64_t version = s_.version;
+  s_ = state;
+  s_.version = version;
+  if (s_.done()) {
+    const auto ago = std::max(WallClock::duration::zero(), WallClock::now() - s_.end_time);
+    done_at_ = Clock::now() - std::chrono::duration_cast<Clock::duration>(ago);
+  }
+  ChangedLocked();
+  return true;
+}
+
 OperationSnapshot Computation::Snapshot() const {
   std::lock_guard<std::mutex> lock(mu_);
   return s_;
@@ -182,13 +206,24 @@ Operation::CancelOutcome Operation::Cancel() {
   own_done_at_ = Clock::now();
   out.cancelled = true;
   out.snapshot = end;
-  if (--c.wanted_ == 0) {
+  if (c.mirror_) {
+    c.cv_.notify_all();
+  } else if (--c.wanted_ == 0) {
     c.RequestCancelLocked(Computation::CancelReason::kClient);
     out.computation_stopped = true;
   } else {
     c.cv_.notify_all();  // this operation's waiters
   }
   return out;
+}
+
+void Operation::ApplyOwnEnd(const OperationSnapshot& end) {
+  std::lock_guard<std::mutex> lock(computation_->mu_);
+  if (SnapshotLocked().done()) return;
+  own_end_ = end;
+  own_end_->version = computation_->s_.version + 1;
+  own_done_at_ = Clock::now();
+  computation_->cv_.notify_all();
 }
 
 std::optional<Clock::time_point> Operation::done_at() const {

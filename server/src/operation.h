@@ -102,6 +102,17 @@ class Computation {
   Computation(std::string id, std::shared_ptr<const api::ResolvedAnalysis> analysis, std::string request_id,
               const OperationSnapshot& restored);
 
+  // A computation that another process runs (the distributed store, store/redis_cluster.h):
+  // its state is what the store last published (ApplyRemote), at store revision `rev`;
+  // attaching to it and cancelling it are the store's business (the service's), so its own
+  // count of wanting operations is not kept and Operation::Cancel never stops it here.
+  static std::shared_ptr<Computation> Mirror(std::string id, std::shared_ptr<const api::ResolvedAnalysis> analysis,
+                                             std::string request_id, const OperationSnapshot& state, std::uint64_t rev);
+  bool mirror() const { return mirror_; }
+  // A mirror's new state from the store: taken (and waiters woken) when `rev` is newer than
+  // the one it has; returns whether it was.
+  bool ApplyRemote(std::uint64_t rev, const OperationSnapshot& state);
+
   const std::string& id() const { return id_; }
   const char* kind() const { return api::AnalysisKindToString(analysis_->kind()); }
   const std::string& result_hash() const { return analysis_->hash(); }
@@ -145,6 +156,8 @@ class Computation {
   int wanted_ = 0;
   std::optional<Clock::time_point> deadline_;
   std::optional<Clock::time_point> done_at_;
+  bool mirror_ = false;
+  std::uint64_t remote_rev_ = 0;  // a mirror's store revision
 };
 
 class Operation {
@@ -179,7 +192,12 @@ class Operation {
   };
   // Ends this operation now (cancelled, with a 409 problem), unless it is done; stops its
   // computation when no other operation still wants it.
+  // On a mirror computation (Computation::Mirror) only this operation ends; the caller
+  // tells the store, which decides whether the computation stops.
   CancelOutcome Cancel();
+  // This operation's end as another process's cancel wrote it (the distributed store),
+  // unless it is done already.
+  void ApplyOwnEnd(const OperationSnapshot& end);
   std::optional<Clock::time_point> done_at() const;
 
   // Waits until the version differs from `seen_version` or the operation is done, or

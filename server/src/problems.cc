@@ -48,9 +48,9 @@ Problem ResultsUnfetched(const ResultRoom& room) {
 
 Problem StoreUnavailable() {
   return RetryAfter(Document(503, "store-unavailable", "Service Unavailable",
-                             "the durable store (the data directory, --data-dir) cannot keep operations and results "
-                             "now (the disk is full or unwritable; the service's log says which); nothing was "
-                             "accepted; retry later"),
+                             "the store (the data directory, --data-dir, or Redis, --store) cannot keep or read "
+                             "operations and results now (a full or unwritable disk, Redis unreachable or full; the "
+                             "service's log says which); nothing already accepted is lost; retry later"),
                     "5");
 }
 

@@ -3,13 +3,16 @@
 #include <pthread.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <memory>
 #include <iostream>
+#include <random>
 #include <thread>
 
 #include <spdlog/sinks/stdout_sinks.h>
@@ -19,6 +22,8 @@
 #include "analysis_service.h"
 #include "store/durable_result_cache.h"
 #include "store/operation_journal.h"
+#include "store/cluster_result_cache.h"
+#include "store/redis_cluster.h"
 #include "store/sqlite_store.h"
 #include "config.h"
 #include "exit_codes.h"
@@ -60,6 +65,18 @@ std::size_t ConnectionsTheDescriptorLimitAllows() {
                                                    : static_cast<std::size_t>(limit.rlim_cur / 2);
 }
 
+// A consumer name no other process shares: host, pid and a random suffix.
+std::string ConsumerName() {
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) std::snprintf(host, sizeof host, "host");
+  std::random_device random;
+  char suffix[9];
+  std::snprintf(suffix, sizeof suffix, "%08x", random());
+  return std::string(host) + ":" + std::to_string(::getpid()) + ":" + suffix;
+}
+
+int RunNode(ServerConfig config, const char* command);
+
 }  // namespace
 
 int RunServeCommand(const std::vector<std::string>& args) {
@@ -72,19 +89,55 @@ int RunServeCommand(const std::vector<std::string>& args) {
     std::cout << ServeUsage() << "\n" << cli::kServeExitCodes;
     return cli::kExitOk;
   }
+  return RunNode(line.value().config, "serve");
+}
+
+int RunWorkerCommand(const std::vector<std::string>& args) {
+  // Its own default port (a worker often runs beside an API node); --port or PKB_PORT wins.
+  std::vector<std::string> with_defaults = args;
+  const bool port_given = std::getenv("PKB_PORT") != nullptr ||
+                          std::any_of(args.begin(), args.end(),
+                                      [](const std::string& a) { return a == "--port" || a.rfind("--port=", 0) == 0; });
+  if (!port_given) with_defaults.insert(with_defaults.begin(), {"--port", "8081"});
+  const auto line = ParseServeCommandLine(with_defaults);
+  if (!line) {
+    std::cerr << "pkbarrier worker: " << line.error() << "\n(pkbarrier worker --help lists the flags)\n";
+    return cli::kExitBadInput;
+  }
+  if (line.value().help) {
+    std::cout << "pkbarrier worker --store redis://HOST:PORT [flags]: numerical workers that take their jobs from\n"
+                 "Redis, with /livez, /readyz and /metrics on --port (default 8081) and no other endpoint.\n"
+                 "The flags are those of `pkbarrier serve`:\n\n"
+              << ServeUsage() << "\n" << cli::kServeExitCodes;
+    return cli::kExitOk;
+  }
   ServerConfig config = line.value().config;
+  if (config.store.empty()) {
+    std::cerr << "pkbarrier worker: --store redis://HOST:PORT is required (a worker takes its jobs from Redis)\n";
+    return cli::kExitBadInput;
+  }
+  config.worker_role = true;
+  return RunNode(config, "worker");
+}
+
+namespace {
+
+// serve and worker: the service on its store, the HTTP server (a worker's answers the
+// probes and metrics only), signals.
+int RunNode(ServerConfig config, const char* command) {
+  const std::string name = std::string("pkbarrier ") + command;
   // Access tokens: from --tokens-file and PKB_TOKENS; no token text in any message.
   const char* tokens_env = std::getenv("PKB_TOKENS");
   auto tokens = AccessTokens::Load(config.tokens_file, tokens_env ? tokens_env : "");
   if (!tokens) {
-    std::cerr << "pkbarrier serve: " << tokens.error()
+    std::cerr << name << ": " << tokens.error()
               << "\n(each line is `SCOPES TOKEN`: scopes read,submit; a token of at least " << kMinTokenLength
               << " visible characters)\n";
     return cli::kExitBadInput;
   }
   const bool reachable_from_other_hosts = !IsLoopbackHost(config.host);
   if (reachable_from_other_hosts && tokens.value().empty() && !config.insecure) {
-    std::cerr << "pkbarrier serve: refusing to serve on " << config.host
+    std::cerr << name << ": refusing to serve on " << config.host
               << " (reachable from other hosts) without access tokens: configure --tokens-file PATH or PKB_TOKENS, "
                  "or pass --insecure to serve everyone without authentication\n";
     return cli::kExitBadInput;
@@ -113,7 +166,33 @@ int RunServeCommand(const std::vector<std::string>& args) {
   // that cannot be used is an error at startup, not a loss later.
   std::unique_ptr<store::SqliteStore> durable;
   std::unique_ptr<store::OperationJournal> journal;
-  if (!config.data_dir.empty()) {
+  // The distributed store (--store): reached before anything is served, so that a Redis
+  // that does not answer or refuses the password is an error at startup.
+  std::unique_ptr<store::RedisCluster> cluster;
+  if (!config.store.empty()) {
+    const auto address = store::ParseRedisUrl(config.store);
+    if (!address) {
+      std::cerr << name << ": " << address.error() << "\n";
+      return cli::kExitBadInput;
+    }
+    store::RedisCluster::Options cluster_options;
+    cluster_options.operation_ttl_s = config.operation_ttl_s;
+    cluster_options.result_ttl_s = config.operation_ttl_s;
+    cluster_options.queue_capacity = config.queue_capacity;
+    cluster = std::make_unique<store::RedisCluster>(address.value(), cluster_options);
+    try {
+      cluster->Open();
+    } catch (const store::RedisError& e) {
+      const bool auth = e.kind() == store::RedisError::Kind::kAuth;
+      logger->error(nlohmann::json{{"event", auth ? "store_auth_failed" : "store_unreachable"},
+                                   {"store", address.value().Redacted()}, {"error", e.what()}}
+                        .dump());
+      std::cerr << name << ": " << e.what()
+                << (auth ? "\n" : "\n(start Redis there, or correct --store redis://HOST:PORT)\n");
+      return auth ? cli::kExitRedisAuth : cli::kExitRedisUnreachable;
+    }
+  }
+  if (!cluster && !config.data_dir.empty()) {
     const std::filesystem::path dir(config.data_dir);
     const std::filesystem::path file = dir / "pkbarrier.db";
     try {
@@ -127,7 +206,7 @@ int RunServeCommand(const std::vector<std::string>& args) {
     } catch (const std::exception& e) {
       logger->error(nlohmann::json{{"event", "store_open_failed"}, {"data_dir", config.data_dir}, {"error", e.what()}}
                         .dump());
-      std::cerr << "pkbarrier serve: cannot use the data directory " << config.data_dir << ": " << e.what()
+      std::cerr << name << ": cannot use the data directory " << config.data_dir << ": " << e.what()
                 << "\n(choose another --data-dir, free some space, or --data-dir '' to keep everything in memory)\n";
       return cli::kExitStoreUnavailable;
     }
@@ -142,8 +221,13 @@ int RunServeCommand(const std::vector<std::string>& args) {
   options.budget = config.RequestBudget();
   options.logger = logger;
   options.journal = journal.get();
+  options.cluster = cluster.get();
+  options.consumer = ConsumerName();
+  options.lease_s = config.lease_s;
   std::unique_ptr<ResultCache> cache;
-  if (durable) {
+  if (cluster) {
+    cache = std::make_unique<store::ClusterResultCache>(config.cache_bytes, *cluster, *logger);
+  } else if (durable) {
     cache = std::make_unique<store::DurableResultCache>(config.cache_bytes, *durable, *logger);
   } else {
     cache = std::make_unique<LruResultCache>(config.cache_bytes);
@@ -154,7 +238,7 @@ int RunServeCommand(const std::vector<std::string>& args) {
     service.RecoverOperations();
   } catch (const std::exception& e) {
     logger->error(nlohmann::json{{"event", "store_recovery_failed"}, {"error", e.what()}}.dump());
-    std::cerr << "pkbarrier serve: cannot read the operations back from " << config.data_dir << ": " << e.what()
+    std::cerr << name << ": cannot read the operations back from " << config.data_dir << ": " << e.what()
               << "\n";
     return cli::kExitStoreUnavailable;
   }
@@ -172,13 +256,15 @@ int RunServeCommand(const std::vector<std::string>& args) {
     logger->error(nlohmann::json{{"event", "bind_failed"}, {"host", config.host}, {"port", config.port},
                                  {"error", http.bind_error()}}
                       .dump());
-    std::cerr << "pkbarrier serve: cannot listen on " << config.host << ":" << config.port << ": " << http.bind_error()
+    std::cerr << name << ": cannot listen on " << config.host << ":" << config.port << ": " << http.bind_error()
               << "\n(another process, perhaps another pkbarrier serve, may be listening there; choose another --port)\n";
     return cli::kExitCannotListen;
   }
   nlohmann::json effective = config.ToJson();
   effective["bound_port"] = port;
   effective["access_tokens"] = token_count;  // how many, never which
+  effective["role"] = command;
+  if (cluster) effective["consumer"] = options.consumer;
   logger->info(nlohmann::json{{"event", "starting"}, {"version", api::kCodeVersion}, {"config", effective}}.dump());
 
   std::atomic<bool> listening_done{false};
@@ -202,5 +288,7 @@ int RunServeCommand(const std::vector<std::string>& args) {
   logger->info(nlohmann::json{{"event", "stopped"}, {"clean", ok}}.dump());
   return 0;
 }
+
+}  // namespace
 
 }  // namespace pkbarrier::server

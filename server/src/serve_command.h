@@ -14,6 +14,10 @@
 namespace pkbarrier::server {
 
 int RunServeCommand(const std::vector<std::string>& args);
+// `pkbarrier worker --store redis://… [flags]`: numerical workers that take their jobs
+// from Redis (the distributed store), with /livez, /readyz and /metrics on --port (default
+// 8081) and no other endpoint. The flags are serve's.
+int RunWorkerCommand(const std::vector<std::string>& args);
 
 // A logger writing one JSON object per line on stderr:
 // {"time": "...", "level": "info", "log": {<the message, itself a JSON object>}}.

@@ -34,6 +34,7 @@ const std::map<std::string, Expected> kFlags = {
     {"max_result_mb", {"MB", "64"}},        {"max_memory_mb", {"MB", "2000"}},
     {"max_work_s", {"CPU-SECONDS", "3600"}}, {"max_batch_result_mb", {"MB", "256"}},
     {"max_batch_work_s", {"CPU-SECONDS", "36000"}},
+    {"store", {"URL", ""}},                 {"lease_s", {"SECONDS", "15"}},
 };
 
 std::string Flag(std::string key) {

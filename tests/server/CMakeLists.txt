@@ -11,3 +11,5 @@ pkb_add_test(server_test
 pkb_add_test(sqlite_store_test SOURCES sqlite_store_test.cc LIBS pkbarrier::server pkb_test_support LABELS server)
 # The journal and the durable result cache over a real SQLite file (no HTTP).
 pkb_add_test(durable_store_test SOURCES durable_store_test.cc LIBS pkbarrier::server pkb_test_support LABELS server)
+# The distributed store's Redis layer against a real redis-server (no HTTP).
+pkb_add_test(redis_store_test SOURCES redis_store_test.cc LIBS pkbarrier::server pkb_test_support LABELS server)

@@ -10,6 +10,7 @@ constexpr char kSegment[] = "";        // any character but '/'
 constexpr char kNoColon[] = ":";       // an operation or batch id stops before ":cancel"
 constexpr bool kHead = true, kNoHead = false;
 constexpr bool kQuiet = true, kLogged = false;
+constexpr bool kOnWorker = true;
 // The scope each endpoint needs when the service has tokens.
 const std::optional<Scope> kPublic = std::nullopt, kRead = Scope::kRead, kSubmit = Scope::kSubmit;
 
@@ -29,9 +30,9 @@ const std::vector<Route>& RouteTable() {
       {"/v1/batches/{id}", {{Method::kGet, GetBatch, kRead}}, kNoColon, kNoHead, kLogged},
       {"/v1/batches/{id}:cancel", {{Method::kPost, CancelBatch, kSubmit}}, kNoColon, kNoHead, kLogged},
       {"/v1/batches/{id}/results", {{Method::kGet, BatchResults, kRead}}, kNoColon, kNoHead, kLogged},
-      {"/livez", {{Method::kGet, Livez, kPublic}}, kSegment, kHead, kQuiet},
-      {"/readyz", {{Method::kGet, Readyz, kPublic}}, kSegment, kHead, kQuiet},
-      {"/metrics", {{Method::kGet, GetMetrics, kRead}}, kSegment, kHead, kQuiet},
+      {"/livez", {{Method::kGet, Livez, kPublic}}, kSegment, kHead, kQuiet, kOnWorker},
+      {"/readyz", {{Method::kGet, Readyz, kPublic}}, kSegment, kHead, kQuiet, kOnWorker},
+      {"/metrics", {{Method::kGet, GetMetrics, kRead}}, kSegment, kHead, kQuiet, kOnWorker},
       {"/openapi.json", {{Method::kGet, GetOpenApi, kRead}}, kSegment, kHead, kQuiet},
       {"/", {{Method::kGet, DashboardIndex, kPublic}}, kSegment, kHead, kQuiet},
       {"/web/{file}", {{Method::kGet, DashboardFile, kPublic}}, kSegment, kHead, kQuiet},
@@ -39,9 +40,9 @@ const std::vector<Route>& RouteTable() {
   return table;
 }
 
-const Route* FindRoute(const std::string& path) {
+const Route* FindRoute(const std::string& path, bool worker_role) {
   for (const Route& r : RouteTable()) {
-    if (r.Matches(path)) return &r;
+    if (r.Matches(path)) return worker_role && !r.on_worker ? nullptr : &r;
   }
   return nullptr;
 }

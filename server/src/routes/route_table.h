@@ -40,6 +40,8 @@ struct Route {
   // Successful GET/HEAD are logged at debug, not info (reads of results, probes, scrapes
   // and the dashboard: a synchronous log line per read costs throughput).
   bool quiet = false;
+  // Served by `pkbarrier worker` too (the probes and the metrics); the rest only by serve.
+  bool on_worker = false;
 
   // "GET, HEAD, OPTIONS": the methods, then HEAD where it applies, then OPTIONS.
   std::string Allow() const;
@@ -58,7 +60,8 @@ struct Route {
 const std::vector<Route>& RouteTable();
 
 // The route whose template `path` matches, or nullptr.
-const Route* FindRoute(const std::string& path);
+// `worker_role`: `pkbarrier worker`, which has only the routes marked on_worker.
+const Route* FindRoute(const std::string& path, bool worker_role = false);
 
 }  // namespace pkbarrier::server
 

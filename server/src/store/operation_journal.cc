@@ -107,6 +107,51 @@ OperationError OperationErrorFromJson(const std::string& text) {
   return error;
 }
 
+std::string OperationSnapshotToJson(const OperationSnapshot& s) {
+  json j = {{"state", OperationStateToString(s.state)}, {"progress", s.progress}, {"create_ms", ToMs(s.create_time)}};
+  if (s.started) j["start_ms"] = ToMs(s.start_time);
+  if (s.done()) j["end_ms"] = ToMs(s.end_time);
+  if (s.result_status) j["result_status"] = StatusToString(*s.result_status);
+  if (s.error) j["error"] = json::parse(OperationErrorToJson(*s.error));
+  return j.dump();
+}
+
+OperationSnapshot OperationSnapshotFromJson(const std::string& text) {
+  OperationSnapshot s;
+  const json j = json::parse(text, nullptr, false);
+  constexpr OperationState kStates[] = {OperationState::kQueued, OperationState::kRunning, OperationState::kSucceeded,
+                                        OperationState::kFailed, OperationState::kCancelled};
+  bool known = false;
+  if (j.is_object()) {
+    const std::string state = j.value("state", "");
+    for (OperationState st : kStates) {
+      if (state == OperationStateToString(st)) {
+        s.state = st;
+        known = true;
+      }
+    }
+  }
+  if (!known) {
+    s.state = OperationState::kFailed;
+    s.error = OperationError{};
+    s.end_time = WallClock::now();
+    return s;
+  }
+  s.progress = j.value("progress", 0.0);
+  s.create_time = FromMs(j.value("create_ms", std::int64_t{0}));
+  s.started = j.contains("start_ms");
+  if (s.started) s.start_time = FromMs(j.value("start_ms", std::int64_t{0}));
+  if (j.contains("end_ms")) s.end_time = FromMs(j.value("end_ms", std::int64_t{0}));
+  if (j.contains("result_status")) {
+    Status status = Status::kOk;
+    if (StringToStatus(j.value("result_status", ""), &status)) s.result_status = status;
+  }
+  if (const auto e = j.find("error"); e != j.end()) s.error = OperationErrorFromJson(e->dump());
+  if (s.done() && s.state != OperationState::kSucceeded && !s.error) s.error = OperationError{};
+  s.version = 1;
+  return s;
+}
+
 void OperationJournal::Accepted(const Operation& op) {
   const OperationSnapshot s = op.Snapshot();
   OperationRecord r = ProgressOf(s);

@@ -29,6 +29,14 @@ namespace pkbarrier::server::store {
 std::string OperationErrorToJson(const OperationError& error);
 OperationError OperationErrorFromJson(const std::string& text);
 
+// An operation's (or computation's) snapshot as JSON text, for the distributed store
+// (redis_cluster.h): {"state": "queued"|…, "progress", "create_ms", "start_ms"?, "end_ms"?,
+// "result_status"?, "error"?} (times in ms since the Unix epoch), and back; the version is
+// not carried (each process counts its own changes). A text this build cannot read is
+// a failed snapshot with an internal error.
+std::string OperationSnapshotToJson(const OperationSnapshot& snapshot);
+OperationSnapshot OperationSnapshotFromJson(const std::string& text);
+
 class OperationJournal {
  public:
   explicit OperationJournal(SqliteStore& store) : store_(store) {}
