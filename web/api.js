@@ -10,6 +10,19 @@ export class ApiError extends Error {
   }
 }
 
+// The bearer token every request carries when the service has access tokens (README
+// "Authentication"); '' for none. Set by the header's field (app.js), kept for the tab only.
+let accessToken = '';
+
+/** Sets the token the API calls send as `Authorization: Bearer …` ('' sends none). */
+export function setAccessToken(token) { accessToken = String(token || '').trim(); }
+
+/** `init` with the Authorization header when a token is set. */
+function withToken(init = {}) {
+  if (!accessToken) return init;
+  return { ...init, headers: { ...(init.headers || {}), Authorization: `Bearer ${accessToken}` } };
+}
+
 async function readBody(res) {
   const text = await res.text();
   try { return text ? JSON.parse(text) : null; } catch { return { detail: text }; }
@@ -21,11 +34,11 @@ async function readBody(res) {
  * Rejects with ApiError (400 violations, 429/503 busy, ...).
  */
 export async function submitAnalysis(request) {
-  const res = await fetch('/v1/analyses', {
+  const res = await fetch('/v1/analyses', withToken({
     method: 'POST',
     headers: { 'Content-Type': 'application/json' },
     body: JSON.stringify(request),
-  });
+  }));
   const body = await readBody(res);
   if (res.status === 200) return { result: body };
   if (res.status === 202) return { operation: body, location: res.headers.get('Location') };
@@ -34,7 +47,7 @@ export async function submitAnalysis(request) {
 }
 
 export async function cancelOperation(name) {
-  const res = await fetch(`/v1/${name}:cancel`, { method: 'POST' });
+  const res = await fetch(`/v1/${name}:cancel`, withToken({ method: 'POST' }));
   const body = await readBody(res);
   if (!res.ok) throw new ApiError(res.status, body);
   return body;
@@ -49,7 +62,8 @@ function outcome(op) {
 /**
  * Follows an operation to its end: its event stream (SSE, /v1/{name}/events) feeds
  * onProgress(fraction, metadata); when the stream is refused (503: too many streams) or
- * breaks, long-polls GET /v1/{name}?wait=10s instead. Resolves to the result document.
+ * breaks, or when a token is set, long-polls GET /v1/{name}?wait=10s instead. Resolves to
+ * the result document.
  */
 export function followOperation(name, onProgress) {
   return new Promise((resolve, reject) => {
@@ -62,7 +76,7 @@ export function followOperation(name, onProgress) {
     const poll = async () => {
       try {
         while (!settled) {
-          const res = await fetch(`/v1/${name}?wait=10s`);
+          const res = await fetch(`/v1/${name}?wait=10s`, withToken());
           const op = await readBody(res);
           if (!res.ok) throw new ApiError(res.status, op);
           onProgress(op.metadata.progress || 0, op.metadata);
@@ -72,7 +86,8 @@ export function followOperation(name, onProgress) {
         if (!settled) { settled = true; reject(e); }
       }
     };
-    if (typeof EventSource === 'undefined') return void poll();
+    // EventSource cannot send an Authorization header: with a token, long-poll.
+    if (accessToken || typeof EventSource === 'undefined') return void poll();
     const es = new EventSource(`/v1/${name}/events`);
     es.addEventListener('progress', (ev) => {
       const data = JSON.parse(ev.data);

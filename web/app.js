@@ -1,7 +1,7 @@
 // The dashboard: a form for the game, the thesis's figures and the 3-D capture region,
 // fed by the public API only (api.js). State for tests and the console: window.pkb.
 /* global Plotly */
-import { ApiError, cancelOperation, runAnalysis } from './api.js';
+import { ApiError, cancelOperation, runAnalysis, setAccessToken } from './api.js';
 import {
   drawEngagement, drawLoci, drawPartition, drawProjection, drawRegion, drawSlice, drawTrajectories,
   formatDegrees, moveEngagement, moveSlice, regionSlices, tracesCsv, tracesJson,
@@ -239,7 +239,10 @@ async function run(kind) {
     row.li.dataset.state = job.state;
     row.state.textContent = `${job.state}: ${problem.detail || problem.title || e.message}`;
     if (e instanceof ApiError && (problem.errors || problem.violations)) showViolations(kind, problem);
-    else if (job.state !== 'cancelled') $('form-errors').textContent = `${kind}: ${problem.detail || e.message}`;
+    else if (e instanceof ApiError && (e.status === 401 || e.status === 403)) {
+      $('form-errors').textContent = `${kind}: ${problem.detail || e.message} — enter an access token with the read and `
+        + 'submit scopes in the header';
+    } else if (job.state !== 'cancelled') $('form-errors').textContent = `${kind}: ${problem.detail || e.message}`;
     return null;
   } finally {
     row.cancel.disabled = true;
@@ -471,6 +474,16 @@ function init() {
   set(presets.chapter5);
   syncVisibility();
   $('game-form').addEventListener('submit', (ev) => { ev.preventDefault(); runThesis(); });
+  // The access token: sent by every API call from now on; kept in sessionStorage (this tab).
+  const token = $('api-token');
+  token.value = sessionStorage.getItem('pkb.token') || '';
+  setAccessToken(token.value);
+  token.addEventListener('input', () => {
+    setAccessToken(token.value);
+    if (token.value) sessionStorage.setItem('pkb.token', token.value);
+    else sessionStorage.removeItem('pkb.token');
+  });
+  $('token-form').addEventListener('submit', (ev) => ev.preventDefault());
   $('run-capture').addEventListener('click', runRegion);
   $('run-simulate').addEventListener('click', runSimulate);
   $('preset-chapter5').addEventListener('click', () => set(presets.chapter5));

@@ -125,6 +125,14 @@ api::Expected<AccessTokens, std::string> AccessTokens::Load(const std::string& t
   return out;
 }
 
+AccessTokens::Presented AccessTokens::Identify(std::string_view authorization) const {
+  Presented out;
+  const std::optional<std::string_view> token = BearerToken(authorization);
+  out.token_given = token.has_value();
+  if (token) out.caller = Find(*token);
+  return out;
+}
+
 std::optional<Caller> AccessTokens::Find(std::string_view presented) const {
   const std::string digest = api::Sha256Hex(presented);
   const Entry* found = nullptr;

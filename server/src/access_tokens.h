@@ -64,6 +64,14 @@ class AccessTokens {
   std::size_t size() const { return tokens_.size(); }
   // The caller whose token `presented` is, or nullopt for an unknown token.
   std::optional<Caller> Find(std::string_view presented) const;
+  // Who an `Authorization` field value names: whether it carries a bearer token at all,
+  // and the caller of that token (nullopt: an unknown one). The one reading of the field
+  // that the access check and the owner of a submission share.
+  struct Presented {
+    bool token_given = false;
+    std::optional<Caller> caller;
+  };
+  Presented Identify(std::string_view authorization) const;
 
  private:
   struct Entry {

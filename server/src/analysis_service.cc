@@ -607,7 +607,10 @@ void AnalysisService::WatchdogLoop() {
       if (!options_.cluster->Healthy()) options_.cluster->Ping();  // readiness comes back without traffic
     }
     if (now >= next_expiry) {
-      next_expiry = now + std::chrono::milliseconds(200);
+      // The TTL sweep (operations in memory and in the store, batches, mirrors) once a
+      // second: a done operation outlives its TTL by at most 1 s, and the store sees one
+      // DELETE a second, not five.
+      next_expiry = now + std::chrono::seconds(1);
       const std::size_t n = store_->Expire(ttl);
       if (options_.journal != nullptr) {
         try {

@@ -417,6 +417,13 @@ void AnalysisService::RunClusterJob(const RedisCluster::Job& job) {
       computations_[computation->id()] = computation;
       leased_entries_[computation->id()] = job.entry_id;
     }
+    // A cancel published before the registration above reached no one: read it here.
+    try {
+      if (auto now = cluster.LoadComputation(job.computation_id); now && now->cancelled) {
+        computation->RequestCancel(Computation::CancelReason::kClient);
+      }
+    } catch (const RedisError&) {  // the run goes on; a cancel after this is delivered
+    }
     RunOne(computation);
     end = computation->Snapshot();
   }

@@ -123,12 +123,9 @@ std::string RawResponse(const Problem& problem, const std::string& request_id) {
 // `endpoint` (access_tokens.h); nullopt when it may.
 std::optional<Problem> AccessRefusal(const RouteContext& context, const Endpoint& endpoint, const httplib::Request& req) {
   if (context.tokens().empty() || !endpoint.scope) return std::nullopt;
-  const std::string authorization = req.get_header_value("Authorization");  // a copy: the view below reads it
-  const std::optional<std::string_view> token = BearerToken(authorization);
-  if (!token) return problems::Unauthorized(false);
-  const std::optional<Caller> caller = context.tokens().Find(*token);
-  if (!caller) return problems::Unauthorized(true);
-  if (!caller->Has(*endpoint.scope)) return problems::MissingScope(ScopeToString(*endpoint.scope));
+  const AccessTokens::Presented presented = context.tokens().Identify(req.get_header_value("Authorization"));
+  if (!presented.caller) return problems::Unauthorized(presented.token_given);
+  if (!presented.caller->Has(*endpoint.scope)) return problems::MissingScope(ScopeToString(*endpoint.scope));
   return std::nullopt;
 }
 

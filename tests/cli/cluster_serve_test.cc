@@ -380,7 +380,7 @@ TEST(ClusterServe, StartupSaysWhenRedisCannotBeReachedOrRefusesThePassword) {
   EXPECT_NE(unreachable.Stderr().find("127.0.0.1:" + std::to_string(free_port)), std::string::npos);
 
   // A Redis with a password, given the wrong one: exit code 7, and no password in the output.
-  RedisProcess redis({"--requirepass", "right-password-123"});
+  RedisProcess redis({"--requirepass", "right-password-123", "--user", "pkb", "on", ">acl-secret-789", "~pkb:*", "&*", "+@all"});
   ASSERT_TRUE(redis.Start());
   ServeProcess wrong(PKB_CLI_PATH);
   ASSERT_TRUE(wrong.Start({"worker", "--port", "0", "--store",
@@ -401,6 +401,20 @@ TEST(ClusterServe, StartupSaysWhenRedisCannotBeReachedOrRefusesThePassword) {
   EXPECT_GE(Metric(port, "pkbarrier_jobs_finished_total"), 0.0);
   EXPECT_EQ(HttpOnce(port, "POST", "/v1/analyses", ThirtyAnalyses()[0].dump()).status, 404);
   EXPECT_EQ(right.Stderr().find("right-password-123"), std::string::npos);
+
+  // An ACL user (redis://USER:PASSWORD@…): its right password serves, a wrong one exits 7.
+  ServeProcess acl(PKB_CLI_PATH);
+  ASSERT_TRUE(acl.Start({"serve", "--port", "0", "--store",
+                         "redis://pkb:acl-secret-789@127.0.0.1:" + std::to_string(redis.port())}));
+  const int acl_port = acl.WaitForPort(10s);
+  ASSERT_GT(acl_port, 0) << acl.Stderr();
+  EXPECT_TRUE(WaitReady(acl_port, 10s));
+  EXPECT_EQ(acl.Stderr().find("acl-secret-789"), std::string::npos);
+  ServeProcess acl_wrong(PKB_CLI_PATH);
+  ASSERT_TRUE(acl_wrong.Start({"serve", "--port", "0", "--store",
+                               "redis://pkb:not-it@127.0.0.1:" + std::to_string(redis.port())}));
+  ASSERT_TRUE(acl_wrong.Exited(10s));
+  EXPECT_EQ(WEXITSTATUS(acl_wrong.status()), 7) << acl_wrong.Stderr();
 
   // A worker needs a store.
   ServeProcess storeless(PKB_CLI_PATH);

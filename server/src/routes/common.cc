@@ -37,9 +37,7 @@ RouteContext::RouteContext(const ServerConfig& config, AnalysisService* service,
 
 std::optional<Caller> RouteContext::CallerOf(const httplib::Request& req) const {
   if (tokens_.empty()) return std::nullopt;
-  const std::string authorization = req.get_header_value("Authorization");  // a copy: the view below reads it
-  const std::optional<std::string_view> token = BearerToken(authorization);
-  return token ? tokens_.Find(*token) : std::nullopt;
+  return tokens_.Identify(req.get_header_value("Authorization")).caller;
 }
 
 std::string RouteContext::OwnerOf(const httplib::Request& req) const {
@@ -94,7 +92,9 @@ std::shared_ptr<const CachedResult> RouteContext::ResultOf(const Operation& op, 
 }
 
 void RouteContext::SendNotFound(httplib::Response& res, const std::string& what, const std::string& id) const {
-  if (const auto made = RunStartOf(id); made && FromAnotherRun(id)) {
+  // With the distributed store an id of another process is looked up in Redis: not found
+  // there is not found (expired, or never made), whichever run made it.
+  if (const auto made = RunStartOf(id); made && FromAnotherRun(id) && config_.store.empty()) {
     SendProblem(res, problems::FromAnotherRun(what, FormatTime(*made), FormatTime(RunStart())));
   } else {
     SendProblem(res, what == "batch" ? problems::NoSuchBatch() : problems::NoSuchOperation());
