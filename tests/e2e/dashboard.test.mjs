@@ -19,7 +19,7 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
-import { freePort, syntheticResults } from './support.mjs';
+import { closeAll, freePort, syntheticResults } from './support.mjs';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const bin = process.env.PKB_BIN || path.join(root, 'build/server/pkbarrier');
@@ -108,12 +108,7 @@ describe('dashboard', { timeout: 900_000 }, () => {
   });
 
   after(async () => {
-    if (browser) await browser.close();
-    if (server && server.exitCode === null) {
-      const exited = new Promise((resolve) => server.once('exit', resolve));
-      server.kill('SIGTERM');
-      await exited;
-    }
+    await closeAll(browser, server);
     if (dataDir) fs.rmSync(dataDir, { recursive: true, force: true });
     fs.mkdirSync(artifacts, { recursive: true });
     fs.writeFileSync(path.join(artifacts, 'metrics.json'), JSON.stringify(metrics, null, 2));

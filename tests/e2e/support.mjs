@@ -1,6 +1,17 @@
-// Helpers of the dashboard's end-to-end test (dashboard.test.mjs) that need no browser: a
-// free loopback port, and synthetic results of the API's shapes for the panel test.
+// Helpers of the dashboard's end-to-end tests (dashboard.test.mjs, token.test.mjs): a free
+// loopback port, their shared teardown, and synthetic results of the API's shapes for the
+// panel test.
 import net from 'node:net';
+
+/** Closes the browser and stops `pkbarrier serve` (SIGTERM: it drains), waiting for both. */
+export async function closeAll(browser, server) {
+  if (browser) await browser.close();
+  if (server && server.exitCode === null) {
+    const exited = new Promise((resolve) => server.once('exit', resolve));
+    server.kill('SIGTERM');
+    await exited;
+  }
+}
 
 export function freePort() {
   return new Promise((resolve, reject) => {

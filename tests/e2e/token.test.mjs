@@ -14,7 +14,7 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
-import { freePort } from './support.mjs';
+import { closeAll, freePort } from './support.mjs';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const bin = process.env.PKB_BIN || path.join(root, 'build/server/pkbarrier');
@@ -59,12 +59,7 @@ describe('dashboard with access tokens', { timeout: 600_000 }, () => {
   });
 
   after(async () => {
-    if (browser) await browser.close();
-    if (server && server.exitCode === null) {
-      const exited = new Promise((resolve) => server.once('exit', resolve));
-      server.kill('SIGTERM');
-      await exited;
-    }
+    await closeAll(browser, server);
   });
 
   test('without a token the calls are refused (401) and the form says to enter one', async () => {
