@@ -47,6 +47,7 @@ AnalysisService::AnalysisService(ServiceOptions options, Metrics* metrics, std::
     // With the distributed store the workers take jobs from Redis (none: an API-only process).
     for (int i = 0; i < options_.workers; ++i) workers_.emplace_back([this] { ClusterWorkerLoop(); });
     StartClusterEvents();
+    lease_keeper_ = std::thread([this] { LeaseKeeperLoop(); });
   } else {
     for (int i = 0; i < std::max(1, options_.workers); ++i) workers_.emplace_back([this] { WorkerLoop(); });
   }
@@ -413,6 +414,7 @@ void AnalysisService::Shutdown(Clock::duration grace) {
     }
     stop_cv_.notify_all();
     watchdog_.join();
+    if (lease_keeper_.joinable()) lease_keeper_.join();
     options_.logger->info(nlohmann::json{{"event", "workers_stopped"}, {"cancelled_operations", cancelled}}.dump());
   });
 }
@@ -479,11 +481,20 @@ void AnalysisService::RunOne(const std::shared_ptr<Computation>& op) {
                .dump());
   RunContext run;
   run.cancel = &op->cancel_token();
-  run.on_progress = [this, &op](double f) {
+  // With the distributed store a progress step is also published to the other processes,
+  // at most every 200 ms (each is a Redis round trip; the running state and the end are
+  // always published). Steady-clock ticks of the last publication; any thread may report.
+  std::atomic<std::int64_t> last_published_ticks{0};
+  run.on_progress = [this, &op, &last_published_ticks](double f) {
     if (!clustered()) return op->SetProgress(f);
     const std::uint64_t seen = op->Snapshot().version;
     op->SetProgress(f);
-    if (op->Snapshot().version != seen) PublishClusterState(*op);
+    if (op->Snapshot().version == seen) return;
+    const std::int64_t now = Clock::now().time_since_epoch().count();
+    std::int64_t last = last_published_ticks.load();
+    constexpr std::int64_t kEveryTicks = std::chrono::duration_cast<Clock::duration>(std::chrono::milliseconds(200)).count();
+    if (now - last < kEveryTicks || !last_published_ticks.compare_exchange_strong(last, now)) return;
+    PublishClusterState(*op);
   };
   run.on_diagnostic = [&log, &op](const std::string& message) {
     log.warn(nlohmann::json{{"event", "numerics_diagnostic"}, {"operation", op->id()},
@@ -579,11 +590,6 @@ void AnalysisService::RunOne(const std::shared_ptr<Computation>& op) {
 
 void AnalysisService::WatchdogLoop() {
   Clock::time_point next_expiry = Clock::now();
-  Clock::time_point next_lease = Clock::now();
-  // A third of the lease, at most 1 s (also the pace of the readiness probe to Redis).
-  const auto lease_renewal = std::min<Clock::duration>(
-      std::chrono::seconds(1),
-      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.lease_s / 3)));
   const auto ttl = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.operation_ttl_s));
   std::unique_lock<std::mutex> lock(stop_mu_);
   while (!stopping_) {
@@ -600,11 +606,6 @@ void AnalysisService::WatchdogLoop() {
       if (d && now >= *d && !op->cancel_token().IsCancelled()) {
         op->RequestCancel(Computation::CancelReason::kDeadline);
       }
-    }
-    if (clustered() && now >= next_lease) {
-      next_lease = now + lease_renewal;
-      KeepClusterLeases();
-      if (!options_.cluster->Healthy()) options_.cluster->Ping();  // readiness comes back without traffic
     }
     if (now >= next_expiry) {
       // The TTL sweep (operations in memory and in the store, batches, mirrors) once a

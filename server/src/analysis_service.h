@@ -233,6 +233,7 @@ class AnalysisService {
   void RunClusterJob(const store::RedisCluster::Job& job);
   void PublishClusterState(const Computation& computation);
   void KeepClusterLeases();
+  void LeaseKeeperLoop();  // KeepClusterLeases and the readiness probe, until the stop
 
   ServiceOptions options_;
   std::function<api::AnalysisResult(const api::ResolvedAnalysis&, const RunContext&, const api::AnalysisIntermediates&,
@@ -263,6 +264,7 @@ class AnalysisService {
   std::atomic<int> busy_{0};
   std::vector<std::thread> workers_;
   std::thread watchdog_;
+  std::thread lease_keeper_;  // with the distributed store
   std::mutex stop_mu_;
   std::condition_variable stop_cv_;
   bool stopping_ = false;

@@ -216,8 +216,13 @@ std::shared_ptr<Operation> AnalysisService::LoadClusterOperation(const std::stri
     if (stored->own_end) op->ApplyOwnEnd(store::OperationSnapshotFromJson(*stored->own_end));
     store_->Put(op);
   }
+  // What was published between the reads above and the registration was not seen: read
+  // the computation and this operation's own end once more (both only move forward).
   if (auto again = cluster.LoadComputation(stored->computation_id)) {
     op->computation()->ApplyRemote(again->rev, store::OperationSnapshotFromJson(again->state));
+  }
+  if (auto again = cluster.LoadOperation(id); again && again->own_end) {
+    op->ApplyOwnEnd(store::OperationSnapshotFromJson(*again->own_end));
   }
   return op;
 }
@@ -261,6 +266,13 @@ Operation::CancelOutcome AnalysisService::CancelInCluster(Operation& op, const s
       options_.cluster->CancelOperation(op.id(), op.computation()->id(), store::OperationSnapshotToJson(end),
                                         store::OperationSnapshotToJson(queued_cancelled));
   if (!c.cancelled) {
+    // Done already, perhaps by another node: show what Redis has before answering 409.
+    if (auto now = options_.cluster->LoadComputation(op.computation()->id())) {
+      op.computation()->ApplyRemote(now->rev, store::OperationSnapshotFromJson(now->state));
+    }
+    if (auto stored = options_.cluster->LoadOperation(op.id()); stored && stored->own_end) {
+      op.ApplyOwnEnd(store::OperationSnapshotFromJson(*stored->own_end));
+    }
     out.snapshot = op.Snapshot();
     return out;
   }
@@ -361,6 +373,22 @@ void AnalysisService::KeepClusterLeases() {
   }
 }
 
+void AnalysisService::LeaseKeeperLoop() {
+  // A third of the lease, at most 1 s (also the pace of the readiness probe to Redis). Its
+  // own thread: with Redis down each call waits for its timeout, which must not hold up
+  // the watchdog's deadlines.
+  const auto every = std::min<Clock::duration>(
+      std::chrono::seconds(1),
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.lease_s / 3)));
+  std::unique_lock<std::mutex> lock(stop_mu_);
+  while (!stop_cv_.wait_for(lock, every, [this] { return stopping_; })) {
+    lock.unlock();
+    KeepClusterLeases();
+    if (!options_.cluster->Healthy()) options_.cluster->Ping();  // readiness comes back without traffic
+    lock.lock();
+  }
+}
+
 void AnalysisService::ClusterWorkerLoop() {
   const auto lease = std::chrono::milliseconds(static_cast<long long>(options_.lease_s * 1000));
   auto backoff = std::chrono::milliseconds(100);
@@ -374,7 +402,8 @@ void AnalysisService::ClusterWorkerLoop() {
       backoff = std::min(backoff * 2, std::chrono::milliseconds(2000));
       continue;
     }
-    if (job) RunClusterJob(*job);
+    // Read just as the drain began: left pending, another worker takes it over.
+    if (job && !draining_) RunClusterJob(*job);
   }
 }
 
@@ -435,11 +464,18 @@ void AnalysisService::RunClusterJob(const RedisCluster::Job& job) {
       if (computation && end.state == OperationState::kSucceeded) {
         static_cast<store::ClusterResultCache&>(*cache_).Store(computation->result_hash());
       }
-      const bool first = cluster.FinishComputation(job.computation_id, store::OperationSnapshotToJson(end),
-                                                   options_.consumer, job.entry_id);
-      ++(first ? jobs_finished_ : jobs_finished_twice_);
-      log.info(json{{"event", first ? "job_finished" : "job_finished_twice"}, {"computation", job.computation_id},
-                    {"consumer", options_.consumer}, {"state", OperationStateToString(end.state)}}
+      const RedisCluster::Finish finish = cluster.FinishComputation(
+          job.computation_id, store::OperationSnapshotToJson(end), options_.consumer, job.entry_id);
+      const char* event = "job_already_ended";  // cancelled while queued: nothing ran to its end
+      if (finish == RedisCluster::Finish::kRecorded) {
+        ++jobs_finished_;
+        event = "job_finished";
+      } else if (finish == RedisCluster::Finish::kDuplicate) {
+        ++jobs_finished_twice_;
+        event = "job_finished_twice";
+      }
+      log.info(json{{"event", event}, {"computation", job.computation_id}, {"consumer", options_.consumer},
+                    {"state", OperationStateToString(end.state)}}
                    .dump());
       break;
     } catch (const RedisError& e) {

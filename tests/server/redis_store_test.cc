@@ -5,6 +5,7 @@
 // multi-process test (tests/cli/cluster_serve_test.cc) relies on. Skipped, saying so, only
 // where redis-server is missing.
 #include <chrono>
+#include <set>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -193,12 +194,64 @@ TEST_F(RedisClusterTest, AJobWhoseLeaseRunsOutIsTakenOverAndOnlyTheFirstEndCount
   OperationSnapshot done;
   done.state = OperationState::kSucceeded;
   done.result_status = Status::kOk;
-  EXPECT_TRUE(cluster_->FinishComputation("j", OperationSnapshotToJson(done), "worker-2", again->entry_id));
+  EXPECT_EQ(cluster_->FinishComputation("j", OperationSnapshotToJson(done), "worker-2", again->entry_id),
+            RedisCluster::Finish::kRecorded);
   // The first worker, not dead after all, ends too: a duplicate, not recorded.
-  EXPECT_FALSE(cluster_->FinishComputation("j", OperationSnapshotToJson(done), "worker-1", taken->entry_id));
+  EXPECT_EQ(cluster_->FinishComputation("j", OperationSnapshotToJson(done), "worker-1", taken->entry_id),
+            RedisCluster::Finish::kDuplicate);
   EXPECT_TRUE(cluster_->LoadComputation("j")->done);
   EXPECT_EQ(cluster_->QueueLength(), 0u);  // acknowledged and deleted
   EXPECT_FALSE(cluster_->NextJob("worker-3", 300ms, 100ms));
+}
+
+TEST_F(RedisClusterTest, ACancelWhileQueuedFreesTheQueueAndLeavesNothingToRecord) {
+  cluster_->PlaceOperation(Op("q1", "h1"));
+  cluster_->PlaceOperation(Op("q2", "h2"));
+  EXPECT_FALSE(cluster_->QueueHasRoomFor(1));
+  EXPECT_TRUE(cluster_->CancelOperation("q1", "q1", Cancelled(), Cancelled()).computation_stopped);
+  EXPECT_EQ(cluster_->QueueLength(), 1u);  // its entry left the queue with it
+  EXPECT_TRUE(cluster_->QueueHasRoomFor(1));
+  const auto job = cluster_->NextJob("worker-1", 10s, 100ms);
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->computation_id, "q2");
+  // A cancel of a computation that no longer exists changes nothing and creates nothing.
+  EXPECT_FALSE(cluster_->CancelOperation("ghost-op", "ghost", Cancelled(), Cancelled()).cancelled);
+  EXPECT_FALSE(cluster_->LoadComputation("ghost"));
+}
+
+TEST_F(RedisClusterTest, ListingSkipsAndForgetsExpiredOperations) {
+  for (int i = 0; i < 2; ++i) cluster_->PlaceOperation(Op("l" + std::to_string(i), "same"));  // joins: no queue room needed
+  for (int i = 2; i < 6; ++i) cluster_->PlaceOperation(Op("l" + std::to_string(i), "same"));
+  RedisConnection direct(ParseRedisUrl(redis_.Url()).value(), 2000ms);
+  direct.Command({"DEL", "pkb:op:l0", "pkb:op:l1", "pkb:op:l3"});  // as if their TTL ended
+  EXPECT_EQ(cluster_->ListOperationIds(0, 2), (std::vector<std::string>{"l2", "l4"}));
+  EXPECT_EQ(cluster_->ListOperationIds(0, 10), (std::vector<std::string>{"l2", "l4", "l5"}));
+  EXPECT_EQ(direct.Command({"ZCARD", "pkb:ops"}).integer, 3);  // the expired ids are gone from the index
+}
+
+TEST_F(RedisClusterTest, EveryDeadWorkersJobIsFoundHoweverManyArePending) {
+  auto address = ParseRedisUrl(redis_.Url());
+  RedisCluster::Options options;
+  options.queue_capacity = 100;
+  RedisCluster big(address.value(), options);
+  std::vector<std::string> entries;
+  for (int i = 0; i < 14; ++i) {
+    auto n = Op("m" + std::to_string(i), "hash" + std::to_string(i));
+    big.PlaceOperation(n);
+    const auto job = big.NextJob(i < 12 ? "alive" : "dead", 300ms, 100ms);
+    ASSERT_TRUE(job);
+    entries.push_back(job->entry_id);
+  }
+  // "alive" renews its 12 leases; "dead" holds the two newest and is silent.
+  const std::vector<std::string> alive(entries.begin(), entries.begin() + 12);
+  std::set<std::string> reclaimed;
+  for (const auto until = std::chrono::steady_clock::now() + 5s;
+       reclaimed.size() < 2 && std::chrono::steady_clock::now() < until;) {
+    big.KeepLeases("alive", alive);
+    if (auto job = big.NextJob("rescuer", 300ms, 10ms); job && job->reclaimed) reclaimed.insert(job->computation_id);
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_EQ(reclaimed, (std::set<std::string>{"m12", "m13"}));
 }
 
 TEST_F(RedisClusterTest, ResultsAreStoredByHashAndAnUnreachableRedisIsATypedError) {

@@ -6,6 +6,7 @@
 #include "response_body.h"
 #include "routes/handlers.h"
 #include "routes/operation_json.h"
+#include "store/redis_connection.h"
 // After the headers that include Eigen: <resolv.h> (via httplib.h) defines the macro _res.
 #include <httplib.h>
 
@@ -113,8 +114,13 @@ void BatchResults(const RouteContext& ctx, const httplib::Request& req, httplib:
           state = OperationStateToString(s.state);
           if (s.error) error = problems::OperationProblem(*s.error).document;
         }
-        const auto result = error ? nullptr : context->service().ReadResult(item.hash);
-        if (!error && !result) error = problems::ResultEvicted(item.hash).document;
+        std::shared_ptr<const CachedResult> result;
+        try {
+          if (!error) result = context->service().ReadResult(item.hash);
+          if (!error && !result) error = problems::ResultEvicted(item.hash).document;
+        } catch (const store::RedisError&) {  // the distributed store cannot be read now
+          error = problems::StoreUnavailable().document;
+        }
         std::string line = api::RenderBatchResultLine(i, item.hash, operation, state, result ? &result->body : nullptr,
                                                       error ? &*error : nullptr);
         line += '\n';

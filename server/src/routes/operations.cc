@@ -6,6 +6,7 @@
 #include "response_body.h"
 #include "routes/handlers.h"
 #include "routes/operation_json.h"
+#include "store/redis_connection.h"
 // After the headers that include Eigen: <resolv.h> (via httplib.h) defines the macro _res.
 #include <httplib.h>
 
@@ -123,7 +124,18 @@ void OperationEvents(const RouteContext& ctx, const httplib::Request& req, httpl
         } else {
           chunk = ": keep-alive\n\n";
         }
-        if (s.done()) chunk += "event: done\ndata: " + OperationJsonText(*op, s, context->ResultOf(*op, s).get()) + "\n\n";
+        if (s.done()) {
+          std::shared_ptr<const CachedResult> result;
+          try {
+            result = context->ResultOf(*op, s);
+          } catch (const store::RedisError&) {
+            // The distributed store cannot be read now: end the stream without its done
+            // event, and the client's EventSource reconnects (and reads it then).
+            sink.done();
+            return true;
+          }
+          chunk += "event: done\ndata: " + OperationJsonText(*op, s, result.get()) + "\n\n";
+        }
         if (!sink.write(chunk.data(), chunk.size())) return false;
         if (s.done()) sink.done();
         return true;

@@ -54,7 +54,7 @@ redis.call('SET', KEYS[1], ARGV[1])
 redis.call('SADD', ck .. ':ops', ARGV[6])
 redis.call('HSET', 'pkb:op:' .. ARGV[6], 'record', ARGV[7], 'computation', ARGV[1])
 redis.call('ZADD', 'pkb:ops', ARGV[8], ARGV[6])
-redis.call('XADD', 'pkb:jobs', '*', 'comp', ARGV[1])
+redis.call('HSET', ck, 'entry', redis.call('XADD', 'pkb:jobs', '*', 'comp', ARGV[1]))
 return {ARGV[1], 0, ARGV[5], 1}
 )";
 
@@ -64,7 +64,9 @@ const std::string kCancelScript = std::string(R"(
 local ok = 'pkb:op:' .. ARGV[1]
 local ck = 'pkb:comp:' .. ARGV[2]
 local ttl = ARGV[5]
-if redis.call('HEXISTS', ok, 'own_end') == 1 or redis.call('HGET', ck, 'done') then return {0, 0} end
+if redis.call('EXISTS', ck) == 0 or redis.call('HEXISTS', ok, 'own_end') == 1 or redis.call('HGET', ck, 'done') then
+  return {0, 0}
+end
 redis.call('HSET', ok, 'own_end', ARGV[3])
 redis.call('EXPIRE', ok, ttl)
 redis.call('PUBLISH', 'pkb:events', cjson.encode({op = ARGV[1], own_end = ARGV[3]}))
@@ -74,6 +76,10 @@ local h = redis.call('HGET', ck, 'hash')
 if h and redis.call('GET', 'pkb:flight:' .. h) == ARGV[2] then redis.call('DEL', 'pkb:flight:' .. h) end
 local st = cjson.decode(redis.call('HGET', ck, 'state'))
 if st.state == 'queued' then
+  -- Out of the queue at once, so that it no longer counts against its capacity (a worker
+  -- that already read it finds it done and drops it).
+  local entry = redis.call('HGET', ck, 'entry')
+  if entry then redis.call('XDEL', 'pkb:jobs', entry) end
   redis.call('HSET', ck, 'state', ARGV[4], 'done', '1', 'finished_by', 'cancel')
   local rev = redis.call('HINCRBY', ck, 'rev', 1)
 )") + kExpireDone + R"(
@@ -94,20 +100,47 @@ return 1
 )";
 
 // ARGV: 1 computation id, 2 state, 3 consumer, 4 entry id, 5 ttl. Returns 1 when this
-// end was recorded, 0 for a duplicate (or an expired computation).
+// end was recorded, 0 when another worker's end was (a duplicate run), 2 when the
+// computation had ended without a run (cancelled while queued) or expired.
 const std::string kFinishScript = std::string(R"(
 local ck = 'pkb:comp:' .. ARGV[1]
 local ttl = ARGV[5]
 redis.call('XACK', 'pkb:jobs', 'workers', ARGV[4])
 redis.call('XDEL', 'pkb:jobs', ARGV[4])
-if redis.call('EXISTS', ck) == 0 or redis.call('HSETNX', ck, 'finished_by', ARGV[3]) == 0 then return 0 end
-redis.call('HSET', ck, 'state', ARGV[2], 'done', '1')
+if redis.call('EXISTS', ck) == 0 then return 2 end
+local by = redis.call('HGET', ck, 'finished_by')
+if by then
+  if by == 'cancel' then return 2 end
+  return 0
+end
+redis.call('HSET', ck, 'state', ARGV[2], 'done', '1', 'finished_by', ARGV[3])
 local rev = redis.call('HINCRBY', ck, 'rev', 1)
 local h = redis.call('HGET', ck, 'hash')
 if h and redis.call('GET', 'pkb:flight:' .. h) == ARGV[1] then redis.call('DEL', 'pkb:flight:' .. h) end
 )") + kExpireDone + R"(
 redis.call('PUBLISH', 'pkb:events', cjson.encode({c = ARGV[1], rev = rev, state = ARGV[2]}))
 return 1
+)";
+
+// ARGV: 1 sequence to list after (exclusive), 2 limit. The ids of live operations in
+// sequence order; the ids of expired ones are removed from pkb:ops on the way (at most 20
+// rounds of 2 × limit per call, so one call's work is bounded; a later call goes on).
+const char kListScript[] = R"(
+local out, cursor, limit = {}, '(' .. ARGV[1], tonumber(ARGV[2])
+for round = 1, 20 do
+  local page = redis.call('ZRANGEBYSCORE', 'pkb:ops', cursor, '+inf', 'WITHSCORES', 'LIMIT', 0, 2 * limit)
+  if #page == 0 then break end
+  for i = 1, #page, 2 do
+    cursor = '(' .. page[i + 1]
+    if redis.call('EXISTS', 'pkb:op:' .. page[i]) == 1 then
+      out[#out + 1] = page[i]
+      if #out == limit then return out end
+    else
+      redis.call('ZREM', 'pkb:ops', page[i])
+    end
+  end
+end
+return out
 )";
 
 std::optional<RedisCluster::Job> JobFromEntry(const RedisReply& entry, bool reclaimed) {
@@ -174,7 +207,15 @@ auto RedisCluster::With(F&& f) -> decltype(f(std::declval<RedisConnection&>())) 
       return out;
     }
   } catch (const RedisError& e) {
-    if (e.kind() != RedisError::Kind::kReply) healthy_ = false;
+    if (e.kind() == RedisError::Kind::kUnreachable) {
+      healthy_ = false;
+      // The idle connections are to the same Redis: after a restart each would fail one
+      // command; the next commands connect afresh instead.
+      std::lock_guard<std::mutex> lock(pool_mu_);
+      idle_.clear();
+    } else if (e.kind() == RedisError::Kind::kAuth) {
+      healthy_ = false;
+    }
     throw;
   }
 }
@@ -283,8 +324,7 @@ std::optional<RedisCluster::StoredComputation> RedisCluster::LoadComputation(con
 
 std::vector<std::string> RedisCluster::ListOperationIds(std::uint64_t after, std::size_t limit) {
   return With([&](RedisConnection& c) {
-    const RedisReply r = c.Command({"ZRANGEBYSCORE", "pkb:ops", "(" + std::to_string(after), "+inf", "LIMIT", "0",
-                                    std::to_string(limit)});
+    const RedisReply r = Eval(c, kListScript, {}, {std::to_string(after), std::to_string(limit)});
     std::vector<std::string> ids;
     for (const RedisReply& e : r.elements) ids.push_back(e.Text());
     return ids;
@@ -293,7 +333,9 @@ std::vector<std::string> RedisCluster::ListOperationIds(std::uint64_t after, std
 
 void RedisCluster::PutBatch(const std::string& id, const std::string& text) {
   With([&](RedisConnection& c) {
-    c.Command({"SET", "pkb:batch:" + id, text, "EX", TtlArg(options_.operation_ttl_s * 2)});
+    // Its operations outlive it by no more than their TTL after their end: a day beyond
+    // twice the TTL covers a batch whose items waited in the queue and ran long.
+    c.Command({"SET", "pkb:batch:" + id, text, "EX", TtlArg(options_.operation_ttl_s * 2 + 86400)});
   });
 }
 
@@ -323,9 +365,20 @@ RedisCluster::Cancelled RedisCluster::CancelOperation(const std::string& op_id, 
 std::optional<RedisCluster::Job> RedisCluster::NextJob(const std::string& consumer, std::chrono::milliseconds lease,
                                                        std::chrono::milliseconds block) {
   return With([&](RedisConnection& c) -> std::optional<Job> {
-    // [next cursor, [entries], [deleted ids]]
+    // [next cursor, [entries], [deleted ids]]. XAUTOCLAIM looks at a bounded number of
+    // pending entries per call (10 × COUNT): the cursor goes on where the last call ended,
+    // so every pending entry is looked at within a few calls, however many run.
+    std::string cursor;
+    {
+      std::lock_guard<std::mutex> lock(claim_mu_);
+      cursor = claim_cursor_;
+    }
     const RedisReply claimed = c.Command(
-        {"XAUTOCLAIM", kJobs, kGroup, consumer, std::to_string(lease.count()), "0-0", "COUNT", "1"});
+        {"XAUTOCLAIM", kJobs, kGroup, consumer, std::to_string(lease.count()), cursor, "COUNT", "1"});
+    if (!claimed.elements.empty()) {
+      std::lock_guard<std::mutex> lock(claim_mu_);
+      claim_cursor_ = claimed.elements[0].Text().empty() ? "0-0" : claimed.elements[0].Text();
+    }
     if (claimed.elements.size() >= 2) {
       for (const RedisReply& entry : claimed.elements[1].elements) {
         if (auto job = JobFromEntry(entry, true)) return job;
@@ -354,12 +407,13 @@ void RedisCluster::UpdateComputation(const std::string& computation_id, const st
   With([&](RedisConnection& c) { Eval(c, kUpdateScript, {}, {computation_id, state}); });
 }
 
-bool RedisCluster::FinishComputation(const std::string& computation_id, const std::string& state,
-                                     const std::string& consumer, const std::string& entry_id) {
+RedisCluster::Finish RedisCluster::FinishComputation(const std::string& computation_id, const std::string& state,
+                                                     const std::string& consumer, const std::string& entry_id) {
   return With([&](RedisConnection& c) {
-    return Eval(c, kFinishScript, {},
-                {computation_id, state, consumer, entry_id, TtlArg(options_.operation_ttl_s)})
-               .integer == 1;
+    const long long r =
+        Eval(c, kFinishScript, {}, {computation_id, state, consumer, entry_id, TtlArg(options_.operation_ttl_s)})
+            .integer;
+    return r == 1 ? Finish::kRecorded : r == 0 ? Finish::kDuplicate : Finish::kAlreadyEnded;
   });
 }
 
@@ -389,6 +443,7 @@ void RedisCluster::PutResult(const std::string& hash, const StoredResult& result
 void RedisCluster::Subscribe(Listener listener) {
   if (subscriber_.joinable()) return;
   listener_ = std::move(listener);
+  subscribing_ = true;
   subscriber_ = std::thread([this] { SubscriberLoop(); });
 }
 
@@ -398,18 +453,42 @@ void RedisCluster::Close() {
 }
 
 void RedisCluster::SubscriberLoop() {
+  using SteadyClock = std::chrono::steady_clock;
   RedisConnection c(address_, options_.timeout);
-  bool lost = false;
   auto backoff = std::chrono::milliseconds(100);
   while (!closing_) {
     try {
       c.Send({"SUBSCRIBE", kEvents, kCancelChannel});
-      if (lost && listener_.resubscribed) listener_.resubscribed();
-      lost = false;
-      backoff = std::chrono::milliseconds(100);
+      int confirmed = 0;
+      // Liveness: after 2 s without a message a PING, which must be answered within 3 s,
+      // else the connection is taken as lost (a half-open one would be silent forever).
+      SteadyClock::time_point last_heard = SteadyClock::now(), ping_sent{};
+      bool pinged = false;
       while (!closing_) {
         const auto pushed = c.NextPushed(std::chrono::milliseconds(200));
-        if (!pushed || pushed->elements.size() < 3 || pushed->elements[0].Text() != "message") continue;
+        const SteadyClock::time_point now = SteadyClock::now();
+        if (!pushed) {
+          if (!pinged && now - last_heard > std::chrono::seconds(2)) {
+            c.Send({"PING"});
+            pinged = true;
+            ping_sent = now;
+          } else if (pinged && now - ping_sent > std::chrono::seconds(3)) {
+            throw RedisError(RedisError::Kind::kUnreachable, "the subscription stopped answering");
+          }
+          continue;
+        }
+        last_heard = now;
+        pinged = false;
+        if (pushed->elements.empty()) continue;
+        const std::string kind = pushed->elements[0].Text();
+        if (kind == "subscribe" && ++confirmed == 2) {
+          // Subscribed to both channels: what was missed before now is read back.
+          subscribed_ = true;
+          backoff = std::chrono::milliseconds(100);
+          if (listener_.resubscribed) listener_.resubscribed();
+          continue;
+        }
+        if (kind != "message" || pushed->elements.size() < 3) continue;  // a pong, a confirmation
         const std::string channel = pushed->elements[1].Text();
         const std::string& payload = pushed->elements[2].str;
         if (channel == kCancelChannel) {
@@ -426,8 +505,7 @@ void RedisCluster::SubscriberLoop() {
       }
     } catch (const RedisError&) {
       c.Drop();
-      lost = true;
-      healthy_ = false;
+      subscribed_ = false;
       for (auto waited = std::chrono::milliseconds(0); waited < backoff && !closing_;
            waited += std::chrono::milliseconds(50)) {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));

@@ -12,13 +12,16 @@
 //                            state (the snapshot JSON, operation_journal.h), rev (bumped
 //                            on every state change), wanted (operations attached and not
 //                            cancelled), cancel ("client" once no operation wants it),
-//                            done ("1"), finished_by (the worker whose end was recorded)
+//                            entry (its stream entry), done ("1"), finished_by (the worker
+//                            whose end was recorded, or "cancel": ended while queued)
 //   pkb:comp:{id}:ops        set: the ids of its operations
 //   pkb:op:{id}              hash: record (id, sequence, request id, owner, creation time
 //                            as JSON), computation (the id of the one it is attached to),
 //                            own_end (its snapshot once its client cancelled it)
-//   pkb:ops                  sorted set: operation ids by sequence (listing)
-//   pkb:batch:{id}           a batch as JSON (its items' hashes and operation ids)
+//   pkb:ops                  sorted set: operation ids by sequence (listing; the ids of
+//                            expired operations are removed by the listing that meets them)
+//   pkb:batch:{id}           a batch as JSON (its items' hashes and operation ids), for
+//                            twice the operation TTL and a day
 //   pkb:result:{hash}        hash: body, status, message — the result document by content
 //                            hash, byte for byte as served
 //   pkb:jobs                 stream, consumer group "workers": one entry per computation
@@ -74,7 +77,9 @@ class RedisCluster {
   // Connects and creates the consumer group; throws RedisError (at startup: the caller
   // exits with a clear message).
   void Open();
-  bool Healthy() const { return healthy_.load(); }
+  // Commands answer, and (once Subscribe was called) the event subscription is up: an API
+  // node that missed events, or a worker that would miss a cancel, is not ready.
+  bool Healthy() const { return healthy_.load() && (!subscribing_.load() || subscribed_.load()); }
   // A PING: true when Redis answers (and Healthy() is true again).
   bool Ping();
   const RedisAddress& address() const { return address_; }
@@ -150,10 +155,12 @@ class RedisCluster {
   // is done.
   void UpdateComputation(const std::string& computation_id, const std::string& state);
   // The computation's end, atomically: recorded and published when it is the first end
-  // (returns true), ignored when another worker's end was recorded already (false: a
-  // duplicate run); either way its queue entry is acknowledged and deleted.
-  bool FinishComputation(const std::string& computation_id, const std::string& state, const std::string& consumer,
-                         const std::string& entry_id);
+  // (kRecorded), ignored when another worker's end was recorded already (kDuplicate: a job
+  // run to its end twice) or when it ended without a run — cancelled while queued — or
+  // expired (kAlreadyEnded); in every case its queue entry is acknowledged and deleted.
+  enum class Finish { kRecorded, kDuplicate, kAlreadyEnded };
+  Finish FinishComputation(const std::string& computation_id, const std::string& state, const std::string& consumer,
+                           const std::string& entry_id);
   // Acknowledges and deletes a queue entry that has nothing to run (its computation
   // expired or ended).
   void DropJob(const std::string& entry_id);
@@ -196,9 +203,13 @@ class RedisCluster {
   const RedisAddress address_;
   const Options options_;
   std::atomic<bool> healthy_{false};
+  std::atomic<bool> subscribing_{false}, subscribed_{false};
 
   std::mutex pool_mu_;
   std::vector<std::unique_ptr<RedisConnection>> idle_;
+
+  std::mutex claim_mu_;
+  std::string claim_cursor_ = "0-0";  // where the next XAUTOCLAIM goes on
 
   Listener listener_;
   std::thread subscriber_;
