@@ -223,6 +223,11 @@ class AnalysisService {
   // Reads an operation submitted by any process from Redis (nullptr: none). Throws
   // store::RedisError.
   std::shared_ptr<Operation> LoadClusterOperation(const std::string& id);
+  // Reads a mirror's state, and an operation's own end, from Redis again and applies what
+  // is newer: after a registration, a refused cancel or a lost subscription, when events
+  // may have been missed. Throw store::RedisError.
+  void RefreshMirror(Computation& mirror);
+  void RefreshOwnEnd(Operation& op);
   std::shared_ptr<Batch> LoadClusterBatch(const std::string& id);
   Operation::CancelOutcome CancelInCluster(Operation& op, const std::string& request_id);
   void StartClusterEvents();

@@ -20,23 +20,6 @@ using nlohmann::json;
 using store::RedisCluster;
 using store::RedisError;
 
-std::int64_t ToMs(WallClock::time_point t) {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count();
-}
-WallClock::time_point FromMs(std::int64_t ms) {
-  return WallClock::time_point(std::chrono::duration_cast<WallClock::duration>(std::chrono::milliseconds(ms)));
-}
-
-// `s` ended by its client's cancel now (Operation::Cancel's rule).
-OperationSnapshot CancelledEnd(OperationSnapshot s) {
-  s.state = OperationState::kCancelled;
-  s.end_time = WallClock::now();
-  s.error = OperationError{s.started ? OperationError::Reason::kCancelledByClient
-                                     : OperationError::Reason::kCancelledBeforeStart,
-                           0.0, {}};
-  return s;
-}
-
 std::string ErrorText(const std::exception& e) { return e.what(); }
 
 }  // namespace
@@ -66,7 +49,7 @@ std::shared_ptr<Operation> AnalysisService::PlaceInCluster(const Analysis& analy
   n.owner = owner;
   n.sequence = cluster.NextSequence();
   const WallClock::time_point now = WallClock::now();
-  n.create_ms = ToMs(now);
+  n.create_ms = store::ToEpochMs(now);
   OperationSnapshot queued;
   queued.create_time = now;
   n.queued_state = store::OperationSnapshotToJson(queued);
@@ -82,10 +65,20 @@ std::shared_ptr<Operation> AnalysisService::PlaceInCluster(const Analysis& analy
   }
   // An event published between the placement and the mirror's registration was not seen:
   // read the state once more (ApplyRemote ignores what is not newer).
-  if (auto c = cluster.LoadComputation(placed.computation_id)) {
-    op->computation()->ApplyRemote(c->rev, store::OperationSnapshotFromJson(c->state));
-  }
+  RefreshMirror(*op->computation());
   return op;
+}
+
+void AnalysisService::RefreshMirror(Computation& mirror) {
+  if (auto c = options_.cluster->LoadComputation(mirror.id())) {
+    mirror.ApplyRemote(c->rev, store::OperationSnapshotFromJson(c->state));
+  }
+}
+
+void AnalysisService::RefreshOwnEnd(Operation& op) {
+  if (auto stored = options_.cluster->LoadOperation(op.id()); stored && stored->own_end) {
+    op.ApplyOwnEnd(store::OperationSnapshotFromJson(*stored->own_end));
+  }
 }
 
 SubmitOutcome AnalysisService::SubmitToCluster(const Analysis& analysis, const std::string& request_id,
@@ -170,7 +163,7 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatchToCluster(const std::vector<A
       options_.cluster->PutBatch(batch->id, json{{"id", batch->id},
                                                  {"owner", owner},
                                                  {"sequence", batch->sequence},
-                                                 {"create_ms", ToMs(batch->create_time)},
+                                                 {"create_ms", store::ToEpochMs(batch->create_time)},
                                                  {"items", items}}
                                                 .dump());
       accepted = true;
@@ -211,19 +204,15 @@ std::shared_ptr<Operation> AnalysisService::LoadClusterOperation(const std::stri
     std::lock_guard<std::mutex> lock(mu_);
     if (auto local = store_->Get(id)) return local;
     auto mirror = MirrorLocked(stored->computation_id, analysis.value(), computation->state, computation->rev);
-    op = std::make_shared<Operation>(id, stored->sequence, mirror, stored->request_id, FromMs(stored->create_ms),
+    op = std::make_shared<Operation>(id, stored->sequence, mirror, stored->request_id, store::FromEpochMs(stored->create_ms),
                                      stored->owner);
     if (stored->own_end) op->ApplyOwnEnd(store::OperationSnapshotFromJson(*stored->own_end));
     store_->Put(op);
   }
   // What was published between the reads above and the registration was not seen: read
   // the computation and this operation's own end once more (both only move forward).
-  if (auto again = cluster.LoadComputation(stored->computation_id)) {
-    op->computation()->ApplyRemote(again->rev, store::OperationSnapshotFromJson(again->state));
-  }
-  if (auto again = cluster.LoadOperation(id); again && again->own_end) {
-    op->ApplyOwnEnd(store::OperationSnapshotFromJson(*again->own_end));
-  }
+  RefreshMirror(*op->computation());
+  RefreshOwnEnd(*op);
   return op;
 }
 
@@ -236,7 +225,7 @@ std::shared_ptr<Batch> AnalysisService::LoadClusterBatch(const std::string& id) 
   batch->id = id;
   batch->owner = j.value("owner", "");
   batch->sequence = j.value("sequence", std::uint64_t{0});
-  batch->create_time = FromMs(j.value("create_ms", std::int64_t{0}));
+  batch->create_time = store::FromEpochMs(j.value("create_ms", std::int64_t{0}));
   for (const json& item : j["items"]) {
     BatchItem b;
     b.hash = item.value("hash", "");
@@ -259,7 +248,7 @@ Operation::CancelOutcome AnalysisService::CancelInCluster(Operation& op, const s
   Operation::CancelOutcome out;
   out.snapshot = op.Snapshot();
   if (out.snapshot.done()) return out;
-  const OperationSnapshot end = CancelledEnd(out.snapshot);
+  const OperationSnapshot end = EndedByClient(out.snapshot);
   OperationSnapshot queued_cancelled = end;
   queued_cancelled.error = OperationError{OperationError::Reason::kCancelledBeforeStart, 0.0, {}};
   const RedisCluster::Cancelled c =
@@ -267,12 +256,8 @@ Operation::CancelOutcome AnalysisService::CancelInCluster(Operation& op, const s
                                         store::OperationSnapshotToJson(queued_cancelled));
   if (!c.cancelled) {
     // Done already, perhaps by another node: show what Redis has before answering 409.
-    if (auto now = options_.cluster->LoadComputation(op.computation()->id())) {
-      op.computation()->ApplyRemote(now->rev, store::OperationSnapshotFromJson(now->state));
-    }
-    if (auto stored = options_.cluster->LoadOperation(op.id()); stored && stored->own_end) {
-      op.ApplyOwnEnd(store::OperationSnapshotFromJson(*stored->own_end));
-    }
+    RefreshMirror(*op.computation());
+    RefreshOwnEnd(op);
     out.snapshot = op.Snapshot();
     return out;
   }
@@ -332,16 +317,10 @@ void AnalysisService::ResyncMirrors() {
   }
   try {
     for (const auto& m : mirrors) {
-      if (m->Snapshot().done()) continue;
-      if (auto c = options_.cluster->LoadComputation(m->id())) {
-        m->ApplyRemote(c->rev, store::OperationSnapshotFromJson(c->state));
-      }
+      if (!m->Snapshot().done()) RefreshMirror(*m);
     }
     for (const auto& op : store_->List(0, store_->Size())) {
-      if (op->Snapshot().done()) continue;
-      if (auto stored = options_.cluster->LoadOperation(op->id()); stored && stored->own_end) {
-        op->ApplyOwnEnd(store::OperationSnapshotFromJson(*stored->own_end));
-      }
+      if (!op->Snapshot().done()) RefreshOwnEnd(*op);
     }
   } catch (const RedisError&) {  // lost again: the next subscription resyncs
   }
@@ -437,7 +416,7 @@ void AnalysisService::RunClusterJob(const RedisCluster::Job& job) {
     end.error = OperationError{OperationError::Reason::kInternal, 0.0, stored->request_id};
   } else if (stored->cancelled) {
     // Cancelled while its last worker ran it, and that worker died: end it here.
-    end = CancelledEnd(store::OperationSnapshotFromJson(stored->state));
+    end = EndedByClient(store::OperationSnapshotFromJson(stored->state));
   } else {
     computation = std::make_shared<Computation>(job.computation_id, analysis.value(), stored->request_id);
     computation->TryAttach();

@@ -21,6 +21,15 @@ OperationState OperationError::state() const {
              : OperationState::kCancelled;
 }
 
+OperationSnapshot EndedByClient(OperationSnapshot s) {
+  s.state = OperationState::kCancelled;
+  s.end_time = WallClock::now();
+  s.error = OperationError{s.started ? OperationError::Reason::kCancelledByClient
+                                     : OperationError::Reason::kCancelledBeforeStart,
+                           0.0, {}};
+  return s;
+}
+
 Computation::Computation(std::string id, std::shared_ptr<const api::ResolvedAnalysis> analysis, std::string request_id)
     : id_(std::move(id)), analysis_(std::move(analysis)), request_id_(std::move(request_id)) {
   s_.create_time = WallClock::now();
@@ -195,12 +204,7 @@ Operation::CancelOutcome Operation::Cancel() {
   CancelOutcome out;
   out.snapshot = SnapshotLocked();
   if (out.snapshot.done()) return out;
-  OperationSnapshot end = out.snapshot;
-  end.state = OperationState::kCancelled;
-  end.end_time = WallClock::now();
-  end.error = OperationError{end.started ? OperationError::Reason::kCancelledByClient
-                                         : OperationError::Reason::kCancelledBeforeStart,
-                             0.0, {}};
+  OperationSnapshot end = EndedByClient(out.snapshot);
   ++end.version;
   own_end_ = end;
   own_done_at_ = Clock::now();

@@ -88,6 +88,11 @@ struct OperationSnapshot {
   }
 };
 
+// `s` ended now by its client's cancel: cancelled, with kCancelledByClient once it had
+// started and kCancelledBeforeStart before (the rule of Operation::Cancel, also applied to
+// operations in the distributed store).
+OperationSnapshot EndedByClient(OperationSnapshot s);
+
 class Computation {
  public:
   // Why the cancel token fired.

@@ -34,12 +34,6 @@ using Clock = std::chrono::steady_clock;
 using json = nlohmann::json;
 using namespace std::chrono_literals;
 
-#define PKB_SKIP_WITHOUT_REDIS()                                                                         \
-  if (!RedisProcess::Available()) {                                                                      \
-    GTEST_SKIP() << "redis-server is not installed (/usr/bin/redis-server; tools/install_deps.sh installs " \
-                    "it): the distributed store's tests need a real Redis";                              \
-  }
-
 json Parse(const RawResponse& r) { return json::parse(r.body, nullptr, false); }
 
 // Waits until `port` answers /readyz with 200.

@@ -21,12 +21,6 @@ namespace {
 using pkbarrier::testing::RedisProcess;
 using namespace std::chrono_literals;
 
-#define PKB_SKIP_WITHOUT_REDIS()                                                                            \
-  if (!RedisProcess::Available()) {                                                                         \
-    GTEST_SKIP() << "redis-server is not installed (tools/install_deps.sh installs it): these tests need a " \
-                    "real Redis";                                                                           \
-  }
-
 TEST(RedisUrl, ReadsHostPortDatabaseAndCredentials) {
   auto a = ParseRedisUrl("redis://10.0.0.7:6380/3");
   ASSERT_TRUE(a) << a.error();

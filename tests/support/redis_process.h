@@ -38,6 +38,13 @@ class RedisProcess {
   pid_t pid_ = -1;
 };
 
+// In a GoogleTest body: skips the test, saying why, where redis-server is not installed.
+#define PKB_SKIP_WITHOUT_REDIS()                                                                       \
+  if (!::pkbarrier::testing::RedisProcess::Available()) {                                              \
+    GTEST_SKIP() << "redis-server is not installed (/usr/bin/redis-server; tools/install_deps.sh "     \
+                    "installs it): the distributed store's tests need a real Redis";                   \
+  }
+
 // A TCP port nobody listens on now (bound to port 0 and released).
 int FreeLoopbackPort();
 

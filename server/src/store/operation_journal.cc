@@ -27,20 +27,14 @@ constexpr ReasonName kReasons[] = {
 };
 constexpr api::Resource kResources[] = {api::Resource::kOutput, api::Resource::kMemory, api::Resource::kWork};
 
-std::int64_t ToMs(WallClock::time_point t) {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count();
-}
-WallClock::time_point FromMs(std::int64_t ms) {
-  return WallClock::time_point(std::chrono::duration_cast<WallClock::duration>(std::chrono::milliseconds(ms)));
-}
 
 // The mutable part of an operation's record from its snapshot.
 OperationRecord ProgressOf(const OperationSnapshot& s) {
   OperationRecord r;
   r.state = s.state;
   r.progress = s.progress;
-  if (s.started) r.start_time_ms = ToMs(s.start_time);
-  if (s.done()) r.end_time_ms = ToMs(s.end_time);
+  if (s.started) r.start_time_ms = ToEpochMs(s.start_time);
+  if (s.done()) r.end_time_ms = ToEpochMs(s.end_time);
   r.result_status = s.result_status;
   if (s.error) r.error_json = OperationErrorToJson(*s.error);
   return r;
@@ -50,10 +44,10 @@ OperationSnapshot SnapshotOf(const OperationRecord& r) {
   OperationSnapshot s;
   s.state = r.state;
   s.progress = r.progress;
-  s.create_time = FromMs(r.create_time_ms);
+  s.create_time = FromEpochMs(r.create_time_ms);
   s.started = r.start_time_ms.has_value();
-  if (r.start_time_ms) s.start_time = FromMs(*r.start_time_ms);
-  if (r.end_time_ms) s.end_time = FromMs(*r.end_time_ms);
+  if (r.start_time_ms) s.start_time = FromEpochMs(*r.start_time_ms);
+  if (r.end_time_ms) s.end_time = FromEpochMs(*r.end_time_ms);
   s.result_status = r.result_status;
   if (r.error_json) s.error = OperationErrorFromJson(*r.error_json);
   s.version = 1;
@@ -61,6 +55,13 @@ OperationSnapshot SnapshotOf(const OperationRecord& r) {
 }
 
 }  // namespace
+
+std::int64_t ToEpochMs(WallClock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count();
+}
+WallClock::time_point FromEpochMs(std::int64_t ms) {
+  return WallClock::time_point(std::chrono::duration_cast<WallClock::duration>(std::chrono::milliseconds(ms)));
+}
 
 std::string OperationErrorToJson(const OperationError& error) {
   json j = {{"deadline_s", error.deadline_s}, {"request_id", error.request_id}};
@@ -108,9 +109,9 @@ OperationError OperationErrorFromJson(const std::string& text) {
 }
 
 std::string OperationSnapshotToJson(const OperationSnapshot& s) {
-  json j = {{"state", OperationStateToString(s.state)}, {"progress", s.progress}, {"create_ms", ToMs(s.create_time)}};
-  if (s.started) j["start_ms"] = ToMs(s.start_time);
-  if (s.done()) j["end_ms"] = ToMs(s.end_time);
+  json j = {{"state", OperationStateToString(s.state)}, {"progress", s.progress}, {"create_ms", ToEpochMs(s.create_time)}};
+  if (s.started) j["start_ms"] = ToEpochMs(s.start_time);
+  if (s.done()) j["end_ms"] = ToEpochMs(s.end_time);
   if (s.result_status) j["result_status"] = StatusToString(*s.result_status);
   if (s.error) j["error"] = json::parse(OperationErrorToJson(*s.error));
   return j.dump();
@@ -138,10 +139,10 @@ OperationSnapshot OperationSnapshotFromJson(const std::string& text) {
     return s;
   }
   s.progress = j.value("progress", 0.0);
-  s.create_time = FromMs(j.value("create_ms", std::int64_t{0}));
+  s.create_time = FromEpochMs(j.value("create_ms", std::int64_t{0}));
   s.started = j.contains("start_ms");
-  if (s.started) s.start_time = FromMs(j.value("start_ms", std::int64_t{0}));
-  if (j.contains("end_ms")) s.end_time = FromMs(j.value("end_ms", std::int64_t{0}));
+  if (s.started) s.start_time = FromEpochMs(j.value("start_ms", std::int64_t{0}));
+  if (j.contains("end_ms")) s.end_time = FromEpochMs(j.value("end_ms", std::int64_t{0}));
   if (j.contains("result_status")) {
     Status status = Status::kOk;
     if (StringToStatus(j.value("result_status", ""), &status)) s.result_status = status;
@@ -163,7 +164,7 @@ void OperationJournal::Accepted(const Operation& op) {
   r.request_id = op.request_id();
   r.owner = op.owner();
   r.request_json = op.computation()->analysis().canonical().dump();
-  r.create_time_ms = ToMs(s.create_time);
+  r.create_time_ms = ToEpochMs(s.create_time);
   store_.PutOperation(r);
 }
 
@@ -185,7 +186,7 @@ void OperationJournal::OperationChanged(const Operation& op) {
 }
 
 std::size_t OperationJournal::ExpireDoneBefore(WallClock::time_point before) {
-  return store_.EraseOperationsDoneBefore(ToMs(before));
+  return store_.EraseOperationsDoneBefore(ToEpochMs(before));
 }
 
 OperationJournal::Recovery OperationJournal::Recover() {
@@ -217,7 +218,7 @@ OperationJournal::Recovery OperationJournal::Recover() {
         computation = fresh;
       }
       out.operations.push_back(
-          std::make_shared<Operation>(r.id, r.sequence, computation, r.request_id, FromMs(r.create_time_ms), r.owner));
+          std::make_shared<Operation>(r.id, r.sequence, computation, r.request_id, FromEpochMs(r.create_time_ms), r.owner));
     }
     if (page.size() < kPage) break;
   }

@@ -24,6 +24,10 @@
 
 namespace pkbarrier::server::store {
 
+// Wall-clock times as the stores keep them: milliseconds since the Unix epoch (UTC).
+std::int64_t ToEpochMs(WallClock::time_point t);
+WallClock::time_point FromEpochMs(std::int64_t ms);
+
 // An OperationError as JSON text ({"reason", "deadline_s", "request_id", "over_budget"})
 // and back; a text this build cannot read is an internal error (it is still an error).
 std::string OperationErrorToJson(const OperationError& error);
