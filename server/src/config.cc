@@ -1,6 +1,9 @@
 #include "config.h"
 
+#include <cmath>
 #include <cstdlib>
+#include <string>
+#include <type_traits>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -11,11 +14,23 @@ namespace {
 constexpr char kName[] = "pkbarrier serve";
 
 // A flag bound to a field: its unit (shown as the value's name), description, default
-// (the field's value when added), range or set, and environment variable.
+// (the field's value when added), range or set, and environment variable. A floating-point
+// flag must be finite: CLI::Range lets NaN through (every comparison with it is false).
 template <typename T>
 CLI::Option* Flag(CLI::App& app, const std::string& name, T* field, const char* unit, const std::string& description,
                   const char* env) {
-  return app.add_option("--" + name, *field, description)->type_name(unit)->envname(env)->capture_default_str();
+  CLI::Option* option =
+      app.add_option("--" + name, *field, description)->type_name(unit)->envname(env)->capture_default_str();
+  if constexpr (std::is_floating_point_v<T>) {
+    option->check(CLI::Validator(
+        [](std::string& text) {
+          char* end = nullptr;
+          const double value = std::strtod(text.c_str(), &end);
+          return std::isfinite(value) ? std::string() : "must be a finite number (got " + text + ")";
+        },
+        "", "FINITE"));
+  }
+  return option;
 }
 
 // Every flag of `pkbarrier serve`, in one place; the environment variables are those of

@@ -54,6 +54,23 @@ TEST(Config, FlagsWinOverEnvironment) {
   EXPECT_TRUE(ParseServeCommandLine({"--port", "1", "--help"}).value().help);
 }
 
+TEST(Config, ANonFiniteValueIsRefusedNamingTheFlag) {
+  for (const char* flag : {"--lease-s", "--deadline-s", "--grace-s", "--operation-ttl-s", "--max-work-s"}) {
+    for (const char* value : {"nan", "NaN", "inf", "-inf"}) {
+      const auto parsed = ParseServeCommandLine({flag, value});
+      ASSERT_FALSE(parsed) << flag << " " << value;
+      EXPECT_NE(parsed.error().find(flag), std::string::npos) << parsed.error();
+    }
+  }
+  {
+    ScopedEnv env({{"PKB_LEASE_S", "nan"}, {"PKB_GRACE_S", "1"}});
+    const auto parsed = ParseServeCommandLine({});
+    ASSERT_FALSE(parsed);
+    EXPECT_NE(parsed.error().find("PKB_LEASE_S"), std::string::npos) << parsed.error();
+  }
+  EXPECT_TRUE(ParseServeCommandLine({"--lease-s", "2.5", "--deadline-s", "1e3"}));
+}
+
 TEST(JobQueue, BoundedAllOrNothing) {
   InMemoryJobQueue q(2);
   EXPECT_TRUE(q.TryPush({"a"}));
