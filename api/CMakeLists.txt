@@ -41,6 +41,7 @@ add_library(pkbarrier_api
   src/canonical.cc
   src/resolved_analysis.cc
   src/intermediates.cc
+  src/intermediate_codec.cc
   src/game_model.cc
   src/cost.cc
   src/result_json.cc

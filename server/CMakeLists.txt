@@ -100,6 +100,7 @@ add_library(pkbarrier_server
   src/store/sqlite_store.cc
   src/store/operation_journal.cc
   src/store/durable_result_cache.cc
+  src/store/stored_intermediates.cc
   src/store/redis_connection.cc
   src/store/redis_cluster.cc
   src/store/cluster_result_cache.cc

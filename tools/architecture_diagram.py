@@ -33,8 +33,10 @@ COMPONENTS = [
      [r"server/src/(connection_reactor\.|request_head\.|request_stream\.)"]),
     ("server", "service", "AnalysisService, Operation and Computation, JobQueue, OperationStore, ResultCache, ids",
      [r"server/src/(analysis_service\.|operation\.|operation_store\.|job_queue\.|result_cache\.|resource_ids\.)"]),
-    ("server", "store", "store/: SqliteStore, OperationJournal, DurableResultCache (the durable store, SQLite)",
-     [r"server/src/store/(sqlite_database\.|sqlite_store\.|operation_journal\.|durable_result_cache\.)"]),
+    ("server", "store", "store/: SqliteStore, OperationJournal, DurableResultCache (the durable store, SQLite); "
+     "the stored intermediates both stores share",
+     [r"server/src/store/(sqlite_database\.|sqlite_store\.|operation_journal\.|durable_result_cache\.|"
+      r"stored_intermediates\.)"]),
     ("server", "cluster", "store/: RedisConnection, RedisCluster, ClusterResultCache; the service's cluster half "
      "(the distributed store, Redis Streams)",
      [r"server/src/(store/redis_connection\.|store/redis_cluster\.|store/cluster_result_cache\.|"
@@ -57,7 +59,8 @@ COMPONENTS = [
      [r"api/src/cost\.", r"api/include/pkbarrier/api/cost\.h"]),
     ("api", "batch", "batches: expansion, validation, documents",
      [r"api/src/batch\.", r"api/include/pkbarrier/api/batch\.h"]),
-    ("api", "contract", "contract types: request, intermediates, violations, problems, JSON output, digests, OpenAPI",
+    ("api", "contract", "contract types: request, intermediates and their binary codec, violations, problems, JSON output, "
+     "digests, OpenAPI",
      [r"api/src/", r"api/include/pkbarrier/api/", r"api/openapi/"]),
     ("core", "vv", "vv/: the variable-velocity game, integrator, dispersal, partition",
      [r"core/(include/pkbarrier|src)/vv/"]),

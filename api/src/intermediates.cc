@@ -12,6 +12,15 @@ std::size_t TrajectoryBytes(const Trajectory& t) {
 
 }  // namespace
 
+const char* IntermediateSlotToString(IntermediateSlot slot) {
+  switch (slot) {
+    case IntermediateSlot::kEndPoints: return "end_points";
+    case IntermediateSlot::kDispersal: return "dispersal";
+    case IntermediateSlot::kValueFunction: return "value_function";
+  }
+  return "unknown";
+}
+
 bool AnalysisIntermediates::Has(IntermediateSlot slot) const {
   switch (slot) {
     case IntermediateSlot::kEndPoints: return end_points != nullptr;

@@ -512,7 +512,13 @@ void AnalysisService::RunOne(const std::shared_ptr<Computation>& op) {
     api::AnalysisIntermediates given, produced;
     const std::vector<api::Dependency> dependencies = api::DependenciesOf(op->analysis());
     for (const api::Dependency& d : dependencies) {
-      if (auto c = cache_->Get(d.analysis->hash())) given.MergeFrom(c->intermediates.Pick(d.slot));
+      const api::AnalysisIntermediates found = cache_->GetIntermediates(d.analysis->hash(), d.slot);
+      if (!found.Has(d.slot)) continue;
+      given.MergeFrom(found);
+      log.info(nlohmann::json{{"event", "dependency_reused"}, {"operation", op->id()},
+                              {"slot", api::IntermediateSlotToString(d.slot)}, {"result_hash", d.analysis->hash()},
+                              {"request_id", op->request_id()}}
+                   .dump());
     }
     api::AnalysisResult result = analyze_with_(op->analysis(), run, given, &produced);
     if (op->cancel_token().IsCancelled() || result.status == Status::kCancelled) {

@@ -19,6 +19,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "pkbarrier/api/intermediates.h"
 #include "pkbarrier/api/resolved_analysis.h"
 #include "pkbarrier/status.h"
 
@@ -79,6 +80,16 @@ class ResultCache {
   virtual std::size_t Entries() const = 0;
   virtual std::size_t Hits() const = 0;
   virtual std::size_t Misses() const = 0;
+
+  // The intermediate `slot` of the result `hash`, for an analysis that depends on it
+  // (AnalysisService::RunOne): empty when there is none. Counts a hit when the result is
+  // found (Get). The durable and the distributed caches also look in their store, where
+  // the intermediates are kept as blobs (api/intermediate_codec.h) beside the result, so
+  // that a restarted process or another machine reuses them.
+  virtual api::AnalysisIntermediates GetIntermediates(const std::string& hash, api::IntermediateSlot slot) {
+    const auto found = Get(hash);
+    return found ? found->intermediates.Pick(slot) : api::AnalysisIntermediates{};
+  }
 };
 
 // LRU bounded by the bytes of the entries (CachedResult::Bytes; an entry larger than the

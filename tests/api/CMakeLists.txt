@@ -9,5 +9,6 @@ pkb_add_test(api_openapi_test SOURCES openapi_test.cc LIBS pkbarrier::api LABELS
 pkb_add_test(api_digest_test SOURCES digest_test.cc LIBS pkbarrier::api LABELS api)
 pkb_add_test(api_vv_test SOURCES vv_test.cc LIBS pkbarrier::api LABELS api)
 pkb_add_test(api_batch_test SOURCES batch_test.cc LIBS pkbarrier::api LABELS api)
+pkb_add_test(api_intermediate_codec_test SOURCES intermediate_codec_test.cc LIBS pkbarrier::api LABELS api)
 pkb_add_test(api_cost_test SOURCES cost_test.cc LIBS pkbarrier::api LABELS api)
 target_compile_definitions(api_cost_test PRIVATE PKB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

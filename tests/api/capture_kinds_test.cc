@@ -10,6 +10,7 @@
 #include "pkbarrier/api/request.h"
 #include "pkbarrier/capture/vv_capture_region.h"
 #include "api_test_util.h"
+#include "level_set_requests.h"
 #include "test_util.h"
 
 namespace pkbarrier::api {
@@ -18,26 +19,6 @@ namespace {
 using nlohmann::json;
 
 constexpr double kPi = 3.14159265358979323846;
-
-// The game of two identical cars on a coarse grid: fast enough for a unit test.
-json Air3d(const std::string& kind) {
-  json doc = {{"kind", kind},
-              {"game",
-               {{"pursuer", {{"speed_ft_s", 5}, {"turn_rate_rad_s", 1}}},
-                {"evader", {{"speed_ft_s", 5}, {"turn_rate_rad_s", 1}}},
-                {"target", {{"type", "circle"}, {"radius_ft", 5}}}}}};
-  const json computation = {{"grid", {{"x_ft", {{"min", -6}, {"max", 20}, {"nodes", 27}}},
-                                      {"y_ft", {{"min", -10}, {"max", 10}, {"nodes", 21}}},
-                                      {"psi_nodes", 24}}},
-                            {"scheme", {{"spatial", "eno2"}, {"time", "rk2"}}},
-                            {"horizon_s", 2.8}};
-  if (kind == "capture_region") {
-    doc.update(computation);
-  } else {
-    doc["capture_region"] = computation;
-  }
-  return doc;
-}
 
 TEST(CaptureKinds, BadInputNamesTheFieldAndTheRule) {
   json d = Air3d("capture_region");
@@ -199,30 +180,6 @@ TEST(CaptureKinds, SimulateResultDocumentAndSharedValueFunction) {
   EXPECT_EQ(RunAnalysisWith(r, RunContext{}, given, nullptr), out);
 }
 
-
-// The chapter VI aircraft (both F-4E, thrust and drag) on a coarse 5-D grid: seconds, not minutes.
-json VvLevelSet(const std::string& kind) {
-  json doc = {{"kind", kind},
-              {"game",
-               {{"model", "variable_velocity"},
-                {"pursuer", {{"speed_ft_s", 850}}},
-                {"evader", {{"speed_ft_s", 780}}},
-                {"target", {{"pk", 0.5555555555555556}, {"boresight_tolerance_deg", 10}}}}}};
-  const json computation = {{"grid",
-                             {{"x_ft", {{"min", -9000}, {"max", -1000}, {"nodes", 11}}},
-                              {"y_ft", {{"min", -6000}, {"max", 6000}, {"nodes", 13}}},
-                              {"psi_nodes", 19},
-                              {"pursuer_speed_ft_s", {{"min", 700}, {"max", 930}, {"nodes", 5}}},
-                              {"evader_speed_ft_s", {{"min", 650}, {"max", 900}, {"nodes", 5}}}}},
-                            {"horizon_s", 4}};
-  if (kind == "capture_region") {
-    doc.update(computation);
-    doc["output"] = {{"isosurface", false}};
-  } else {
-    doc["capture_region"] = computation;
-  }
-  return doc;
-}
 
 TEST(CaptureKinds, VariableVelocityValidation) {
   // Speed axes belong to the variable-velocity model only.

@@ -83,15 +83,6 @@ std::string WaitState(int port, const std::string& path, const std::string& stat
   return seen;
 }
 
-// The value of the un-labelled metric `name` on `port`'s /metrics (−1: absent).
-double Metric(int port, const std::string& name) {
-  std::istringstream lines(HttpOnce(port, "GET", "/metrics").body);
-  for (std::string line; std::getline(lines, line);) {
-    if (line.rfind(name + " ", 0) == 0) return std::stod(line.substr(name.size() + 1));
-  }
-  return -1;
-}
-
 // The JSON log events `event` of a process's log, as {"computation" → count}.
 std::map<std::string, int> EventsByComputation(const std::string& log, const std::string& event) {
   std::map<std::string, int> out;
@@ -323,6 +314,42 @@ TEST(ClusterServe, TwoApisAndThreeWorkersShareOneRedisAndLoseNothing) {
   const RawResponse listed = HttpOnce(c.port_b, "GET", "/v1/operations?page_size=100");
   ASSERT_EQ(listed.status, 200);
   EXPECT_GE(Parse(listed)["operations"].size(), 33u) << listed.body.substr(0, 300);
+}
+
+// Intermediates shared (pkb:intermediate:{hash}): a partition that runs on a worker that
+// never computed its dispersal result reuses the one another worker computed — a cache hit
+// on that worker, no intermediate refused — and its document is byte for byte that of a
+// process that computed everything itself.
+TEST(ClusterServe, APartitionOnAFreshWorkerReusesTheDispersalAnotherOneComputed) {
+  PKB_SKIP_WITHOUT_REDIS();
+  Cluster c;
+  ASSERT_TRUE(c.Start(1)) << c.redis.Log() << c.api_a.Stderr();
+  const std::string dispersal = R"({"kind":"dispersal",)" + std::string(kCvGame) + "}";
+  const std::string partition = R"({"kind":"partition",)" + std::string(kCvGame) + R"(,"band":{"nu":[-0.5,0.0,0.2]}})";
+  const json computed = WaitDone(c.port_a, Submit(c.port_a, dispersal), 60s);
+  ASSERT_EQ(computed["metadata"]["state"], "succeeded") << computed.dump();
+  // The worker that computed it goes; a fresh one, with nothing in its memory, comes.
+  ASSERT_TRUE(c.workers[0]->Signal(SIGTERM));
+  ASSERT_TRUE(c.workers[0]->Exited(15s));
+  ServeProcess fresh(PKB_CLI_PATH);
+  const int fresh_port = StartWorker(fresh, c.redis.Url());
+  ASSERT_GT(fresh_port, 0) << fresh.Stderr();
+  const double hits = Metric(fresh_port, "pkbarrier_cache_hits_total");
+  ASSERT_GE(hits, 0.0);
+  const json done = WaitDone(c.port_b, Submit(c.port_b, partition), 60s);
+  ASSERT_EQ(done["metadata"]["state"], "succeeded") << done.dump();
+  EXPECT_GE(Metric(fresh_port, "pkbarrier_cache_hits_total"), hits + 1.0) << fresh.Stderr();
+  EXPECT_NE(fresh.Stderr().find(R"("event":"dependency_reused")"), std::string::npos) << fresh.Stderr();
+  EXPECT_NE(fresh.Stderr().find(R"("slot":"dispersal")"), std::string::npos) << fresh.Stderr();
+  EXPECT_EQ(fresh.Stderr().find("intermediate_unreadable"), std::string::npos) << fresh.Stderr();
+  ServeProcess local(PKB_CLI_PATH);
+  ASSERT_TRUE(local.Start({"serve", "--host", "127.0.0.1", "--port", "0", "--workers", "1", "--data-dir", ""}));
+  const int port = local.WaitForPort(10s);
+  ASSERT_GT(port, 0);
+  const json here = WaitDone(port, Submit(port, partition), 60s);
+  ASSERT_EQ(here["metadata"]["result_hash"], done["metadata"]["result_hash"]);
+  const std::string result = "/v1/results/" + done["metadata"].value("result_hash", "");
+  EXPECT_EQ(HttpOnce(c.port_a, "GET", result).body, HttpOnce(port, "GET", result).body);
 }
 
 TEST(ClusterServe, ARedisStoppedFor5sAnswers503ThenRecoversWithNothingLost) {

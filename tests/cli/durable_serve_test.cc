@@ -147,6 +147,44 @@ void RestartKeepsEveryAcceptedOperation(int signal) {
 
 TEST(DurableServe, KillNineKeepsEveryAcceptedOperation) { RestartKeepsEveryAcceptedOperation(SIGKILL); }
 
+// The intermediates outlive the process too: after a kill -9, a partition reuses the
+// dispersal result the first process computed (a cache hit, read back from the store's
+// intermediates table) and answers byte for byte what a process that computed everything
+// itself answers. A blob that does not decode is logged and computed again (the same
+// answer): tests/server/durable_store_test.cc.
+TEST(DurableServe, APartitionAfterARestartReusesTheStoredDispersal) {
+  TempDir dir;
+  const std::string partition =
+      R"({"kind":"partition","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},)"
+      R"("target":{"pk":0.5555555555555556}},"band":{"nu":[-0.5,0.0,0.2]}})";
+  {
+    ServeProcess first(PKB_CLI_PATH);
+    const int port = StartServer(first, dir.path());
+    ASSERT_GT(port, 0) << first.Stderr();
+    ASSERT_EQ(HttpOnce(port, "POST", "/v1/analyses", kDispersal, "Prefer: wait=60\r\n", 70s).status, 200);
+    ASSERT_EQ(::kill(first.pid(), SIGKILL), 0);
+    ASSERT_TRUE(first.Exited(15s));
+  }
+  ServeProcess second(PKB_CLI_PATH);
+  const int port = StartServer(second, dir.path());
+  ASSERT_GT(port, 0) << second.Stderr();
+  const double hits = Metric(port, "pkbarrier_cache_hits_total");
+  ASSERT_GE(hits, 0.0);
+  const RawResponse reused = HttpOnce(port, "POST", "/v1/analyses", partition, "Prefer: wait=60\r\n", 70s);
+  ASSERT_EQ(reused.status, 200) << reused.body;
+  EXPECT_GE(Metric(port, "pkbarrier_cache_hits_total"), hits + 1.0) << second.Stderr();
+  EXPECT_NE(second.Stderr().find(R"("event":"dependency_reused")"), std::string::npos) << second.Stderr();
+  EXPECT_NE(second.Stderr().find(R"("slot":"dispersal")"), std::string::npos) << second.Stderr();
+  EXPECT_EQ(second.Stderr().find("intermediate_unreadable"), std::string::npos) << second.Stderr();
+  ServeProcess local(PKB_CLI_PATH);
+  const int local_port = StartServer(local, "");
+  ASSERT_GT(local_port, 0) << local.Stderr();
+  const RawResponse computed = HttpOnce(local_port, "POST", "/v1/analyses", partition, "Prefer: wait=60\r\n", 70s);
+  ASSERT_EQ(computed.status, 200);
+  EXPECT_EQ(reused.body, computed.body);
+  EXPECT_EQ(reused.Header("ETag"), computed.Header("ETag"));
+}
+
 // SIGTERM with a grace period shorter than the running operation: the service stops it,
 // but the store keeps it (and the queued ones) for the next start.
 TEST(DurableServe, SigtermKeepsTheOperationsItStopped) { RestartKeepsEveryAcceptedOperation(SIGTERM); }

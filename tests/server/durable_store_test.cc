@@ -7,14 +7,18 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <spdlog/logger.h>
 #include <spdlog/sinks/null_sink.h>
+#include <spdlog/sinks/ostream_sink.h>
 
 #include "operation.h"
 #include "support/temp_dir.h"
+#include "pkbarrier/api/analysis.h"
+#include "pkbarrier/api/intermediate_codec.h"
 #include "pkbarrier/api/validation.h"
 #include "store/durable_result_cache.h"
 #include "store/operation_journal.h"
@@ -216,6 +220,63 @@ TEST(DurableResultCache, AResultTheStoreCannotTakeStaysInMemoryAndTheCacheSaysSo
   small->body = "ok";
   cache.PutHeld("s", small, std::chrono::steady_clock::now() + std::chrono::hours(1));
   EXPECT_FALSE(cache.CannotStore());
+}
+
+// The intermediates behind a result outlive the process: a dispersal result put with its
+// document is read back, after the store is opened again, as an object equal to the one
+// put (its blob re-encodes to the same bytes), and counted as a hit; a slot it does not
+// have is a miss.
+TEST(DurableResultCache, IntermediatesAreStoredBesideTheResultAndReadBackAfterARestart) {
+  TempDir dir;
+  auto logger = NullLogger();
+  auto analysis = api::ParseAnalysisRequest(
+      R"({"kind":"dispersal","game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780}}})", {});
+  ASSERT_TRUE(analysis);
+  const std::string hash = analysis.value()->hash();
+  api::AnalysisIntermediates produced;
+  const api::AnalysisResult computed = api::RunAnalysisWith(*analysis.value(), RunContext{}, {}, &produced);
+  ASSERT_EQ(computed.status, Status::kOk);
+  ASSERT_TRUE(produced.Has(api::IntermediateSlot::kDispersal));
+  {
+    SqliteStore store(dir.File());
+    DurableResultCache cache(1 << 20, store, *logger);
+    auto result = std::make_shared<CachedResult>();
+    result->body = computed.document.dump();
+    result->intermediates = produced;
+    cache.PutHeld(hash, result, std::chrono::steady_clock::now() + std::chrono::hours(1));
+    EXPECT_GT(store.IntermediateBytes(), 1000u);
+  }
+  SqliteStore store(dir.File());
+  DurableResultCache cache(1 << 20, store, *logger);
+  const api::AnalysisIntermediates read = cache.GetIntermediates(hash, api::IntermediateSlot::kDispersal);
+  ASSERT_TRUE(read.Has(api::IntermediateSlot::kDispersal));
+  EXPECT_EQ(api::EncodeIntermediates(read), api::EncodeIntermediates(produced));
+  EXPECT_EQ(cache.Hits(), 1u);
+  EXPECT_TRUE(cache.GetIntermediates(hash, api::IntermediateSlot::kValueFunction).Empty());
+  EXPECT_EQ(cache.Misses(), 1u);
+}
+
+// A stored blob that does not decode (damaged on disk, or written by a bug) is never used:
+// the look-up is a miss, the error is logged with the result's hash, and the blob is
+// removed, so the dependency is computed again (and stored again) by the analysis.
+TEST(DurableResultCache, AnIntermediateThatDoesNotDecodeIsLoggedRemovedAndAMiss) {
+  TempDir dir;
+  std::ostringstream log;
+  auto logger = std::make_shared<spdlog::logger>("test", std::make_shared<spdlog::sinks::ostream_sink_mt>(log));
+  SqliteStore store(dir.File());
+  DurableResultCache cache(1 << 20, store, *logger);
+  api::AnalysisIntermediates small;
+  small.end_points = std::make_shared<EndPointSet>();
+  std::string blob = api::EncodeIntermediates(small);
+  blob.back() = static_cast<char>(blob.back() ^ 0x20);
+  ASSERT_TRUE(store.PutIntermediate("h1", blob, 0));
+  EXPECT_TRUE(cache.GetIntermediates("h1", api::IntermediateSlot::kEndPoints).Empty());
+  EXPECT_EQ(cache.Misses(), 1u);
+  EXPECT_NE(log.str().find(R"("event":"intermediate_unreadable")"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find(R"("result_hash":"h1")"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("SHA-256"), std::string::npos) << log.str();
+  EXPECT_FALSE(store.GetIntermediate("h1", 1).has_value());
+  EXPECT_EQ(store.IntermediateBytes(), 0u);
 }
 
 }  // namespace

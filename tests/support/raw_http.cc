@@ -10,6 +10,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cstdlib>
+#include <sstream>
 
 namespace pkbarrier::testing {
 namespace {
@@ -188,6 +189,14 @@ RawResponse HttpOnce(int port, const std::string& method, const std::string& tar
     if (r.status != 100) return r;
   }
   return {};
+}
+
+double Metric(int port, const std::string& name) {
+  std::istringstream lines(HttpOnce(port, "GET", "/metrics").body);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind(name + " ", 0) == 0) return std::stod(line.substr(name.size() + 1));
+  }
+  return -1;
 }
 
 }  // namespace pkbarrier::testing

@@ -61,6 +61,9 @@ class RawConnection {
 RawResponse HttpOnce(int port, const std::string& method, const std::string& target, const std::string& body = "",
                      const std::string& headers = "", std::chrono::milliseconds timeout = std::chrono::seconds(10));
 
+// The value of the un-labelled metric `name` on `port`'s /metrics (−1: absent).
+double Metric(int port, const std::string& name);
+
 }  // namespace pkbarrier::testing
 
 #endif  // PKBARRIER_TESTS_SUPPORT_RAW_HTTP_H_

@@ -2,6 +2,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pkbarrier/api/intermediate_codec.h"
+#include "store/stored_intermediates.h"
+
 namespace pkbarrier::server::store {
 
 ClusterResultCache::ClusterResultCache(std::size_t memory_bytes, RedisCluster& cluster, spdlog::logger& logger)
@@ -51,8 +54,40 @@ void ClusterResultCache::Write(const std::string& hash, const CachedResult& resu
   cluster_.PutResult(hash, {result.body, StatusToString(result.status), result.message});
 }
 
+void ClusterResultCache::WriteIntermediates(const std::string& hash, const CachedResult& result) {
+  if (result.intermediates.Empty()) return;
+  try {
+    cluster_.PutIntermediate(hash, api::EncodeIntermediates(result.intermediates));
+  } catch (const RedisError& e) {
+    LogIntermediatesNotStored(logger_, hash, e.what());
+  }
+}
+
+api::AnalysisIntermediates ClusterResultCache::GetIntermediates(const std::string& hash, api::IntermediateSlot slot) {
+  if (const auto found = memory_.Get(hash); found && found->intermediates.Has(slot)) {
+    ++hits_;
+    return found->intermediates.Pick(slot);
+  }
+  std::optional<api::AnalysisIntermediates> decoded;
+  try {
+    if (const std::optional<std::string> blob = cluster_.GetIntermediate(hash)) {
+      decoded = DecodeStoredIntermediates(*blob, hash, logger_);
+      if (!decoded) cluster_.EraseIntermediate(hash);
+    }
+  } catch (const RedisError& e) {
+    logger_.warn(nlohmann::json{{"event", "intermediate_not_read"}, {"result_hash", hash}, {"error", e.what()}}.dump());
+  }
+  if (decoded && decoded->Has(slot)) {
+    ++hits_;
+    return decoded->Pick(slot);
+  }
+  ++misses_;
+  return {};
+}
+
 void ClusterResultCache::Put(const std::string& hash, std::shared_ptr<const CachedResult> result) {
   memory_.Put(hash, result);
+  WriteIntermediates(hash, *result);
   try {
     Write(hash, *result);
   } catch (const RedisError& e) {
@@ -64,6 +99,7 @@ void ClusterResultCache::Put(const std::string& hash, std::shared_ptr<const Cach
 void ClusterResultCache::PutHeld(const std::string& hash, std::shared_ptr<const CachedResult> result,
                                  std::chrono::steady_clock::time_point) {
   memory_.Put(hash, result);
+  WriteIntermediates(hash, *result);
   try {
     Write(hash, *result);
   } catch (const RedisError&) {

@@ -11,8 +11,11 @@
 // refuses writes instead: 503).
 //
 // The intermediates' rendered documents (Put) are written to Redis too, so a dependency's
-// document is shared; the core objects behind them stay in the memory of the process that
-// computed them (a partition on another process computes its dispersal again).
+// document is shared; so are the core objects behind a result (its end points, dispersal
+// result or value function), as one blob beside it (pkb:intermediate:{hash},
+// stored_intermediates.h), so that a partition on another machine reuses the dispersal
+// result this one computed (GetIntermediates). A blob that cannot be written or read back
+// is logged, and the analysis that needs it computes it again.
 //
 // Failures: Get and Peek answer a miss when Redis cannot be reached (the caller then
 // tries Redis again through another call, which fails with a 503); Read (a client's read)
@@ -55,11 +58,16 @@ class ClusterResultCache : public ResultCache {
   std::size_t Entries() const override { return memory_.Entries(); }
   std::size_t Hits() const override { return hits_.load(); }
   std::size_t Misses() const override { return misses_.load(); }
+  // From memory, or decoded from Redis's blob (a hit: the slot was found; Redis
+  // unreachable: a miss).
+  api::AnalysisIntermediates GetIntermediates(const std::string& hash, api::IntermediateSlot slot) override;
 
  private:
   // The result `hash` from Redis (put into the memory tier), or nullptr. Throws RedisError.
   std::shared_ptr<const CachedResult> Load(const std::string& hash) const;
   void Write(const std::string& hash, const CachedResult& result);  // throws RedisError
+  // Writes the blob of `result`'s intermediates, if it has any (a failure is logged).
+  void WriteIntermediates(const std::string& hash, const CachedResult& result);
 
   mutable LruResultCache memory_;
   RedisCluster& cluster_;

@@ -7,6 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pkbarrier/api/intermediate_codec.h"
+#include "store/stored_intermediates.h"
+
 namespace pkbarrier::server::store {
 namespace {
 
@@ -75,7 +78,42 @@ std::shared_ptr<const CachedResult> DurableResultCache::Read(const std::string& 
   return found;
 }
 
+void DurableResultCache::StoreIntermediates(const std::string& hash, const CachedResult& result) {
+  if (result.intermediates.Empty()) return;
+  try {
+    if (!store_.PutIntermediate(hash, api::EncodeIntermediates(result.intermediates), NowMs())) {
+      LogIntermediatesNotStored(logger_, hash, "the store is at its bound with held results");
+    }
+  } catch (const StoreError& e) {
+    LogIntermediatesNotStored(logger_, hash, e.what());
+  }
+}
+
+api::AnalysisIntermediates DurableResultCache::GetIntermediates(const std::string& hash, api::IntermediateSlot slot) {
+  if (const auto found = memory_.Peek(hash); found && found->intermediates.Has(slot)) {
+    memory_.Read(hash);  // recency, as Get
+    ++hits_;
+    return found->intermediates.Pick(slot);
+  }
+  std::optional<api::AnalysisIntermediates> decoded;
+  try {
+    if (const std::optional<std::string> blob = store_.GetIntermediate(hash, NowMs())) {
+      decoded = DecodeStoredIntermediates(*blob, hash, logger_);
+      if (!decoded) store_.EraseIntermediate(hash);
+    }
+  } catch (const StoreError& e) {
+    logger_.error(nlohmann::json{{"event", "store_read_failed"}, {"result_hash", hash}, {"error", e.what()}}.dump());
+  }
+  if (decoded && decoded->Has(slot)) {
+    ++hits_;
+    return decoded->Pick(slot);
+  }
+  ++misses_;
+  return {};
+}
+
 void DurableResultCache::Put(const std::string& hash, std::shared_ptr<const CachedResult> result) {
+  StoreIntermediates(hash, *result);
   memory_.Put(hash, std::move(result));
 }
 
@@ -91,6 +129,7 @@ void DurableResultCache::PutHeld(const std::string& hash, std::shared_ptr<const 
   try {
     store_.PutResult(record);  // false: stored already (the same content), its hold as it is
     store_failed_at_ns_ = 0;
+    StoreIntermediates(hash, *result);
     {
       std::lock_guard<std::mutex> lock(unread_mu_);
       unread_.insert(hash);

@@ -3,8 +3,15 @@
 // the bodies being read. A result an operation produced is written to the store, held for
 // its first reader; the store keeps it across restarts and never evicts it before that
 // read, so the memory tier may evict it at once. After a restart a result is read back
-// from the store (its body and typed status; the core objects behind it are not stored
-// yet, so an analysis that depends on it computes them again).
+// from the store (its body and typed status).
+//
+// The core objects behind a result (its intermediates: end points, a dispersal result, a
+// value function) are stored too, as one blob beside it (stored_intermediates.h), when it
+// is cached (Put and PutHeld), so that an analysis that depends on them after a restart
+// reuses them (GetIntermediates) instead of computing them again. They are the first the
+// store's bound evicts (sqlite_store.h), and a blob that cannot be stored or read back is
+// logged and computed again when needed. A decoded blob is not kept in the memory tier:
+// each dependent analysis reads and decodes it (about 10 ms per 5 MB of values).
 //
 // Admission (AnalysisService::Submit) compares the store's held bytes with the store's
 // bound (HeldLimitBytes). A store that cannot take a result (disk full, the held results
@@ -12,7 +19,7 @@
 // reports it (CannotStore()); the service then refuses new work with 503 for a while and
 // tries again.
 //
-// The intermediates' rendered documents (Put) stay in memory only.
+// The intermediates' rendered documents (Put) stay in memory only (their blobs do not).
 //
 // The store's recency of a result (its eviction order) is its first read's time: later
 // reads are served from memory, or from the store without a write.
@@ -54,6 +61,8 @@ class DurableResultCache : public ResultCache {
   std::size_t Entries() const override { return memory_.Entries(); }
   std::size_t Hits() const override { return hits_.load(); }
   std::size_t Misses() const override { return misses_.load(); }
+  // From memory, or decoded from the store's blob (a hit: the slot was found).
+  api::AnalysisIntermediates GetIntermediates(const std::string& hash, api::IntermediateSlot slot) override;
 
   // For 5 s after a result could not be stored (the Retry-After of the 503): then the
   // next result tries the store again.
@@ -62,6 +71,9 @@ class DurableResultCache : public ResultCache {
  private:
   // The stored result `hash` as a cache entry (put into the memory tier), or nullptr.
   std::shared_ptr<const CachedResult> Load(const std::string& hash) const;
+
+  // Writes the blob of `result`'s intermediates, if it has any (a failure is logged).
+  void StoreIntermediates(const std::string& hash, const CachedResult& result);
 
   // Marks `hash` read in the store if it is still held there (its first read).
   void FirstRead(const std::string& hash);

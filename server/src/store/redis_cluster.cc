@@ -440,6 +440,23 @@ void RedisCluster::PutResult(const std::string& hash, const StoredResult& result
   });
 }
 
+std::optional<std::string> RedisCluster::GetIntermediate(const std::string& hash) {
+  return With([&](RedisConnection& c) -> std::optional<std::string> {
+    const std::string key = "pkb:intermediate:" + hash;
+    const auto replies = c.Pipeline({{"GET", key}, {"EXPIRE", key, TtlArg(options_.result_ttl_s)}});
+    if (replies[0].nil()) return std::nullopt;
+    return replies[0].str;
+  });
+}
+
+void RedisCluster::PutIntermediate(const std::string& hash, const std::string& blob) {
+  With([&](RedisConnection& c) { c.Command({"SET", "pkb:intermediate:" + hash, blob, "EX", TtlArg(options_.result_ttl_s)}); });
+}
+
+void RedisCluster::EraseIntermediate(const std::string& hash) {
+  With([&](RedisConnection& c) { c.Command({"DEL", "pkb:intermediate:" + hash}); });
+}
+
 void RedisCluster::Subscribe(Listener listener) {
   if (subscriber_.joinable()) return;
   listener_ = std::move(listener);

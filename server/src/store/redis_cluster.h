@@ -24,6 +24,10 @@
 //                            twice the operation TTL and a day
 //   pkb:result:{hash}        hash: body, status, message — the result document by content
 //                            hash, byte for byte as served
+//   pkb:intermediate:{hash}  string: the core objects behind that result (end points, a
+//                            dispersal result, a value function) as one blob
+//                            (api/intermediate_codec.h), for analyses on any process that
+//                            depend on them; the result TTL, renewed by each read
 //   pkb:jobs                 stream, consumer group "workers": one entry per computation
 //                            to run (field comp). A worker reads it with XREADGROUP, keeps
 //                            its lease by resetting the entry's idle time (XCLAIM JUSTID,
@@ -171,6 +175,10 @@ class RedisCluster {
   };
   std::optional<StoredResult> GetResult(const std::string& hash);  // renews its TTL
   void PutResult(const std::string& hash, const StoredResult& result);
+  // The intermediates' blob of the result `hash` (renews its TTL), and its write.
+  std::optional<std::string> GetIntermediate(const std::string& hash);
+  void PutIntermediate(const std::string& hash, const std::string& blob);
+  void EraseIntermediate(const std::string& hash);
 
   // --- events ---
   struct Listener {

@@ -8,8 +8,9 @@
 //                  (so that a restart can validate and queue it again), its state and
 //                  its owner (the submitting token's owner id, access_tokens.h)
 //   results        result documents by content hash, with their typed status
-//   intermediates  opaque blobs by key (a result hash and a slot name): the core objects
-//                  later analyses reuse (their codec is not part of this layer)
+//   intermediates  opaque blobs by key (a result's hash): the core objects later analyses
+//                  reuse (DurableResultCache writes them; their codec,
+//                  api/intermediate_codec.h, is not part of this layer)
 //
 // Durability: every method that writes commits before it returns (WAL mode, synchronous=
 // NORMAL): a row a write returned for survives a crash of the process; a crash in the middle

@@ -24,6 +24,8 @@ using DispersalIntermediate = OneOf<DispersalResult, VvDispersalResult>;
 using ValueFunctionIntermediate = OneOf<capture::CaptureRegion, capture::VvCaptureRegion>;
 
 enum class IntermediateSlot { kEndPoints, kDispersal, kValueFunction };
+// "end_points", "dispersal", "value_function" (the service's log names the slot it reused).
+const char* IntermediateSlotToString(IntermediateSlot slot);
 
 struct AnalysisIntermediates {
   // Of kind endpoints, or a partition's band (with variable velocity: the end points of
