@@ -5,8 +5,21 @@
 #include <stdexcept>
 #include <string>
 
+#include "pkbarrier/levelset/simd_clones.h"
+
 namespace pkbarrier::levelset {
 namespace {
+
+// One player's control-law constants at a line's speed as plain doubles, for the vectorised
+// bound pass (BoundArcHamiltonianLine): nothing to load through a pointer inside the loop.
+struct PlayerLineConstants {
+  double s;                               // −1 for P (minimiser), +1 for E (maximiser)
+  double gravity, v, weight_lb;           // ft/s², ft/s, lb
+  double drag_control_derivative_at_max;  // D_u(V, u_max), lb
+  double max_turn_rate;                   // ω at u = +u_max: g u_max / V, rad/s (−u_max: its negative, exactly)
+  double vdot_bound;                      // V̇ on |u| = u_max, ft/s²
+  bool drag_convex;                       // VvPlayer::DragConvexInControl
+};
 
 // What a line of nodes at fixed speeds (V_p, V_e) shares: each player's control-law
 // constants (VvPlayerAtSpeed), thrust and V̇ on the bound |u| = u_max.
@@ -29,6 +42,13 @@ struct SpeedConstants {
   }
   double TurnRateP(double u) const { return pursuer.gravity * u / pursuer.v; }
   double TurnRateE(double u) const { return evader.gravity * u / evader.v; }
+  PlayerLineConstants PursuerLine() const { return LineConstants(pursuer, -1.0, TurnRateP(pursuer.u_max), vdot_p_bound); }
+  PlayerLineConstants EvaderLine() const { return LineConstants(evader, 1.0, TurnRateE(evader.u_max), vdot_e_bound); }
+  static PlayerLineConstants LineConstants(const VvPlayerAtSpeed& at, double s, double max_turn_rate,
+                                           double vdot_bound) {
+    return {s,          at.gravity,    at.v, at.player->WeightLb(), at.drag_control_derivative_at_max,
+            max_turn_rate, vdot_bound, at.player->DragConvexInControl()};
+  }
 
   VvPlayerAtSpeed pursuer, evader;
   double thrust_p, thrust_e, vdot_p_bound, vdot_e_bound;
@@ -39,17 +59,63 @@ inline double EvaderHeadingCostate(double x, double y, const double* p) {
   return p[kVvX] * y - p[kVvY] * x - p[kVvPsi];
 }
 
-// H at one node given cos ψ, sin ψ; the (X, Y, ψ) part in the order of CvGameHamiltonian's
-// formula, so that with V̇ ≡ 0 it rounds exactly as the CV game does (the reduction check).
+// The rates the controls give: ω_p, ω_e (rad/s) and V̇_p, V̇_e (ft/s²).
+struct ControlRates {
+  double turn_p, turn_e, vdot_p, vdot_e;
+};
+
+// H = p_X (V_p cos ψ − V_e) + p_Y V_p sin ψ + p_ψ ω_p + λ_e ω_e + p_Vp V̇_p + p_Ve V̇_e given cos ψ = c,
+// sin ψ = s; the (X, Y, ψ) part in the order of CvGameHamiltonian's formula, so that with
+// V̇ ≡ 0 it rounds exactly as the CV game does (the reduction check).
+inline double HamiltonianOfRates(double p_x, double p_y, double p_psi, double lambda_e, double p_vp, double p_ve,
+                                 double vp, double ve, double c, double s, const ControlRates& r) {
+  return p_x * (vp * c - ve) + p_y * vp * s + p_psi * r.turn_p + lambda_e * r.turn_e + p_vp * r.vdot_p +
+         p_ve * r.vdot_e;
+}
+
+// H at one node given cos ψ, sin ψ, with the full control law (either arc).
 inline double NodeHamiltonian(const SpeedConstants& k, double x, double y, double c, double s, const double* p) {
   const double lambda_e = EvaderHeadingCostate(x, y, p);
   const VvPlayerControl up = VvPlayerOptimalControl(k.pursuer, true, p[kVvPsi], p[kVvPursuerSpeed]);
   const VvPlayerControl ue = VvPlayerOptimalControl(k.evader, false, lambda_e, p[kVvEvaderSpeed]);
-  const double vp = k.pursuer.v, ve = k.evader.v;
-  const double vdot_p = SpeedConstants::SpeedRateAt(k.pursuer, k.thrust_p, k.vdot_p_bound, up.u);
-  const double vdot_e = SpeedConstants::SpeedRateAt(k.evader, k.thrust_e, k.vdot_e_bound, ue.u);
-  return p[kVvX] * (vp * c - ve) + p[kVvY] * vp * s + p[kVvPsi] * k.TurnRateP(up.u) + lambda_e * k.TurnRateE(ue.u) +
-         p[kVvPursuerSpeed] * vdot_p + p[kVvEvaderSpeed] * vdot_e;
+  const ControlRates rates{k.TurnRateP(up.u), k.TurnRateE(ue.u),
+                           SpeedConstants::SpeedRateAt(k.pursuer, k.thrust_p, k.vdot_p_bound, up.u),
+                           SpeedConstants::SpeedRateAt(k.evader, k.thrust_e, k.vdot_e_bound, ue.u)};
+  return HamiltonianOfRates(p[kVvX], p[kVvY], p[kVvPsi], lambda_e, p[kVvPursuerSpeed], p[kVvEvaderSpeed],
+                            k.pursuer.v, k.evader.v, c, s, rates);
+}
+
+// NodeHamiltonian for the n nodes of a ψ line (at (X, Y) = (x, y)) where both players fly a
+// bound, vectorised: the margins and the arc choice of VvPlayerOptimalControl (VvControlMargins,
+// VvChooseArc), ω = ±g u_max/V and V̇ on the bound are then the same operations on the same
+// values, so h[k] is bit-identical to NodeHamiltonian's. Where either player's law picks the
+// interior root (sinh/asinh, scalar), interior[k] = 1 and h[k] is to be recomputed by
+// NodeHamiltonian.
+PKB_LEVELSET_SIMD_CLONES
+void BoundArcHamiltonianLine(const PlayerLineConstants& pursuer, const PlayerLineConstants& evader, double x,
+                             double y, int n, const double* __restrict p_vp, const double* __restrict p_ve,
+                             const double* __restrict p_x, const double* __restrict p_y,
+                             const double* __restrict p_psi, const double* __restrict cache,
+                             double* __restrict h, unsigned char* __restrict interior) {
+  // Scalars, not the structs, in the loop (GCC does not vectorise through their copies).
+  const double sp = pursuer.s, gp = pursuer.gravity, vp = pursuer.v, wp = pursuer.weight_lb,
+               dp = pursuer.drag_control_derivative_at_max, omega_p = pursuer.max_turn_rate;
+  const double se = evader.s, ge = evader.gravity, ve = evader.v, we = evader.weight_lb,
+               de = evader.drag_control_derivative_at_max, omega_e = evader.max_turn_rate;
+  const double vdot_p = pursuer.vdot_bound, vdot_e = evader.vdot_bound;
+  const bool convex_p = pursuer.drag_convex, convex_e = evader.drag_convex;
+  for (int i = 0; i < n; ++i) {
+    const double lambda_p = p_psi[i];
+    const double lambda_e = p_x[i] * y - p_y[i] * x - p_psi[i];  // EvaderHeadingCostate
+    const VvMarginPair mp = VvControlMargins(sp, lambda_p, p_vp[i], gp, vp, wp, dp);
+    const VvMarginPair me = VvControlMargins(se, lambda_e, p_ve[i], ge, ve, we, de);
+    const ControlRates rates{VvUpperBoundChosen(mp) ? omega_p : -omega_p, VvUpperBoundChosen(me) ? omega_e : -omega_e,
+                             vdot_p, vdot_e};
+    h[i] = HamiltonianOfRates(p_x[i], p_y[i], lambda_p, lambda_e, p_vp[i], p_ve[i], vp, ve, cache[2 * i],
+                              cache[2 * i + 1], rates);
+    interior[i] = static_cast<unsigned char>(VvInteriorChosen(mp, (sp * p_vp[i] > 0.0) & convex_p) |
+                                             VvInteriorChosen(me, (se * p_ve[i] > 0.0) & convex_e));
+  }
 }
 
 }  // namespace
@@ -79,11 +145,28 @@ void VvGameHamiltonian::EvaluateLine(const double* x, const double* last, int n,
   const SpeedConstants k(game_, x[kVvPursuerSpeed], x[kVvEvaderSpeed]);
   const double px = x[kVvX], py = x[kVvY];
   double node_p[5];
-  for (int i = 0; i < n; ++i) {
-    for (int d = 0; d < 5; ++d) node_p[d] = p[d][i];
-    const double c = cache != nullptr ? cache[2 * i] : std::cos(last[i]);
-    const double s = cache != nullptr ? cache[2 * i + 1] : std::sin(last[i]);
-    h[i] = NodeHamiltonian(k, px, py, c, s, node_p);
+  if (cache == nullptr) {
+    for (int i = 0; i < n; ++i) {
+      for (int d = 0; d < 5; ++d) node_p[d] = p[d][i];
+      h[i] = NodeHamiltonian(k, px, py, std::cos(last[i]), std::sin(last[i]), node_p);
+    }
+    return;
+  }
+  // The bound arcs vectorised, a chunk at a time; then the few interior-arc nodes one by one.
+  constexpr int kChunk = 64;
+  unsigned char interior[kChunk];
+  const PlayerLineConstants pursuer = k.PursuerLine(), evader = k.EvaderLine();
+  for (int begin = 0; begin < n; begin += kChunk) {
+    const int m = std::min(kChunk, n - begin);
+    BoundArcHamiltonianLine(pursuer, evader, px, py, m, p[kVvPursuerSpeed] + begin, p[kVvEvaderSpeed] + begin,
+                            p[kVvX] + begin, p[kVvY] + begin, p[kVvPsi] + begin, cache + 2 * begin, h + begin,
+                            interior);
+    for (int j = 0; j < m; ++j) {
+      if (!interior[j]) continue;
+      const int i = begin + j;
+      for (int d = 0; d < 5; ++d) node_p[d] = p[d][i];
+      h[i] = NodeHamiltonian(k, px, py, cache[2 * i], cache[2 * i + 1], node_p);
+    }
   }
 }
 

@@ -36,11 +36,10 @@ double ControlGradient(const PlayerView& p, double g, double u) {
 
 void MarginsAt(const VvPlayerAtSpeed& at, double s, double lambda_heading, double lambda_speed, double* upper,
                double* lower) {
-  const double kappa_plus = std::max(s * lambda_speed, 0.0);
-  const double turn = s * lambda_heading * at.gravity / at.v;
-  const double drag = kappa_plus * at.gravity / at.player->WeightLb() * at.drag_control_derivative_at_max;
-  *upper = turn - drag;
-  *lower = -turn - drag;
+  const VvMarginPair m = VvControlMargins(s, lambda_heading, lambda_speed, at.gravity, at.v, at.player->WeightLb(),
+                                          at.drag_control_derivative_at_max);
+  *upper = m.upper;
+  *lower = m.lower;
 }
 
 void Margins(const PlayerView& p, double g, double* upper, double* lower) {
@@ -317,15 +316,12 @@ VvPlayerControl VvPlayerOptimalControl(const VvPlayerAtSpeed& at, bool minimiser
   const double s = minimiser ? -1.0 : 1.0;
   double upper = 0.0, lower = 0.0;
   MarginsAt(at, s, lambda_heading, lambda_speed, &upper, &lower);
+  const VvMarginPair margins{upper, lower};
   VvPlayerControl c;
-  if (upper >= 0.0 && upper >= lower) {
-    c.arc = VvControlArc::kUpper;
-  } else if (lower >= 0.0) {
-    c.arc = VvControlArc::kLower;
-  } else if (s * lambda_speed > 0.0 && at.player->DragConvexInControl()) {
+  if (VvInteriorChosen(margins, s * lambda_speed > 0.0 && at.player->DragConvexInControl())) {
     c.arc = VvControlArc::kInterior;
   } else {
-    c.arc = upper >= lower ? VvControlArc::kUpper : VvControlArc::kLower;
+    c.arc = VvUpperBoundChosen(margins) ? VvControlArc::kUpper : VvControlArc::kLower;
   }
   switch (c.arc) {
     case VvControlArc::kUpper: c.u = at.u_max; break;

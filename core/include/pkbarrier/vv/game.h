@@ -34,6 +34,7 @@
 #ifndef PKBARRIER_VV_GAME_H_
 #define PKBARRIER_VV_GAME_H_
 
+#include <algorithm>
 #include <optional>
 #include <string>
 
@@ -196,6 +197,34 @@ struct VvPlayerControl {
 };
 VvPlayerControl VvPlayerOptimalControl(const VvPlayerAtSpeed& at, bool minimiser, double lambda_heading,
                                        double lambda_speed);
+
+// The two steps of VvPlayerOptimalControl's law, inline (plain doubles, no branches) so that
+// a loop over many nodes at one speed vectorises (levelset/vv_game_hamiltonian.cc):
+// the switching margins of the header comment, s = −1 (P) or +1 (E), g in ft/s², V in ft/s,
+// W in lb, D_u(V, u_max) in lb:
+//   upper =  s λ_ψ g/V − κ⁺ (g/W) D_u(V, u_max),   lower = −s λ_ψ g/V − κ⁺ (g/W) D_u(V, u_max);
+struct VvMarginPair {
+  double upper, lower;
+};
+inline VvMarginPair VvControlMargins(double s, double lambda_heading, double lambda_speed, double gravity, double v,
+                                     double weight_lb, double drag_control_derivative_at_max) {
+  const double kappa_plus = std::max(s * lambda_speed, 0.0);
+  const double turn = s * lambda_heading * gravity / v;
+  const double drag = kappa_plus * gravity / weight_lb * drag_control_derivative_at_max;
+  return {turn - drag, -turn - drag};
+}
+// and the arc they select: the upper bound if its margin is ≥ 0 (and ≥ the lower one), else
+// the lower bound if its margin is ≥ 0, else the interior root when one can exist
+// (interior_possible: s λ_V > 0 and the drag convex in u), else the bound of the larger margin.
+// Two predicates (& and | rather than && and ||: no branches, the same values).
+inline bool VvUpperBoundOptimal(const VvMarginPair& m) { return (m.upper >= 0.0) & (m.upper >= m.lower); }
+inline bool VvInteriorChosen(const VvMarginPair& m, bool interior_possible) {
+  return !VvUpperBoundOptimal(m) & !(m.lower >= 0.0) & interior_possible;
+}
+// When the interior root is not chosen: +u_max (true) or −u_max (false).
+inline bool VvUpperBoundChosen(const VvMarginPair& m) {
+  return VvUpperBoundOptimal(m) | (!(m.lower >= 0.0) & (m.upper >= m.lower));
+}
 
 // H* = H at VvOptimalControls.
 double VvOptimalHamiltonian(const VvGame& game, const VvState& x, const VvCostate& lambda);
