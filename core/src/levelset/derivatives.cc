@@ -208,6 +208,35 @@ void Weno5ByCentre(int centres, const double* __restrict dd, double* __restrict 
   }
 }
 
+// WENO5 by centre across lines: for the n nodes side by side, the centre whose differences
+// are the rows u0..u4 gives fm (the D⁻ of one line) and fp (the D⁺ of the line before it).
+PKB_LEVELSET_SIMD_CLONES
+void Weno5ByCentreAcross(int n, const double* __restrict u0, const double* __restrict u1,
+                         const double* __restrict u2, const double* __restrict u3, const double* __restrict u4,
+                         double* __restrict fm, double* __restrict fp) {
+  for (int k = 0; k < n; ++k) {
+    const Weno5Smoothness smoothness = Weno5Indicators(u0[k], u1[k], u2[k], u3[k], u4[k]);
+    fm[k] = Weno5Minus(u0[k], u1[k], u2[k], u3[k], u4[k], smoothness);
+    fp[k] = Weno5Plus(u0[k], u1[k], u2[k], u3[k], u4[k], smoothness);
+  }
+}
+
+// First differences between consecutive lines: out[k] = (next[k] − line[k])·(1/h), the Δ of
+// NodeDerivatives.
+PKB_LEVELSET_SIMD_CLONES
+void LineDifferences(int n, double inv_h, const double* __restrict line, const double* __restrict next,
+                     double* __restrict out) {
+  for (int k = 0; k < n; ++k) out[k] = (next[k] - line[k]) * inv_h;
+}
+
+// A ghost line s ≥ 1 cells beyond an extrapolated edge: out[i] = edge[i] + s (edge[i] − inner[i])
+// (PadLine's formula).
+PKB_LEVELSET_SIMD_CLONES
+void ExtrapolatedLine(int n, int s, const double* __restrict edge, const double* __restrict inner,
+                      double* __restrict out) {
+  for (int i = 0; i < n; ++i) out[i] = edge[i] + s * (edge[i] - inner[i]);
+}
+
 }  // namespace
 
 PKB_LEVELSET_SIMD_CLONES
@@ -237,11 +266,20 @@ void LineDerivatives(SpatialScheme scheme, const double* padded, int n, double h
 
 void StencilLines(BoundaryKind boundary, const double* line, std::size_t stride, int index, int nodes, int g,
                   int n, double* ghosts, const double** lines) {
+  StencilLineRun(boundary, line, stride, index, 1, nodes, g, n, ghosts, lines);
+}
+
+void StencilLineRun(BoundaryKind boundary, const double* line, std::size_t stride, int index, int count, int nodes,
+                    int g, int n, double* ghosts, const double** lines) {
   if (nodes < 2) throw std::invalid_argument("StencilLines: nodes must be >= 2 (nodes = " + std::to_string(nodes) + ")");
+  if (count < 1 || index < 0 || index + count > nodes) {
+    throw std::invalid_argument("StencilLineRun: the run " + std::to_string(index) + " + " + std::to_string(count) +
+                                " is outside the " + std::to_string(nodes) + " nodes");
+  }
   const auto at = [line, stride, index](int j) {
     return line + (static_cast<std::ptrdiff_t>(j) - index) * static_cast<std::ptrdiff_t>(stride);
   };
-  for (int k = 0; k <= 2 * g; ++k) {
+  for (int k = 0; k < count + 2 * g; ++k) {
     const int j = index - g + k;
     if (j >= 0 && j < nodes) {
       lines[k] = at(j);
@@ -253,8 +291,9 @@ void StencilLines(BoundaryKind boundary, const double* line, std::size_t stride,
       const double* edge = at(below ? 0 : nodes - 1);
       const double* inner = at(below ? 1 : nodes - 2);
       const int s = below ? -j : j - (nodes - 1);
-      double* ghost = ghosts + static_cast<std::ptrdiff_t>(k < g ? k : k - 1) * n;
-      for (int i = 0; i < n; ++i) ghost[i] = edge[i] + s * (edge[i] - inner[i]);
+      // Ghost slots 0..g−1 below the edge, g..2g−1 above it.
+      double* ghost = ghosts + static_cast<std::ptrdiff_t>(k < g ? k : k - count) * n;
+      ExtrapolatedLine(n, s, edge, inner, ghost);
       lines[k] = ghost;
     }
   }
@@ -266,6 +305,34 @@ void DerivativesAcrossLines(SpatialScheme scheme, const double* const* lines, in
   const double* values[7];  // values[j + 3]: φ at offset j
   for (int j = -3; j <= 3; ++j) values[j + 3] = j >= -g && j <= g ? lines[j + g] : lines[g];
   DerivativesFromValues(scheme, n, h, values, dminus, dplus);
+}
+
+void DerivativesAcrossLineRun(SpatialScheme scheme, const double* const* lines, int count, int n, double h,
+                              double* differences, double* dminus, double* dplus) {
+  const std::size_t width = static_cast<std::size_t>(n);
+  if (scheme != SpatialScheme::kWeno5) {
+    for (int j = 0; j < count; ++j) {
+      const std::size_t at = static_cast<std::size_t>(j) * width;
+      DerivativesAcrossLines(scheme, lines + j, n, h, dminus + at, dplus + at);
+    }
+    return;
+  }
+  // Row r of `differences` is Δ between lines r and r + 1 (index offsets −3 + r, −2 + r);
+  // centre c = 0..count reads rows c..c+4: the D⁻ of line c and the D⁺ of line c − 1. The two
+  // rows after the differences take the D⁺ of line −1 and the D⁻ of line count (not needed).
+  const double inv_h = 1.0 / h;
+  const int rows = count + 2 * 3 - 1;
+  for (int r = 0; r < rows; ++r) {
+    LineDifferences(n, inv_h, lines[r], lines[r + 1], differences + static_cast<std::size_t>(r) * width);
+  }
+  double* unused_minus = differences + static_cast<std::size_t>(rows) * width;
+  double* unused_plus = unused_minus + width;
+  const auto row = [differences, width](int r) { return differences + static_cast<std::size_t>(r) * width; };
+  for (int c = 0; c <= count; ++c) {
+    double* fm = c < count ? dminus + static_cast<std::size_t>(c) * width : unused_minus;
+    double* fp = c > 0 ? dplus + static_cast<std::size_t>(c - 1) * width : unused_plus;
+    Weno5ByCentreAcross(n, row(c), row(c + 1), row(c + 2), row(c + 3), row(c + 4), fm, fp);
+  }
 }
 
 LineScratch::LineScratch(const Grid& grid) {

@@ -10,7 +10,7 @@
 namespace pkbarrier::levelset::detail {
 namespace {
 
-// For the n nodes of a row: average[d][k] = (D⁻_d + D⁺_d)/2 (the gradient H is evaluated at)
+// For n nodes (a block): average[d][k] = (D⁻_d + D⁺_d)/2 (the gradient H is evaluated at)
 // and dissipation[k] = Σ_d α_d (D⁺_d − D⁻_d)/2, summed in d order from 0 (as LaxFriedrichs
 // does); alpha_stride 0 repeats one α_d for every node (global dissipation).
 PKB_LEVELSET_SIMD_CLONES
@@ -46,18 +46,20 @@ bool RowRate(std::size_t n, const double* hamiltonian, const double* dissipation
 
 }  // namespace
 
-RowScratch::RowScratch(const Grid& grid, int ghosts, bool derivative_rows) {
+BlockScratch::BlockScratch(const Grid& grid, int ghosts, std::size_t block_rows, bool derivative_blocks) {
   const int dims = grid.dims();
   n = static_cast<std::size_t>(grid.nodes(dims - 1));
-  const std::size_t g = static_cast<std::size_t>(ghosts);
+  const std::size_t g = static_cast<std::size_t>(ghosts), block = block_rows * n;
   padded.resize(n + 2 * g);
   line_differences.resize(3 * (n + 2 * g));
-  ghost_lines.resize(2 * g * n);
-  if (derivative_rows) derivatives.resize(2 * static_cast<std::size_t>(dims) * n);
-  average.resize(static_cast<std::size_t>(dims) * n);
-  alpha.resize(static_cast<std::size_t>(dims) * n);
-  hamiltonian.resize(n);
-  dissipation.resize(n);
+  run_differences.resize((block_rows + 2 * g + 1) * n);
+  run_lines.resize(block_rows + 2 * g);
+  ghost_lines.resize(2 * g * block);
+  if (derivative_blocks) derivatives.resize(2 * static_cast<std::size_t>(dims) * block);
+  average.resize(static_cast<std::size_t>(dims) * block);
+  alpha.resize(static_cast<std::size_t>(dims) * block);
+  hamiltonian.resize(block);
+  dissipation.resize(block);
 }
 
 LaxFriedrichsRhs::LaxFriedrichsRhs(const Grid& grid, const Hamiltonian& h, const LevelSetOptions& options,
@@ -75,13 +77,14 @@ LaxFriedrichsRhs::LaxFriedrichsRhs(const Grid& grid, const Hamiltonian& h, const
       dp_[d].resize(n);
     }
   }
-  rows_ = n / row_length_;
-  rows_per_slab_ = std::max<std::size_t>(1, kNodesPerSlab / row_length_);
-  row_slabs_ = (rows_ + rows_per_slab_ - 1) / rows_per_slab_;
+  const std::size_t run_nodes = static_cast<std::size_t>(run_nodes_);
+  block_rows_ = std::min(run_nodes, std::max<std::size_t>(1, kNodesPerSlab / row_length_));
+  blocks_per_run_ = (run_nodes + block_rows_ - 1) / block_rows_;
+  row_slabs_ = n / row_length_ / run_nodes * blocks_per_run_;
   node_slabs_ = (n + kNodesPerSlab - 1) / kNodesPerSlab;
   row_stats_.resize(row_slabs_);
   node_stats_.resize(node_slabs_);
-  for (int t = 0; t < threads; ++t) scratch_.emplace_back(grid, GhostCells(options.spatial), !two_pass_);
+  for (int t = 0; t < threads; ++t) scratch_.emplace_back(grid, GhostCells(options.spatial), block_rows_, !two_pass_);
   rate_job_ = [this](std::size_t s, int t) { RateJob(s, t); };
   derivative_job_ = [this](std::size_t s, int t) { DerivativeJob(s, t); };
   alpha_job_ = [this](std::size_t s, int) { AlphaJob(s); };
@@ -210,119 +213,150 @@ void LaxFriedrichsRhs::Advance(int top, Grid::Index* idx, double* x) const {
   }
 }
 
-template <typename F>
-void LaxFriedrichsRhs::ForRows(std::size_t s, F&& f) {
-  const std::size_t begin = s * rows_per_slab_, end = std::min(rows_, begin + rows_per_slab_);
-  Grid::Index idx = grid_.MultiIndex(begin * row_length_);
-  double x[Grid::kMaxDims] = {};
-  for (int d = 0; d < dims_; ++d) x[d] = coordinates_[d][static_cast<std::size_t>(idx[static_cast<std::size_t>(d)])];
-  for (std::size_t row = begin; row < end; ++row) {
-    f(row * row_length_, idx, x);
-    Advance(last_ - 1, &idx, x);
-  }
+LaxFriedrichsRhs::Block LaxFriedrichsRhs::BlockOf(std::size_t s) const {
+  const std::size_t run = s / blocks_per_run_, first = (s % blocks_per_run_) * block_rows_;
+  Block b;
+  b.base = (run * static_cast<std::size_t>(run_nodes_) + first) * row_length_;
+  b.rows = static_cast<int>(std::min(block_rows_, static_cast<std::size_t>(run_nodes_) - first));
+  b.idx = grid_.MultiIndex(b.base);
+  for (int d = 0; d < Grid::kMaxDims; ++d) b.x[d] = 0.0;
+  for (int d = 0; d < dims_; ++d) b.x[d] = coordinates_[d][static_cast<std::size_t>(b.idx[static_cast<std::size_t>(d)])];
+  return b;
 }
 
-void LaxFriedrichsRhs::RowDerivatives(std::size_t base, const Grid::Index& idx, RowScratch* s, double* const* dminus,
-                                      double* const* dplus) const {
+void LaxFriedrichsRhs::BlockDerivatives(const Block& b, BlockScratch* s, double* const* dminus,
+                                        double* const* dplus) const {
   const SpatialScheme scheme = options_.spatial;
   const int g = GhostCells(scheme);
-  const int n = static_cast<int>(row_length_);
-  const double* row = v_ + base;
+  const int n = static_cast<int>(row_length_), block = b.rows * n;
+  const double* values = v_ + b.base;
+  // The dimensions before the run's: the whole block side by side, across blocks.
   const double* lines[2 * 3 + 1];
-  for (int d = 0; d < last_; ++d) {
-    StencilLines(grid_.axis(d).boundary, row, grid_.stride(d), idx[static_cast<std::size_t>(d)], grid_.nodes(d), g,
-                 n, s->ghost_lines.data(), lines);
-    DerivativesAcrossLines(scheme, lines, n, grid_.spacing(d), dminus[d], dplus[d]);
+  for (int d = 0; d < run_dim_; ++d) {
+    StencilLines(grid_.axis(d).boundary, values, grid_.stride(d), b.idx[static_cast<std::size_t>(d)], grid_.nodes(d),
+                 g, block, s->ghost_lines.data(), lines);
+    DerivativesAcrossLines(scheme, lines, block, grid_.spacing(d), dminus[d], dplus[d]);
   }
-  PadLine(grid_.axis(last_).boundary, row, n, g, s->padded.data());
-  LineDerivatives(scheme, s->padded.data(), n, grid_.spacing(last_), s->line_differences.data(), dminus[last_],
-                  dplus[last_]);
+  // The run's dimension: across the block's rows.
+  if (run_dim_ >= 0) {
+    StencilLineRun(grid_.axis(run_dim_).boundary, values, grid_.stride(run_dim_),
+                   b.idx[static_cast<std::size_t>(run_dim_)], b.rows, run_nodes_, g, n, s->ghost_lines.data(),
+                   s->run_lines.data());
+    DerivativesAcrossLineRun(scheme, s->run_lines.data(), b.rows, n, grid_.spacing(run_dim_),
+                             s->run_differences.data(), dminus[run_dim_], dplus[run_dim_]);
+  }
+  // The last dimension: along each row.
+  for (int r = 0; r < b.rows; ++r) {
+    const std::size_t at = static_cast<std::size_t>(r) * row_length_;
+    PadLine(grid_.axis(last_).boundary, values + at, n, g, s->padded.data());
+    LineDerivatives(scheme, s->padded.data(), n, grid_.spacing(last_), s->line_differences.data(),
+                    dminus[last_] + at, dplus[last_] + at);
+  }
 }
 
-void LaxFriedrichsRhs::RowFlux(std::size_t base, const double* x, RowScratch* s, const double* const* dminus,
-                               const double* const* dplus, SlabStats* stats) const {
-  const std::size_t n = row_length_;
+void LaxFriedrichsRhs::BlockFlux(const Block& b, BlockScratch* s, const double* const* dminus,
+                                 const double* const* dplus, SlabStats* stats) const {
+  const std::size_t n = row_length_, block = static_cast<std::size_t>(b.rows) * n;
+  // Row r's coordinates: the block's, the run's dimension at its r-th node.
+  double x[Grid::kMaxDims];
+  const auto row_coordinates = [&](int r) {
+    for (int d = 0; d < Grid::kMaxDims; ++d) x[d] = b.x[d];
+    if (run_dim_ >= 0) {
+      x[run_dim_] = coordinates_[run_dim_][static_cast<std::size_t>(b.idx[static_cast<std::size_t>(run_dim_)] + r)];
+    }
+  };
   const double* alpha[Grid::kMaxDims];
   std::size_t alpha_stride = 1;
   if (options_.dissipation == Dissipation::kGlobal) {
     for (int d = 0; d < dims_; ++d) alpha[d] = &alpha_global_[d];
     alpha_stride = 0;
   } else if (fixed_alpha_) {
-    for (int d = 0; d < dims_; ++d) alpha[d] = alpha_node_[d].data() + base;
+    for (int d = 0; d < dims_; ++d) alpha[d] = alpha_node_[d].data() + b.base;
   } else {
     // Local α from the node's own gradient box [min(D⁻, D⁺), max(D⁻, D⁺)].
     double node[Grid::kMaxDims], lo[Grid::kMaxDims], hi[Grid::kMaxDims], a[Grid::kMaxDims];
-    for (int d = 0; d < last_; ++d) node[d] = x[d];
-    for (std::size_t k = 0; k < n; ++k) {
-      node[last_] = coordinates_[last_][k];
-      for (int d = 0; d < dims_; ++d) {
-        lo[d] = std::min(dminus[d][k], dplus[d][k]);
-        hi[d] = std::max(dminus[d][k], dplus[d][k]);
+    for (int r = 0; r < b.rows; ++r) {
+      row_coordinates(r);
+      for (int d = 0; d < last_; ++d) node[d] = x[d];
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t i = static_cast<std::size_t>(r) * n + k;
+        node[last_] = coordinates_[last_][k];
+        for (int d = 0; d < dims_; ++d) {
+          lo[d] = std::min(dminus[d][i], dplus[d][i]);
+          hi[d] = std::max(dminus[d][i], dplus[d][i]);
+        }
+        h_.PartialMaxMagnitudes(node, lo, hi, a);
+        double rate = 0.0;
+        for (int d = 0; d < dims_; ++d) {
+          s->alpha[static_cast<std::size_t>(d) * block + i] = a[d];
+          rate += a[d] / grid_.spacing(d);
+        }
+        stats->rate = std::max(stats->rate, rate);
       }
-      h_.PartialMaxMagnitudes(node, lo, hi, a);
-      double r = 0.0;
-      for (int d = 0; d < dims_; ++d) {
-        s->alpha[static_cast<std::size_t>(d) * n + k] = a[d];
-        r += a[d] / grid_.spacing(d);
-      }
-      stats->rate = std::max(stats->rate, r);
     }
-    for (int d = 0; d < dims_; ++d) alpha[d] = s->alpha.data() + static_cast<std::size_t>(d) * n;
+    for (int d = 0; d < dims_; ++d) alpha[d] = s->alpha.data() + static_cast<std::size_t>(d) * block;
   }
   double* average[Grid::kMaxDims];
-  for (int d = 0; d < dims_; ++d) average[d] = s->average.data() + static_cast<std::size_t>(d) * n;
-  RowGradientAndDissipation(dims_, n, dminus, dplus, alpha, alpha_stride, average, s->dissipation.data());
-  const double* cache = nullptr;
-  if (cache_size_ > 0) cache = cache_.data() + (cache_by_last_coordinate_ ? 0 : base * static_cast<std::size_t>(cache_size_));
-  h_.EvaluateLine(x, coordinates_[last_].data(), static_cast<int>(n), average, cache, s->hamiltonian.data());
-
-  stats->finite = RowRate(n, s->hamiltonian.data(), s->dissipation.data(), out_ + base) && stats->finite;
+  for (int d = 0; d < dims_; ++d) average[d] = s->average.data() + static_cast<std::size_t>(d) * block;
+  RowGradientAndDissipation(dims_, block, dminus, dplus, alpha, alpha_stride, average, s->dissipation.data());
+  // H row by row (EvaluateLine's unit: the nodes of one line along the last dimension).
+  for (int r = 0; r < b.rows; ++r) {
+    const std::size_t at = static_cast<std::size_t>(r) * n;
+    row_coordinates(r);
+    const double* row_average[Grid::kMaxDims];
+    for (int d = 0; d < dims_; ++d) row_average[d] = average[d] + at;
+    const double* cache = nullptr;
+    if (cache_size_ > 0) {
+      cache = cache_.data() + (cache_by_last_coordinate_ ? 0 : (b.base + at) * static_cast<std::size_t>(cache_size_));
+    }
+    h_.EvaluateLine(x, coordinates_[last_].data(), static_cast<int>(n), row_average, cache,
+                    s->hamiltonian.data() + at);
+  }
+  stats->finite = RowRate(block, s->hamiltonian.data(), s->dissipation.data(), out_ + b.base) && stats->finite;
 }
 
 void LaxFriedrichsRhs::RateJob(std::size_t slab, int t) {
-  RowScratch* s = &scratch_[static_cast<std::size_t>(t)];
+  BlockScratch* s = &scratch_[static_cast<std::size_t>(t)];
   SlabStats& stats = row_stats_[slab];
   stats.rate = 0.0;
   stats.finite = true;
-  ForRows(slab, [&](std::size_t base, const Grid::Index& idx, const double* x) {
-    double* dminus[Grid::kMaxDims];
-    double* dplus[Grid::kMaxDims];
-    for (int d = 0; d < dims_; ++d) {
-      if (two_pass_) {
-        dminus[d] = dm_[d].data() + base;
-        dplus[d] = dp_[d].data() + base;
-      } else {
-        dminus[d] = s->derivatives.data() + 2 * static_cast<std::size_t>(d) * row_length_;
-        dplus[d] = dminus[d] + row_length_;
-      }
+  const Block b = BlockOf(slab);
+  const std::size_t block = static_cast<std::size_t>(b.rows) * row_length_;
+  double* dminus[Grid::kMaxDims];
+  double* dplus[Grid::kMaxDims];
+  for (int d = 0; d < dims_; ++d) {
+    if (two_pass_) {
+      dminus[d] = dm_[d].data() + b.base;
+      dplus[d] = dp_[d].data() + b.base;
+    } else {
+      dminus[d] = s->derivatives.data() + 2 * static_cast<std::size_t>(d) * block;
+      dplus[d] = dminus[d] + block;
     }
-    if (!two_pass_) RowDerivatives(base, idx, s, dminus, dplus);
-    RowFlux(base, x, s, dminus, dplus, &stats);
-  });
+  }
+  if (!two_pass_) BlockDerivatives(b, s, dminus, dplus);
+  BlockFlux(b, s, dminus, dplus, &stats);
 }
 
 void LaxFriedrichsRhs::DerivativeJob(std::size_t slab, int t) {
-  RowScratch* s = &scratch_[static_cast<std::size_t>(t)];
+  BlockScratch* s = &scratch_[static_cast<std::size_t>(t)];
   SlabStats& stats = row_stats_[slab];
+  const Block b = BlockOf(slab);
+  const std::size_t block = static_cast<std::size_t>(b.rows) * row_length_;
+  double* dminus[Grid::kMaxDims];
+  double* dplus[Grid::kMaxDims];
+  for (int d = 0; d < dims_; ++d) {
+    dminus[d] = dm_[d].data() + b.base;
+    dplus[d] = dp_[d].data() + b.base;
+  }
+  BlockDerivatives(b, s, dminus, dplus);
   for (int d = 0; d < dims_; ++d) {
     stats.lo[d] = std::numeric_limits<double>::infinity();
     stats.hi[d] = -std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < block; ++k) {
+      stats.lo[d] = std::min(stats.lo[d], std::min(dminus[d][k], dplus[d][k]));
+      stats.hi[d] = std::max(stats.hi[d], std::max(dminus[d][k], dplus[d][k]));
+    }
   }
-  ForRows(slab, [&](std::size_t base, const Grid::Index& idx, const double*) {
-    double* dminus[Grid::kMaxDims];
-    double* dplus[Grid::kMaxDims];
-    for (int d = 0; d < dims_; ++d) {
-      dminus[d] = dm_[d].data() + base;
-      dplus[d] = dp_[d].data() + base;
-    }
-    RowDerivatives(base, idx, s, dminus, dplus);
-    for (int d = 0; d < dims_; ++d) {
-      for (std::size_t k = 0; k < row_length_; ++k) {
-        stats.lo[d] = std::min(stats.lo[d], std::min(dminus[d][k], dplus[d][k]));
-        stats.hi[d] = std::max(stats.hi[d], std::max(dminus[d][k], dplus[d][k]));
-      }
-    }
-  });
 }
 
 void LaxFriedrichsRhs::AlphaJob(std::size_t s) {

@@ -3,10 +3,14 @@
 // Lax–Friedrichs flux, evaluated one row at a time over fixed slabs, and the CFL rate
 // max_x Σ_i α_i(x)/Δx_i the time step is taken from.
 //
-// The work unit is a row: the n nodes of a line along the last dimension, contiguous in
-// memory. For each row the D⁻, D⁺ of every dimension are computed into per-thread row
-// buffers (the last dimension along the row, the others across rows from the 2g+1 rows
-// around it), then at once the Lax–Friedrichs rate: one pass over the grid per stage, no
+// The work unit (a slab) is a block: consecutive rows (a row is the n nodes of a line along
+// the last dimension, contiguous in memory) along the second-to-last dimension, at most
+// kNodesPerSlab nodes, all other indices fixed, so the block too is contiguous. For each
+// block the D⁻, D⁺ of every dimension are computed into per-thread block buffers: the last
+// dimension along each row; the second-to-last across the block's rows as one run
+// (DerivativesAcrossLineRun: WENO5's indicators shared between neighbouring rows); the
+// others across blocks, the whole block side by side from the 2g+1 blocks around it. Then
+// at once the Lax–Friedrichs rate row by row: one pass over the grid per stage, no
 // full-grid derivative arrays. Global dissipation with a gradient-dependent α needs the
 // derivative box of the whole grid before any flux; only then the derivatives go to
 // full-grid arrays in a first pass and the rate follows in a second.
@@ -40,15 +44,17 @@ struct SlabStats {
   bool finite = true;
 };
 
-// Per-thread scratch for one row (a grid line along the last, contiguous dimension, n =
-// nodes(last) nodes); sized once, reused by every row.
-struct RowScratch {
-  RowScratch(const Grid& grid, int ghosts, bool derivative_rows);
+// Per-thread scratch for one block of up to block_rows rows (a row: a grid line along the
+// last, contiguous dimension, n = nodes(last) nodes); sized once, reused by every block.
+struct BlockScratch {
+  BlockScratch(const Grid& grid, int ghosts, std::size_t block_rows, bool derivative_blocks);
   std::size_t n;
-  std::vector<double> padded, line_differences;  // the last dimension (LineDerivatives)
-  std::vector<double> ghost_lines;                // the others (StencilLines' ghost rows)
-  std::vector<double> derivatives;                // D⁻_d at 2d·n, D⁺_d at (2d+1)·n (fused pass)
-  std::vector<double> average, alpha;             // (D⁻ + D⁺)/2 and local α, d at d·n
+  std::vector<double> padded, line_differences;  // the last dimension (LineDerivatives), a row
+  std::vector<double> run_differences;            // the second-to-last (DerivativesAcrossLineRun)
+  std::vector<const double*> run_lines;           // its rows −g..count−1+g (StencilLineRun)
+  std::vector<double> ghost_lines;                // ghost rows or blocks (StencilLines, StencilLineRun)
+  std::vector<double> derivatives;                // D⁻_d at 2d·B, D⁺_d at (2d+1)·B, B = block nodes (fused pass)
+  std::vector<double> average, alpha;             // (D⁻ + D⁺)/2 and local α, d at d·B
   std::vector<double> hamiltonian, dissipation;   // H(x, p̄) and Σ_d α_d (D⁺_d − D⁻_d)/2
 };
 
@@ -77,21 +83,25 @@ class LaxFriedrichsRhs {
   // Steps the multi-index idx (and its coordinates x) by one in row-major order over the
   // dimensions 0..top.
   void Advance(int top, Grid::Index* idx, double* x) const;
-  // Walks the rows of row slab s: f(first flat index of the row, indices, coordinates), the
-  // last dimension's index and coordinate left at 0 and its first node.
-  template <typename F>
-  void ForRows(std::size_t s, F&& f);
-  // D⁻_d, D⁺_d (d < dims) at the row starting at flat index `base` into dminus[d], dplus[d]
-  // (row_length_ entries each).
-  void RowDerivatives(std::size_t base, const Grid::Index& idx, RowScratch* s, double* const* dminus,
-                      double* const* dplus) const;
-  // ∂V/∂τ = min(0, −Ĥ_{−H}) = min(0, H(x, p̄) + Σ α_i (D⁺_i − D⁻_i)/2) at the row starting
-  // at `base` (see level_set_solver.h; LaxFriedrichs(h, x, m, p, alpha, −1) negated, written
-  // out per row to use EvaluateLine and the node cache). Updates the slab's rate and
-  // finiteness.
-  void RowFlux(std::size_t base, const double* x, RowScratch* s, const double* const* dminus,
-               const double* const* dplus, SlabStats* stats) const;
-  // The fused pass (derivatives of the row into scratch, then its rate), or with two_pass_
+  // The block of slab s: its first flat index, its first row's indices and coordinates (the
+  // last dimension's at 0) and its number of rows.
+  struct Block {
+    std::size_t base;
+    Grid::Index idx;
+    double x[Grid::kMaxDims];
+    int rows;
+  };
+  Block BlockOf(std::size_t s) const;
+  // D⁻_d, D⁺_d (d < dims) at the nodes of block b into dminus[d], dplus[d] (b.rows ·
+  // row_length_ entries each).
+  void BlockDerivatives(const Block& b, BlockScratch* s, double* const* dminus, double* const* dplus) const;
+  // ∂V/∂τ = min(0, −Ĥ_{−H}) = min(0, H(x, p̄) + Σ α_i (D⁺_i − D⁻_i)/2) at the nodes of block b
+  // (see level_set_solver.h; LaxFriedrichs(h, x, m, p, alpha, −1) negated, written out to use
+  // EvaluateLine row by row and the node cache) from its derivatives. Updates the slab's rate
+  // and finiteness.
+  void BlockFlux(const Block& b, BlockScratch* s, const double* const* dminus, const double* const* dplus,
+                 SlabStats* stats) const;
+  // The fused pass (derivatives of the block into scratch, then its rate), or with two_pass_
   // the second pass (the rate from the full-grid derivative arrays).
   void RateJob(std::size_t slab, int t);
   // two_pass_'s first pass: the derivatives into dm_, dp_ and the slab's derivative box.
@@ -114,9 +124,12 @@ class LaxFriedrichsRhs {
   SlabPool pool_;
   std::vector<double> dm_[Grid::kMaxDims], dp_[Grid::kMaxDims];  // two_pass_ only
   std::vector<double> coordinates_[Grid::kMaxDims];
-  std::size_t rows_ = 0, rows_per_slab_ = 0, row_slabs_ = 0, node_slabs_ = 0;
+  // Blocks run along the second-to-last dimension (none in 1-D: a block is the one row).
+  const int run_dim_ = dims_ - 2;
+  const int run_nodes_ = run_dim_ >= 0 ? grid_.nodes(run_dim_) : 1;
+  std::size_t block_rows_ = 0, blocks_per_run_ = 0, row_slabs_ = 0, node_slabs_ = 0;
   std::vector<SlabStats> row_stats_, node_stats_;
-  std::vector<RowScratch> scratch_;
+  std::vector<BlockScratch> scratch_;
   SlabPool::Job rate_job_, derivative_job_, alpha_job_;
   const double* v_ = nullptr;
   double* out_ = nullptr;

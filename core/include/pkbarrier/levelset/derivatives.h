@@ -25,7 +25,8 @@
 //     inner loops run over the contiguous dimension whatever the dimension differentiated:
 //     the solver's path for every dimension but the last (no gather, no full-grid arrays).
 // WENO5 along a line computes each centre's three smoothness indicators once for the D⁻ of
-// one node and the D⁺ of the node before it; across lines each node computes both.
+// one node and the D⁺ of the node before it; across lines so does a run of consecutive lines
+// (DerivativesAcrossLineRun), while a single line's nodes compute both.
 // The hot kernels are compiled for several instruction sets (simd_clones.h).
 //
 // Units: derivatives are value units per unit of the dimension's coordinate.
@@ -71,12 +72,25 @@ void LineDerivatives(SpatialScheme scheme, const double* padded, int n, double h
 // PadLine, written into `ghosts`, scratch of ≥ 2g·n entries). Requires nodes ≥ 2.
 void StencilLines(BoundaryKind boundary, const double* line, std::size_t stride, int index, int nodes, int g,
                   int n, double* ghosts, const double** lines);
+// The same for a run of `count` consecutive indices index..index+count−1 (index + count ≤
+// nodes): lines[k], k = 0..count+2g−1, holds the values at index index − g + k. StencilLines
+// is the run of one.
+void StencilLineRun(BoundaryKind boundary, const double* line, std::size_t stride, int index, int count, int nodes,
+                    int g, int n, double* ghosts, const double** lines);
 
 // D⁻ and D⁺ along one dimension at n nodes side by side: lines[k] (k = 0..2g, g =
 // GhostCells(scheme)) holds each node's neighbour at index offset k − g along it (from
 // StencilLines), node spacing h. Equals LineDerivatives node by node, bit for bit.
 void DerivativesAcrossLines(SpatialScheme scheme, const double* const* lines, int n, double h, double* dminus,
                             double* dplus);
+// DerivativesAcrossLines for each of `count` consecutive lines of a run (lines from
+// StencilLineRun: line j's stencil is lines[j..j+2g]), into dminus/dplus + j·n. WENO5 shares
+// each centre's smoothness indicators between the D⁻ of one line and the D⁺ of the line
+// before it, as LineDerivatives does along a line: about half the indicator work of line-by-
+// line. Bit-identical to DerivativesAcrossLines line by line. `differences` is scratch of
+// ≥ (count + 2g + 1)·n entries.
+void DerivativesAcrossLineRun(SpatialScheme scheme, const double* const* lines, int count, int n, double h,
+                              double* differences, double* dminus, double* dplus);
 
 // Per-thread scratch for DerivativesAlongLines; sized once for a grid (no allocation after).
 struct LineScratch {
