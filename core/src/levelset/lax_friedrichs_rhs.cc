@@ -32,16 +32,18 @@ void RowGradientAndDissipation(int dims, std::size_t n, const double* const* dmi
 
 // ∂V/∂τ = min(0, H + dissipation) into out; returns false if any H + dissipation is not
 // finite (std::min would hide a NaN).
+// (An int count of the non-finite, not a bool AND: GCC vectorises that reduction.)
 PKB_LEVELSET_SIMD_CLONES
-bool RowRate(std::size_t n, const double* hamiltonian, const double* dissipation, double* out) {
+bool RowRate(std::size_t n, const double* __restrict hamiltonian, const double* __restrict dissipation,
+             double* __restrict out) {
   constexpr double kLargest = std::numeric_limits<double>::max();
-  bool finite = true;
+  int non_finite = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const double flux = hamiltonian[k] + dissipation[k];
-    finite &= std::abs(flux) <= kLargest;  // false for ±inf and NaN
+    non_finite += !(std::abs(flux) <= kLargest);  // ±inf and NaN
     out[k] = flux < 0.0 ? flux : 0.0;
   }
-  return finite;
+  return non_finite == 0;
 }
 
 }  // namespace
