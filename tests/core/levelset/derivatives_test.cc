@@ -152,11 +152,12 @@ TEST(UpwindDerivativesTest, ObservedOrderOnSineMatchesFormalOrder) {
   }
 }
 
-// The solver's across-lines path (StencilLines + DerivativesAcrossLines, n lines side by
-// side) must give the along-line values (UpwindDerivatives) bit for bit, for every scheme and
-// boundary kind, with grids so short that ghosts are needed on both sides at once.
-TEST(DerivativesAcrossLinesTest, EqualsAlongLineDerivativesBitForBit) {
-  std::mt19937 rng(11);
+// The across-lines cases: random values on a grid of `nodes` × 6 (dimension 0 differentiated,
+// `boundary` on it), for every scheme that fits; f(grid, values, scheme, along-line D⁻, D⁺,
+// label) — grids so short that ghosts are needed on both sides at once.
+template <typename F>
+void ForEachAcrossLinesCase(unsigned seed, F&& f) {
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> value(-2.0, 2.0);
   for (BoundaryKind boundary : {BoundaryKind::kExtrapolate, BoundaryKind::kPeriodic}) {
     for (int nodes : {4, 5, 11}) {
@@ -167,22 +168,33 @@ TEST(DerivativesAcrossLinesTest, EqualsAlongLineDerivativesBitForBit) {
         if (nodes < GhostCells(s) + 1) continue;
         std::vector<double> dm, dp;
         UpwindDerivatives(grid, s, 0, v, &dm, &dp);
-        const int g = GhostCells(s), n = grid.nodes(1);
-        std::vector<double> ghosts(static_cast<std::size_t>(2 * g * n)), am(n), ap(n);
-        const double* lines[7];
-        for (int i = 0; i < nodes; ++i) {
-          const double* row = v.data() + static_cast<std::size_t>(i) * grid.stride(0);
-          StencilLines(boundary, row, grid.stride(0), i, nodes, g, n, ghosts.data(), lines);
-          DerivativesAcrossLines(s, lines, n, grid.spacing(0), am.data(), ap.data());
-          const std::size_t at = static_cast<std::size_t>(i * n);
-          EXPECT_EQ(std::memcmp(am.data(), dm.data() + at, am.size() * sizeof(double)), 0)
-              << SpatialSchemeToString(s) << " " << BoundaryKindToString(boundary) << " nodes " << nodes << " row " << i;
-          EXPECT_EQ(std::memcmp(ap.data(), dp.data() + at, ap.size() * sizeof(double)), 0)
-              << SpatialSchemeToString(s) << " " << BoundaryKindToString(boundary) << " nodes " << nodes << " row " << i;
-        }
+        const std::string label = std::string(SpatialSchemeToString(s)) + " " + BoundaryKindToString(boundary) +
+                                  " nodes " + std::to_string(nodes);
+        f(grid, v, s, dm, dp, label);
       }
     }
   }
+}
+
+// The solver's across-lines path (StencilLines + DerivativesAcrossLines, n lines side by
+// side) must give the along-line values (UpwindDerivatives) bit for bit, for every scheme and
+// boundary kind.
+TEST(DerivativesAcrossLinesTest, EqualsAlongLineDerivativesBitForBit) {
+  ForEachAcrossLinesCase(11, [](const Grid& grid, const std::vector<double>& v, SpatialScheme s,
+                                const std::vector<double>& dm, const std::vector<double>& dp, const std::string& label) {
+    const int g = GhostCells(s), n = grid.nodes(1), nodes = grid.nodes(0);
+    const BoundaryKind boundary = grid.axis(0).boundary;
+    std::vector<double> ghosts(static_cast<std::size_t>(2 * g * n)), am(n), ap(n);
+    const double* lines[7];
+    for (int i = 0; i < nodes; ++i) {
+      const double* row = v.data() + static_cast<std::size_t>(i) * grid.stride(0);
+      StencilLines(boundary, row, grid.stride(0), i, nodes, g, n, ghosts.data(), lines);
+      DerivativesAcrossLines(s, lines, n, grid.spacing(0), am.data(), ap.data());
+      const std::size_t at = static_cast<std::size_t>(i * n);
+      EXPECT_EQ(std::memcmp(am.data(), dm.data() + at, am.size() * sizeof(double)), 0) << label << " row " << i;
+      EXPECT_EQ(std::memcmp(ap.data(), dp.data() + at, ap.size() * sizeof(double)), 0) << label << " row " << i;
+    }
+  });
   const double line[] = {1.0};
   const double* lines[3];
   EXPECT_THROW(StencilLines(BoundaryKind::kExtrapolate, line, 1, 0, 1, 1, 1, nullptr, lines), std::invalid_argument);
@@ -192,39 +204,26 @@ TEST(DerivativesAcrossLinesTest, EqualsAlongLineDerivativesBitForBit) {
 // shared between neighbouring lines; the solver's path for the second-to-last dimension) must
 // give the along-line values bit for bit too, for every run inside the grid.
 TEST(DerivativesAcrossLinesTest, RunsEqualAlongLineDerivativesBitForBit) {
-  std::mt19937 rng(12);
-  std::uniform_real_distribution<double> value(-2.0, 2.0);
-  for (BoundaryKind boundary : {BoundaryKind::kExtrapolate, BoundaryKind::kPeriodic}) {
-    for (int nodes : {4, 5, 11}) {
-      const Grid grid({{-1.0, 1.0, nodes, boundary}, {0.0, 3.0, 6, BoundaryKind::kExtrapolate}});
-      std::vector<double> v(grid.size());
-      for (double& x : v) x = value(rng);
-      for (SpatialScheme s : kSchemes) {
-        if (nodes < GhostCells(s) + 1) continue;
-        std::vector<double> dm, dp;
-        UpwindDerivatives(grid, s, 0, v, &dm, &dp);
-        const int g = GhostCells(s), n = grid.nodes(1);
-        for (int first = 0; first < nodes; ++first) {
-          for (int count = 1; first + count <= nodes; ++count) {
-            const std::size_t run = static_cast<std::size_t>(count * n);
-            std::vector<double> ghosts(static_cast<std::size_t>(2 * g * n)), am(run), ap(run);
-            std::vector<double> differences(static_cast<std::size_t>((count + 2 * g + 1) * n));
-            std::vector<const double*> lines(static_cast<std::size_t>(count + 2 * g));
-            const double* row = v.data() + static_cast<std::size_t>(first) * grid.stride(0);
-            StencilLineRun(boundary, row, grid.stride(0), first, count, nodes, g, n, ghosts.data(), lines.data());
-            DerivativesAcrossLineRun(s, lines.data(), count, n, grid.spacing(0), differences.data(), am.data(),
-                                     ap.data());
-            const std::size_t at = static_cast<std::size_t>(first * n);
-            const std::string what = std::string(SpatialSchemeToString(s)) + " " + BoundaryKindToString(boundary) +
-                                     " nodes " + std::to_string(nodes) + " run " + std::to_string(first) + "+" +
-                                     std::to_string(count);
-            EXPECT_EQ(std::memcmp(am.data(), dm.data() + at, run * sizeof(double)), 0) << what;
-            EXPECT_EQ(std::memcmp(ap.data(), dp.data() + at, run * sizeof(double)), 0) << what;
-          }
-        }
+  ForEachAcrossLinesCase(12, [](const Grid& grid, const std::vector<double>& v, SpatialScheme s,
+                                const std::vector<double>& dm, const std::vector<double>& dp, const std::string& label) {
+    const int g = GhostCells(s), n = grid.nodes(1), nodes = grid.nodes(0);
+    for (int first = 0; first < nodes; ++first) {
+      for (int count = 1; first + count <= nodes; ++count) {
+        const std::size_t run = static_cast<std::size_t>(count * n);
+        std::vector<double> ghosts(static_cast<std::size_t>(2 * g * n)), am(run), ap(run);
+        std::vector<double> differences(static_cast<std::size_t>((count + 2 * g + 1) * n));
+        std::vector<const double*> lines(static_cast<std::size_t>(count + 2 * g));
+        const double* row = v.data() + static_cast<std::size_t>(first) * grid.stride(0);
+        StencilLineRun(grid.axis(0).boundary, row, grid.stride(0), first, count, nodes, g, n, ghosts.data(),
+                       lines.data());
+        DerivativesAcrossLineRun(s, lines.data(), count, n, grid.spacing(0), differences.data(), am.data(), ap.data());
+        const std::size_t at = static_cast<std::size_t>(first * n);
+        const std::string what = label + " run " + std::to_string(first) + "+" + std::to_string(count);
+        EXPECT_EQ(std::memcmp(am.data(), dm.data() + at, run * sizeof(double)), 0) << what;
+        EXPECT_EQ(std::memcmp(ap.data(), dp.data() + at, run * sizeof(double)), 0) << what;
       }
     }
-  }
+  });
   const double line[] = {1.0, 2.0};
   const double* lines[8];
   EXPECT_THROW(StencilLineRun(BoundaryKind::kExtrapolate, line, 1, 1, 2, 2, 3, 1, nullptr, lines),
