@@ -52,3 +52,7 @@ if(PKB_BUILD_API)
   add_executable(cost_calibration cost_calibration.cc)
   target_link_libraries(cost_calibration PRIVATE pkbarrier::api pkb_warnings)
 endif()
+
+# The x_DS followed in the strength of thrust and drag (docs/VARIABLE_VELOCITY.md §5c).
+add_executable(vv_continuation vv_continuation.cc)
+target_link_libraries(vv_continuation PRIVATE pkbarrier::core pkb_warnings)

@@ -17,6 +17,7 @@ add_library(pkbarrier_core
   src/vv/game.cc
   src/vv/backward.cc
   src/vv/dispersal.cc
+  src/vv/continuation.cc
   src/vv/partition.cc
   src/levelset/grid.cc
   src/levelset/derivatives.cc

@@ -33,7 +33,10 @@ json VvXdsJson(const VvGame& vv, const VvDispersalResult& d) {
           {"t0_s", N(d.t0_s, "x_ds.t0_s")},
           {"state", FiniteArray(d.x_ds, "x_ds.state")},
           {"pursuer_mach", N(MachNumber(vv.pursuer.aircraft(), d.x_ds[4]), "x_ds.pursuer_mach")},
-          {"evader_mach", N(MachNumber(vv.evader.aircraft(), d.x_ds[5]), "x_ds.evader_mach")}};
+          {"evader_mach", N(MachNumber(vv.evader.aircraft(), d.x_ds[5]), "x_ds.evader_mach")},
+          // Which root (the OpenAPI Xds.root; docs/VARIABLE_VELOCITY.md §5c): the ν search's is
+          // not, in general, the continuation of the ch. V point.
+          {"root", d.method == VvDispersalMethod::kSingularArc ? "chapter_v_singular_arc" : "rearmost_nu_root"}};
 }
 
 json NuSearchCandidateJson(const VvDispersalCandidate& c) {

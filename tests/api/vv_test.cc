@@ -362,6 +362,7 @@ TEST(VvRunAnalysis, DispersalWithoutSpeedDynamicsReducesToTheCvDocument) {
                  kReductionXdsCostateTolerance);
   }
   EXPECT_EQ(v["x_ds"]["state"][4], 850.0);
+  EXPECT_EQ(v["x_ds"]["root"], "chapter_v_singular_arc");  // the thesis's construction, exact
   ASSERT_EQ(v["trajectories"].size(), 2u);
   EXPECT_EQ(v["trajectories"][1]["end_point"], c["trajectories"][1]["end_point"]);
 }
@@ -375,6 +376,8 @@ TEST(VvRunAnalysis, ChapterSixDispersalByTheNuSearch) {
   ASSERT_EQ(r["status"], "ok") << r["message"];
   EXPECT_EQ(r["method"], "nu_search");
   EXPECT_CLOSE(r["x_ds"]["p_ft"].get<double>(), 11898.6, kChapterSixXdsToleranceFt);
+  // The document says which root it is: not the ch. V point moved by thrust and drag (§5c).
+  EXPECT_EQ(r["x_ds"]["root"], "rearmost_nu_root");
   EXPECT_CLOSE(r["x_ds"]["state"][4].get<double>(), 592.86, kChapterSixSpeedToleranceFtS);
   EXPECT_CLOSE(r["x_ds"]["state"][5].get<double>(), 598.67, kChapterSixSpeedToleranceFtS);
   EXPECT_EQ(r["lambda_t0"].size(), 6u);

@@ -12,3 +12,4 @@ pkb_add_test(core_vv_game_test SOURCES vv_game_test.cc LIBS pkbarrier::core LABE
 pkb_add_test(core_vv_backward_test SOURCES vv_backward_test.cc LIBS pkbarrier::core LABELS core)
 pkb_add_test(core_vv_dispersal_test SOURCES vv_dispersal_test.cc LIBS pkbarrier::core LABELS core)
 pkb_add_test(core_vv_partition_test SOURCES vv_partition_test.cc LIBS pkbarrier::core LABELS core)
+pkb_add_test(core_vv_continuation_test SOURCES vv_continuation_test.cc LIBS pkbarrier::core LABELS core)
