@@ -56,3 +56,7 @@ endif()
 # The x_DS followed in the strength of thrust and drag (docs/VARIABLE_VELOCITY.md §5c).
 add_executable(vv_continuation vv_continuation.cc)
 target_link_libraries(vv_continuation PRIVATE pkbarrier::core pkb_warnings)
+
+# The convergence study of the 5-D capture region at (850, 780) ft/s (docs/VV_CONVERGENCE.md).
+add_executable(vv_convergence vv_convergence.cc)
+target_link_libraries(vv_convergence PRIVATE pkbarrier::core pkb_warnings)

@@ -38,7 +38,19 @@ json Rows(const capture::Slice2d& s) {
   return rows;
 }
 
-std::string CaptureMessage(const capture::CaptureRegion& region, const capture::PAxisCapture& axis) {
+// The faces of the document's (X, Y, ψ) grid the capture set reaches, named as the grid's
+// axes: "x_min", …, "psi_max".
+std::vector<std::string> EdgeNames(const std::vector<capture::GridEdgeReach>& edges) {
+  static const char* const kAxes[] = {"x", "y", "psi"};
+  std::vector<std::string> names;
+  for (const capture::GridEdgeReach& e : edges) {
+    names.push_back(std::string(kAxes[e.axis]) + (e.upper ? "_max" : "_min"));
+  }
+  return names;
+}
+
+std::string CaptureMessage(const capture::CaptureRegion& region, const capture::PAxisCapture& axis,
+                           const std::vector<std::string>& edges) {
   const levelset::LevelSetSummary& s = region.summary;
   std::ostringstream os;
   os.precision(6);
@@ -55,6 +67,11 @@ std::string CaptureMessage(const capture::CaptureRegion& region, const capture::
   }
   if (axis.found && (axis.rear_at_grid_edge || axis.front_at_grid_edge)) {
     os << "; note: the p-axis interval reaches the grid's x edge: enlarge grid.x_ft";
+  }
+  if (!edges.empty()) {
+    os << "; note: the capture set reaches the grid's edge (";
+    for (std::size_t i = 0; i < edges.size(); ++i) os << (i ? ", " : "") << edges[i];
+    os << "): its extent there is the grid's, widen that axis to see more";
   }
   return os.str();
 }
@@ -213,6 +230,8 @@ Outcome RunCaptureRegion(const AnalysisRequest& r, const GameModel& model, const
   f->AddModelFields(out);
   (*out)["capture_volume_ft2_rad"] = region.CaptureVolume();
   if (axis.found) (*out)["p_axis"] = PAxisJson(axis);
+  const std::vector<std::string> edges = EdgeNames(capture::CaptureSetAtGridEdges(region.grid, region.values));
+  (*out)["grid_edges_reached"] = edges;
   (*out)["slices"] = SlicesJson(region, q.slice_psi_deg);
   run.Progress(0.97);
   if (q.isosurface) {
@@ -234,7 +253,7 @@ Outcome RunCaptureRegion(const AnalysisRequest& r, const GameModel& model, const
     (*out)["probe_values"] = probe;
   }
   run.Progress(1.0);
-  return {s.status, CaptureMessage(region, axis)};
+  return {s.status, CaptureMessage(region, axis, edges)};
 }
 
 Outcome RunSimulate(const AnalysisRequest& r, const GameModel& model, const RunLimits& limits, const RunContext& run,

@@ -1,5 +1,6 @@
 // The level-set kinds capture_region and simulate: validation naming the field and rule,
 // canonical form, and the result documents on small in-process requests.
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -142,6 +143,8 @@ TEST(CaptureKinds, CaptureRegionResultDocument) {
   }
   EXPECT_EQ(out["values"]["count"], 27 * 21 * 24);
   EXPECT_EQ(out["values"]["data"].get<std::string>().size(), (27u * 21u * 24u * 4u + 2u) / 3u * 4u);
+  // The circle's capture set on this grid: inside the (X, Y) box, ψ periodic (no faces).
+  EXPECT_EQ(out["grid_edges_reached"], json::array());
   // Probes: the centre of the circle is captured, a far corner heading away is not.
   EXPECT_LT(out["probe_values"][0].get<double>(), 0.0);
   EXPECT_GT(out["probe_values"][1].get<double>(), 0.0);
@@ -149,6 +152,22 @@ TEST(CaptureKinds, CaptureRegionResultDocument) {
   AnalysisIntermediates given;
   given.value_function = produced.value_function;
   EXPECT_EQ(RunAnalysisWith(r, RunContext{}, given, nullptr), out);
+}
+
+// A window that cuts the capture set: the faces it reaches are named, in the document and
+// in the message (a narrowed grid is sound only while none is).
+TEST(CaptureKinds, AGridThatCutsTheCaptureSetNamesTheFacesReached) {
+  json d = Air3d("capture_region");
+  d["grid"]["y_ft"] = {{"min", -3}, {"max", 3}, {"nodes", 7}};
+  d["grid"]["psi_nodes"] = 12;
+  const json out = RunAnalysis(ParseOk(d), RunContext{});
+  ASSERT_EQ(out["status"], "ok") << out["message"];
+  const json& edges = out["grid_edges_reached"];
+  EXPECT_NE(std::find(edges.begin(), edges.end(), "y_min"), edges.end()) << edges;
+  EXPECT_NE(std::find(edges.begin(), edges.end(), "y_max"), edges.end()) << edges;
+  EXPECT_EQ(std::find(edges.begin(), edges.end(), "psi_min"), edges.end()) << "psi is periodic: no faces";
+  EXPECT_NE(out["message"].get<std::string>().find("reaches the grid's edge ("), std::string::npos) << out["message"];
+  EXPECT_NE(out["message"].get<std::string>().find("y_min, y_max"), std::string::npos) << out["message"];
 }
 
 TEST(CaptureKinds, SimulateResultDocumentAndSharedValueFunction) {

@@ -1,6 +1,7 @@
 #include "pkbarrier/capture/capture_region.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -145,6 +146,26 @@ CaptureRegion ComputeCaptureRegion(const levelset::CvGameParameters& game, const
   const levelset::CvGameHamiltonian hamiltonian(game);
   region.summary = levelset::SolveReachableTube(region.grid, hamiltonian, solver, context, &region.values);
   return region;
+}
+
+std::vector<GridEdgeReach> CaptureSetAtGridEdges(const levelset::Grid& grid, const std::vector<double>& values) {
+  if (values.size() != grid.size()) throw std::invalid_argument("CaptureSetAtGridEdges: values do not fit the grid");
+  std::array<bool, levelset::Grid::kMaxDims> lower{}, upper{};
+  for (std::size_t flat = 0; flat < values.size(); ++flat) {
+    if (!(values[flat] <= 0.0)) continue;
+    const levelset::Grid::Index idx = grid.MultiIndex(flat);
+    for (int d = 0; d < grid.dims(); ++d) {
+      if (grid.axis(d).boundary == levelset::BoundaryKind::kPeriodic) continue;
+      if (idx[static_cast<std::size_t>(d)] == 0) lower[static_cast<std::size_t>(d)] = true;
+      if (idx[static_cast<std::size_t>(d)] == grid.nodes(d) - 1) upper[static_cast<std::size_t>(d)] = true;
+    }
+  }
+  std::vector<GridEdgeReach> out;
+  for (int d = 0; d < grid.dims(); ++d) {
+    if (lower[static_cast<std::size_t>(d)]) out.push_back({d, false});
+    if (upper[static_cast<std::size_t>(d)]) out.push_back({d, true});
+  }
+  return out;
 }
 
 PAxisCapture PAxisInterval(const CaptureRegion& region) {

@@ -53,6 +53,26 @@ TEST(CaptureRegionTest, PAxisIntervalAndHeadingBandOfAKnownWedge) {
   }
 }
 
+// The faces the capture set reaches: a captured node on index 0 or nodes − 1 of an axis
+// that is not periodic; none for a periodic axis, none for a set inside the box.
+TEST(CaptureRegionTest, TheFacesTheCaptureSetReaches) {
+  const levelset::Grid grid({levelset::GridAxis{0.0, 4.0, 5}, levelset::GridAxis{0.0, 3.0, 4},
+                             levelset::GridAxis{-3.14159265358979323846, 3.14159265358979323846, 6,
+                                                levelset::BoundaryKind::kPeriodic}});
+  std::vector<double> values(grid.size(), 1.0);
+  EXPECT_TRUE(CaptureSetAtGridEdges(grid, values).empty());
+  values[grid.FlatIndex({2, 1, 0})] = -1.0;  // inside (X, Y); ψ index 0, but ψ is periodic
+  EXPECT_TRUE(CaptureSetAtGridEdges(grid, values).empty());
+  values[grid.FlatIndex({4, 0, 3})] = 0.0;  // on the X upper and the Y lower face (V = 0 counts)
+  const std::vector<GridEdgeReach> edges = CaptureSetAtGridEdges(grid, values);
+  ASSERT_EQ(edges.size(), 2u);
+  EXPECT_EQ(edges[0].axis, 0);
+  EXPECT_TRUE(edges[0].upper);
+  EXPECT_EQ(edges[1].axis, 1);
+  EXPECT_FALSE(edges[1].upper);
+  EXPECT_THROW(CaptureSetAtGridEdges(grid, std::vector<double>(3, 0.0)), std::invalid_argument);
+}
+
 TEST(CaptureRegionTest, SlicesAndProjection) {
   CaptureGridSpec spec;
   spec.psi_periodic = false;  // the extrapolated ψ range [−π/2, π/2]

@@ -88,6 +88,18 @@ CaptureRegion ComputeCaptureRegion(const levelset::CvGameParameters& game, const
 
 // One row of the heading band: at p on the p axis (q = 0), the headings ψ ∈
 // [heading_min, heading_max] (the run of V ≤ 0 through ψ = 0) are captured.
+// A face of the grid's box that the capture set {V ≤ 0} reaches: a node on it (index 0 of
+// `axis` for the lower face, nodes − 1 for the upper) has V ≤ 0. There the set's extent is
+// the grid's, not the game's: the set may go on beyond the face (issue 14: a narrowed ψ range
+// or X/Y window is sound only while no face is reached). Periodic axes have no faces.
+struct GridEdgeReach {
+  int axis = 0;
+  bool upper = false;
+};
+// Every face reached, by axis then lower before upper. Any dimension (the 3-D regions and
+// the 5-D values alike); `values` has grid.size() entries.
+std::vector<GridEdgeReach> CaptureSetAtGridEdges(const levelset::Grid& grid, const std::vector<double>& values);
+
 struct HeadingBandSample {
   double p_ft = 0.0;
   double heading_min_rad = 0.0, heading_max_rad = 0.0;
