@@ -239,28 +239,48 @@ void ExtrapolatedLine(int n, int s, const double* __restrict edge, const double*
 
 }  // namespace
 
+void LineDerivatives(SpatialScheme scheme, const double* padded, int n, double h, double* dd, double* dminus,
+                     double* dplus) {
+  PaddedLinesDerivatives(scheme, padded, 1, n, h, dd, dminus, dplus);
+}
+
 PKB_LEVELSET_SIMD_CLONES
-void LineDerivatives(SpatialScheme scheme, const double* padded, int n, double h, double* dd,
-                     double* dminus, double* dplus) {
+void PaddedLinesDerivatives(SpatialScheme scheme, const double* padded, int count, int n, double h, double* dd,
+                            double* dminus, double* dplus) {
   const int g = GhostCells(scheme);
-  const int m = n + 2 * g;
+  const int m = n + 2 * g;  // a padded line
+  const auto line = [](int j, int width) { return static_cast<std::size_t>(j) * static_cast<std::size_t>(width); };
   if (scheme != SpatialScheme::kWeno5) {
-    // Node i sits at padded index i + g: φ_{i+j} = padded[i + g + j].
-    const double* values[7];
-    for (int j = -3; j <= 3; ++j) values[j + 3] = j >= -g && j <= g ? padded + g + j : padded;
-    DerivativesFromValues(scheme, n, h, values, dminus, dplus);
+    for (int j = 0; j < count; ++j) {
+      // Node i sits at padded index i + g: φ_{i+j} = padded[i + g + j].
+      const double* values[7];
+      const double* p = padded + line(j, m);
+      for (int k = -3; k <= 3; ++k) values[k + 3] = k >= -g && k <= g ? p + g + k : p;
+      DerivativesFromValues(scheme, n, h, values, dminus + line(j, n), dplus + line(j, n));
+    }
     return;
   }
+  // The differences and the centres run over all lines at once, as one long line (one
+  // vectorised loop rather than one short loop per line); the centres that straddle two
+  // lines are computed and not used. Each difference and centre is the same operations on
+  // the same values as for a single line, so the results are bit-identical.
   const double inv_h = 1.0 / h;
-  for (int k = 0; k + 1 < m; ++k) dd[k] = (padded[k + 1] - padded[k]) * inv_h;
-  // Centre c (padded indexing, u = Δ_{c−2..c+2}) = g − 1 + k, k = 0..n: D⁻ of node k and D⁺ of
-  // node k − 1.
-  double* fm = dd + m;  // D⁻ by centre k
-  double* fp = fm + m;  // D⁺ by centre k
-  Weno5ByCentre(n + 1, dd + (g - 3), fm, fp);
-  for (int i = 0; i < n; ++i) {
-    dminus[i] = fm[i];
-    dplus[i] = fp[i + 1];
+  const int total = count * m;
+  for (int k = 0; k + 1 < total; ++k) dd[k] = (padded[k + 1] - padded[k]) * inv_h;
+  // Centre c of line j (padded indexing, u = Δ_{c−2..c+2}) = g − 1 + k, k = 0..n: D⁻ of node k
+  // and D⁺ of node k − 1; over all lines, centre j·m + k.
+  double* fm = dd + total;  // D⁻ by centre
+  double* fp = fm + total;  // D⁺ by centre
+  Weno5ByCentre((count - 1) * m + n + 1, dd + (g - 3), fm, fp);
+  for (int j = 0; j < count; ++j) {
+    const double* line_fm = fm + line(j, m);
+    const double* line_fp = fp + line(j, m);
+    double* line_dminus = dminus + line(j, n);
+    double* line_dplus = dplus + line(j, n);
+    for (int i = 0; i < n; ++i) {
+      line_dminus[i] = line_fm[i];
+      line_dplus[i] = line_fp[i + 1];
+    }
   }
 }
 

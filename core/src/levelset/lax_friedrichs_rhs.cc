@@ -52,8 +52,8 @@ BlockScratch::BlockScratch(const Grid& grid, int ghosts, std::size_t block_rows,
   const int dims = grid.dims();
   n = static_cast<std::size_t>(grid.nodes(dims - 1));
   const std::size_t g = static_cast<std::size_t>(ghosts), block = block_rows * n;
-  padded.resize(n + 2 * g);
-  line_differences.resize(3 * (n + 2 * g));
+  padded.resize(block_rows * (n + 2 * g));
+  line_differences.resize(3 * block_rows * (n + 2 * g));
   run_differences.resize((block_rows + 2 * g + 1) * n);
   run_lines.resize(block_rows + 2 * g);
   ghost_lines.resize(2 * g * block);
@@ -247,13 +247,14 @@ void LaxFriedrichsRhs::BlockDerivatives(const Block& b, BlockScratch* s, double*
     DerivativesAcrossLineRun(scheme, s->run_lines.data(), b.rows, n, grid_.spacing(run_dim_),
                              s->run_differences.data(), dminus[run_dim_], dplus[run_dim_]);
   }
-  // The last dimension: along each row.
+  // The last dimension: along each row, the block's rows padded back to back.
+  const std::size_t padded_row = row_length_ + 2 * static_cast<std::size_t>(g);
   for (int r = 0; r < b.rows; ++r) {
-    const std::size_t at = static_cast<std::size_t>(r) * row_length_;
-    PadLine(grid_.axis(last_).boundary, values + at, n, g, s->padded.data());
-    LineDerivatives(scheme, s->padded.data(), n, grid_.spacing(last_), s->line_differences.data(),
-                    dminus[last_] + at, dplus[last_] + at);
+    PadLine(grid_.axis(last_).boundary, values + static_cast<std::size_t>(r) * row_length_, n, g,
+            s->padded.data() + static_cast<std::size_t>(r) * padded_row);
   }
+  PaddedLinesDerivatives(scheme, s->padded.data(), b.rows, n, grid_.spacing(last_), s->line_differences.data(),
+                         dminus[last_], dplus[last_]);
 }
 
 void LaxFriedrichsRhs::BlockFlux(const Block& b, BlockScratch* s, const double* const* dminus,

@@ -49,7 +49,7 @@ struct SlabStats {
 struct BlockScratch {
   BlockScratch(const Grid& grid, int ghosts, std::size_t block_rows, bool derivative_blocks);
   std::size_t n;
-  std::vector<double> padded, line_differences;  // the last dimension (LineDerivatives), a row
+  std::vector<double> padded, line_differences;  // the last dimension (PaddedLinesDerivatives), the rows
   std::vector<double> run_differences;            // the second-to-last (DerivativesAcrossLineRun)
   std::vector<const double*> run_lines;           // its rows −g..count−1+g (StencilLineRun)
   std::vector<double> ghost_lines;                // ghost rows or blocks (StencilLines, StencilLineRun)

@@ -230,6 +230,40 @@ TEST(DerivativesAcrossLinesTest, RunsEqualAlongLineDerivativesBitForBit) {
                std::invalid_argument);
 }
 
+// Several padded lines back to back (PaddedLinesDerivatives, WENO5's loops over them all at
+// once; the solver's path for the last dimension) must give LineDerivatives line by line, bit
+// for bit.
+TEST(LineDerivativesTest, PaddedLinesEqualLineByLineBitForBit) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> value(-2.0, 2.0);
+  for (BoundaryKind boundary : {BoundaryKind::kExtrapolate, BoundaryKind::kPeriodic}) {
+    for (SpatialScheme s : kSchemes) {
+      for (int n : {2, 5, 11}) {
+        const int g = GhostCells(s), m = n + 2 * g;
+        for (int count = 1; count <= 5; ++count) {
+          const std::size_t total = static_cast<std::size_t>(count * m);
+          std::vector<double> padded(total), differences(3 * total), dm(count * n), dp(count * n);
+          std::vector<double> line(n), one_dm(n), one_dp(n);
+          std::vector<double> one_differences(static_cast<std::size_t>(3 * m));
+          for (int j = 0; j < count; ++j) {
+            for (double& x : line) x = value(rng);
+            PadLine(boundary, line.data(), n, g, padded.data() + j * m);
+          }
+          PaddedLinesDerivatives(s, padded.data(), count, n, 0.3, differences.data(), dm.data(), dp.data());
+          for (int j = 0; j < count; ++j) {
+            LineDerivatives(s, padded.data() + j * m, n, 0.3, one_differences.data(), one_dm.data(), one_dp.data());
+            const std::string what = std::string(SpatialSchemeToString(s)) + " " + BoundaryKindToString(boundary) +
+                                     " n " + std::to_string(n) + " line " + std::to_string(j) + " of " +
+                                     std::to_string(count);
+            EXPECT_EQ(std::memcmp(one_dm.data(), dm.data() + j * n, n * sizeof(double)), 0) << what;
+            EXPECT_EQ(std::memcmp(one_dp.data(), dp.data() + j * n, n * sizeof(double)), 0) << what;
+          }
+        }
+      }
+    }
+  }
+}
+
 TEST(SpatialSchemeTest, StringRoundTrip) {
   for (SpatialScheme s : kSchemes) {
     SpatialScheme back = SpatialScheme::kUpwind1;

@@ -18,8 +18,9 @@
 //                (plain linear, not ToolboxLS's "away from zero" variant).
 //
 // Two ways to run a scheme, with the same operations in the same order (bit-identical):
-//   - along a line (LineDerivatives): the line's values copied into a padded buffer; for
-//     the contiguous (last) dimension, and for DerivativesAlongLines on any dimension;
+//   - along a line (LineDerivatives; PaddedLinesDerivatives for several): the line's values
+//     copied into a padded buffer; for the contiguous (last) dimension, and for
+//     DerivativesAlongLines on any dimension;
 //   - across lines (DerivativesAcrossLines): n neighbouring nodes at once, side by side,
 //     from the 2g+1 lines at index offsets −g..g along the dimension (StencilLines), so the
 //     inner loops run over the contiguous dimension whatever the dimension differentiated:
@@ -63,6 +64,11 @@ void PadLine(BoundaryKind boundary, const double* line, int n, int g, double* pa
 // interior at [g, g+n)), node spacing h. `differences` is scratch of ≥ 3(n + 2g) entries.
 void LineDerivatives(SpatialScheme scheme, const double* padded, int n, double h,
                      double* differences, double* dminus, double* dplus);
+// LineDerivatives for `count` padded lines back to back (line j at padded + j(n + 2g)), into
+// dminus/dplus + j·n; bit-identical to LineDerivatives line by line. WENO5 runs its loops
+// over all the lines at once (faster for short lines). `differences`: ≥ 3·count·(n + 2g).
+void PaddedLinesDerivatives(SpatialScheme scheme, const double* padded, int count, int n, double h,
+                            double* differences, double* dminus, double* dplus);
 
 // The 2g+1 lines of a stencil across lines: `line` points to n contiguous values at index
 // `index` (0 ≤ index < nodes) of a dimension whose flat step is `stride` (its lines at other
