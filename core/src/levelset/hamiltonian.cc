@@ -23,6 +23,15 @@ void Hamiltonian::EvaluateLine(const double* x, const double* last, int n, const
   }
 }
 
+void Hamiltonian::EvaluateLines(const double* x, int dim, const double* coordinates, int rows, const double* last,
+                                int n, const double* const* p, const double* cache, std::size_t cache_stride,
+                                double* h) const {
+  ForEachLineOfLines(x, dim, coordinates, rows, n, p, cache, cache_stride, h,
+                     [&](const double* line_x, const double* const* line_p, const double* line_cache, double* line_h) {
+                       EvaluateLine(line_x, last, n, line_p, line_cache, line_h);
+                     });
+}
+
 IsotropicHamiltonian::IsotropicHamiltonian(int dims, double speed) : dims_(dims), speed_(speed) {
   if (dims < 1 || dims > 5) {
     throw std::invalid_argument("IsotropicHamiltonian: dims must be in [1, 5] (got " + std::to_string(dims) + ")");

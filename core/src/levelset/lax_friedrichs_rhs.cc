@@ -302,18 +302,19 @@ void LaxFriedrichsRhs::BlockFlux(const Block& b, BlockScratch* s, const double* 
   double* average[Grid::kMaxDims];
   for (int d = 0; d < dims_; ++d) average[d] = s->average.data() + static_cast<std::size_t>(d) * block;
   RowGradientAndDissipation(dims_, block, dminus, dplus, alpha, alpha_stride, average, s->dissipation.data());
-  // H row by row (EvaluateLine's unit: the nodes of one line along the last dimension).
-  for (int r = 0; r < b.rows; ++r) {
-    const std::size_t at = static_cast<std::size_t>(r) * n;
-    row_coordinates(r);
-    const double* row_average[Grid::kMaxDims];
-    for (int d = 0; d < dims_; ++d) row_average[d] = average[d] + at;
-    const double* cache = nullptr;
-    if (cache_size_ > 0) {
-      cache = cache_.data() + (cache_by_last_coordinate_ ? 0 : (b.base + at) * static_cast<std::size_t>(cache_size_));
-    }
-    h_.EvaluateLine(x, coordinates_[last_].data(), static_cast<int>(n), row_average, cache,
-                    s->hamiltonian.data() + at);
+  // H over the block's rows at once (EvaluateLines: rows that differ in the run's coordinate
+  // only; EvaluateLine's unit, one line along the last dimension, in 1-D).
+  const std::size_t entry = static_cast<std::size_t>(cache_size_);
+  const double* cache = nullptr;
+  if (cache_size_ > 0) cache = cache_.data() + (cache_by_last_coordinate_ ? 0 : b.base * entry);
+  const std::size_t cache_stride = cache_by_last_coordinate_ ? 0 : n * entry;
+  if (run_dim_ >= 0) {
+    h_.EvaluateLines(b.x, run_dim_,
+                     coordinates_[run_dim_].data() + b.idx[static_cast<std::size_t>(run_dim_)], b.rows,
+                     coordinates_[last_].data(), static_cast<int>(n), average, cache, cache_stride,
+                     s->hamiltonian.data());
+  } else {
+    h_.EvaluateLine(b.x, coordinates_[last_].data(), static_cast<int>(n), average, cache, s->hamiltonian.data());
   }
   stats->finite = RowRate(block, s->hamiltonian.data(), s->dissipation.data(), out_ + b.base) && stats->finite;
 }

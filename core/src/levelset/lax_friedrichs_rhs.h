@@ -97,8 +97,8 @@ class LaxFriedrichsRhs {
   void BlockDerivatives(const Block& b, BlockScratch* s, double* const* dminus, double* const* dplus) const;
   // ∂V/∂τ = min(0, −Ĥ_{−H}) = min(0, H(x, p̄) + Σ α_i (D⁺_i − D⁻_i)/2) at the nodes of block b
   // (see level_set_solver.h; LaxFriedrichs(h, x, m, p, alpha, −1) negated, written out to use
-  // EvaluateLine row by row and the node cache) from its derivatives. Updates the slab's rate
-  // and finiteness.
+  // EvaluateLines over the block's rows and the node cache) from its derivatives. Updates the
+  // slab's rate and finiteness.
   void BlockFlux(const Block& b, BlockScratch* s, const double* const* dminus, const double* const* dplus,
                  SlabStats* stats) const;
   // The fused pass (derivatives of the block into scratch, then its rate), or with two_pass_

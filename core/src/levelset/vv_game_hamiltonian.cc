@@ -118,32 +118,9 @@ void BoundArcHamiltonianLine(const PlayerLineConstants& pursuer, const PlayerLin
   }
 }
 
-}  // namespace
-
-VvGameHamiltonian::VvGameHamiltonian(const VvGame& game) : game_(game) {
-  std::string error;
-  if (!game_.IsValid(&error)) throw std::invalid_argument("VvGameHamiltonian: " + error);
-}
-
-double VvGameHamiltonian::Evaluate(const double* x, const double* p) const {
-  const SpeedConstants k(game_, x[kVvPursuerSpeed], x[kVvEvaderSpeed]);
-  return NodeHamiltonian(k, x[kVvX], x[kVvY], std::cos(x[kVvPsi]), std::sin(x[kVvPsi]), p);
-}
-
-void VvGameHamiltonian::FillNodeCache(const double* x, double* cache) const {
-  cache[0] = std::cos(x[kVvPsi]);
-  cache[1] = std::sin(x[kVvPsi]);
-}
-
-double VvGameHamiltonian::EvaluateCached(const double* x, const double* cache, const double* p) const {
-  const SpeedConstants k(game_, x[kVvPursuerSpeed], x[kVvEvaderSpeed]);
-  return NodeHamiltonian(k, x[kVvX], x[kVvY], cache[0], cache[1], p);
-}
-
-void VvGameHamiltonian::EvaluateLine(const double* x, const double* last, int n, const double* const* p,
-                                     const double* cache, double* h) const {
-  const SpeedConstants k(game_, x[kVvPursuerSpeed], x[kVvEvaderSpeed]);
-  const double px = x[kVvX], py = x[kVvY];
+// H along a ψ line at (X, Y) = (px, py) and the speeds of k (EvaluateLine's contract).
+void SpeedLine(const SpeedConstants& k, double px, double py, const double* last, int n, const double* const* p,
+               const double* cache, double* h) {
   double node_p[5];
   if (cache == nullptr) {
     for (int i = 0; i < n; ++i) {
@@ -168,6 +145,47 @@ void VvGameHamiltonian::EvaluateLine(const double* x, const double* last, int n,
       h[i] = NodeHamiltonian(k, px, py, cache[2 * i], cache[2 * i + 1], node_p);
     }
   }
+}
+
+}  // namespace
+
+VvGameHamiltonian::VvGameHamiltonian(const VvGame& game) : game_(game) {
+  std::string error;
+  if (!game_.IsValid(&error)) throw std::invalid_argument("VvGameHamiltonian: " + error);
+}
+
+double VvGameHamiltonian::Evaluate(const double* x, const double* p) const {
+  const SpeedConstants k(game_, x[kVvPursuerSpeed], x[kVvEvaderSpeed]);
+  return NodeHamiltonian(k, x[kVvX], x[kVvY], std::cos(x[kVvPsi]), std::sin(x[kVvPsi]), p);
+}
+
+void VvGameHamiltonian::FillNodeCache(const double* x, double* cache) const {
+  cache[0] = std::cos(x[kVvPsi]);
+  cache[1] = std::sin(x[kVvPsi]);
+}
+
+double VvGameHamiltonian::EvaluateCached(const double* x, const double* cache, const double* p) const {
+  const SpeedConstants k(game_, x[kVvPursuerSpeed], x[kVvEvaderSpeed]);
+  return NodeHamiltonian(k, x[kVvX], x[kVvY], cache[0], cache[1], p);
+}
+
+void VvGameHamiltonian::EvaluateLine(const double* x, const double* last, int n, const double* const* p,
+                                     const double* cache, double* h) const {
+  SpeedLine(SpeedConstants(game_, x[kVvPursuerSpeed], x[kVvEvaderSpeed]), x[kVvX], x[kVvY], last, n, p, cache, h);
+}
+
+void VvGameHamiltonian::EvaluateLines(const double* x, int dim, const double* coordinates, int rows,
+                                      const double* last, int n, const double* const* p, const double* cache,
+                                      std::size_t cache_stride, double* h) const {
+  if (dim == kVvPursuerSpeed || dim == kVvEvaderSpeed) {
+    Hamiltonian::EvaluateLines(x, dim, coordinates, rows, last, n, p, cache, cache_stride, h);
+    return;
+  }
+  const SpeedConstants k(game_, x[kVvPursuerSpeed], x[kVvEvaderSpeed]);
+  ForEachLineOfLines(x, dim, coordinates, rows, n, p, cache, cache_stride, h,
+                     [&](const double* line_x, const double* const* line_p, const double* line_cache, double* line_h) {
+                       SpeedLine(k, line_x[kVvX], line_x[kVvY], last, n, line_p, line_cache, line_h);
+                     });
 }
 
 void VvGameHamiltonian::PartialMaxMagnitudes(const double* x, const double* /*p_lo*/, const double* /*p_hi*/,

@@ -4,6 +4,7 @@
 // Evaluate, and with V̇ ≡ 0 it is CvGameHamiltonian bit for bit.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -163,6 +164,30 @@ TEST(VvGameHamiltonianTest, LineAndCachedFormsEqualEvaluate) {
     const double node[5] = {x[0], x[1], x[2], x[3], last[k]};
     EXPECT_EQ(out[k], h.Evaluate(node, samples[k].p));
     EXPECT_EQ(out[k], h.EvaluateCached(node, &cache[2 * k], samples[k].p));
+  }
+  // Several lines at once (EvaluateLines, the solver's block of rows) equal EvaluateLine line by
+  // line, along Y (the speeds' constants shared) and along a speed (the default), bit for bit.
+  const int n = static_cast<int>(samples.size());
+  for (int dim : {kVvY, kVvX, kVvPursuerSpeed}) {
+    const double coordinates[3] = {x[dim] - 10.0, x[dim], x[dim] + 25.0};
+    std::vector<double> lines_p[5], lines_out(3 * samples.size()), line_out(samples.size());
+    for (int d = 0; d < 5; ++d) {
+      for (int r = 0; r < 3; ++r) {
+        for (double v : pd[d]) lines_p[d].push_back(v * (1.0 + 0.5 * r) - 0.1 * r);
+      }
+    }
+    const double* lp[5] = {lines_p[0].data(), lines_p[1].data(), lines_p[2].data(), lines_p[3].data(),
+                           lines_p[4].data()};
+    h.EvaluateLines(x, dim, coordinates, 3, last.data(), n, lp, cache.data(), 0, lines_out.data());
+    for (int r = 0; r < 3; ++r) {
+      double xr[5] = {x[0], x[1], x[2], x[3], x[4]};
+      xr[dim] = coordinates[r];
+      const double* rp[5];
+      for (int d = 0; d < 5; ++d) rp[d] = lp[d] + r * n;
+      h.EvaluateLine(xr, last.data(), n, rp, cache.data(), line_out.data());
+      EXPECT_EQ(std::memcmp(line_out.data(), lines_out.data() + r * n, samples.size() * sizeof(double)), 0)
+          << "dim " << dim << " line " << r;
+    }
   }
 }
 

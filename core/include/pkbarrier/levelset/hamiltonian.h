@@ -17,6 +17,10 @@
 #ifndef PKBARRIER_LEVELSET_HAMILTONIAN_H_
 #define PKBARRIER_LEVELSET_HAMILTONIAN_H_
 
+#include <cstddef>
+
+#include "pkbarrier/levelset/grid.h"
+
 namespace pkbarrier::levelset {
 
 class Hamiltonian {
@@ -55,6 +59,31 @@ class Hamiltonian {
   // with those; override it with a loop the compiler can vectorise (no virtual call a node).
   virtual void EvaluateLine(const double* x, const double* last, int n, const double* const* p,
                             const double* cache, double* h) const;
+  // EvaluateLine for `rows` such lines that differ only in coordinate `dim` (< dims() − 1):
+  // line r has x[dim] = coordinates[r], the gradients p[d] + r·n, the cache cache + r·cache_stride
+  // (doubles; 0 when the lines share it) and writes h + r·n. The default calls EvaluateLine line
+  // by line; override it where the lines share work (what does not depend on x[dim]).
+  virtual void EvaluateLines(const double* x, int dim, const double* coordinates, int rows, const double* last, int n,
+                             const double* const* p, const double* cache, std::size_t cache_stride, double* h) const;
+
+ protected:
+  // EvaluateLines' walk over its lines: line(x_r, p_r, cache_r, h_r) for r = 0..rows − 1, with
+  // x_r = x but x_r[dim] = coordinates[r] and the pointers of line r.
+  template <typename Line>
+  void ForEachLineOfLines(const double* x, int dim, const double* coordinates, int rows, int n,
+                          const double* const* p, const double* cache, std::size_t cache_stride, double* h,
+                          Line&& line) const {
+    const int d_count = dims();
+    double line_x[Grid::kMaxDims];
+    const double* line_p[Grid::kMaxDims];
+    for (int d = 0; d < d_count; ++d) line_x[d] = x[d];
+    for (int r = 0; r < rows; ++r) {
+      const std::size_t at = static_cast<std::size_t>(r) * static_cast<std::size_t>(n);
+      line_x[dim] = coordinates[r];
+      for (int d = 0; d < d_count; ++d) line_p[d] = p[d] + at;
+      line(line_x, line_p, cache == nullptr ? nullptr : cache + static_cast<std::size_t>(r) * cache_stride, h + at);
+    }
+  }
 };
 
 // ẋ = u with ‖u‖₂ ≤ speed, u minimising (it steers into the target): H = −speed·‖p‖₂ and

@@ -53,6 +53,10 @@ class VvGameHamiltonian final : public Hamiltonian {
   // Along a ψ line the speeds are fixed: the per-speed quantities are computed once a line.
   void EvaluateLine(const double* x, const double* last, int n, const double* const* p, const double* cache,
                     double* h) const override;
+  // Lines that differ in X or Y only (the solver's block of rows) share them once.
+  void EvaluateLines(const double* x, int dim, const double* coordinates, int rows, const double* last, int n,
+                     const double* const* p, const double* cache, std::size_t cache_stride,
+                     double* h) const override;
 
   // f(x, u_p, u_e) = (V̇_p, V̇_e, Ẋ, Ẏ, ψ̇) for given controls u (not turn rates).
   std::array<double, 5> Dynamics(const double* x, double u_p, double u_e) const;
