@@ -10,15 +10,21 @@
 // node of every X grid here), the slice's capture volume, and the nodes, steps and seconds.
 //
 // Usage:
-//   vv_convergence study OUT.csv [quick]   the grids (quick: the base and two refinements, to
-//                                          τ = 20 s; the full study: about 30 min on 2 cores)
+//   vv_convergence study OUT.csv           the standard list (base, XY and ψ refined and
+//                                          coarsened, 7 nodes on each speed axis, δ = 5°), τ = 40 s
 //   vv_convergence long OUT.csv            the base grid to τ = 80 s (the growth with τ)
-//   vv_convergence validate OUT.csv [N]    N start states (default 100) inside and outside the
-//                                          base grid's τ = 40 s slice at (850, 780) ft/s, played
-//                                          forward (SimulateVvEngagement) for 40 s: inside, P's
+//   vv_convergence windows OUT.csv         the base spacing on a narrowed ψ range and Y window,
+//                                          and on a wider box
+//   vv_convergence cases OUT.csv NAME…     the named cases of Cases() (vp9, ve9, delta10, …)
+//   vv_convergence validate OUT.csv [N] [TAU]  N start states (default 100) inside and outside
+//                                          the base grid's slice at (850, 780) ft/s at τ = TAU
+//                                          (default 40 s), played forward (SimulateVvEngagement)
+//                                          for TAU: inside, P's
 //                                          optimal feedback against every E strategy; outside,
-//                                          E's against every P strategy (item 5a)
+//                                          E's against every P strategy (item 5a); and the VV
+//                                          partition's crossings against the 5-D set (item 5b)
 // Deterministic: the solver is bit-identical for any thread count; fixed seeds.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -31,6 +37,7 @@
 #include "pkbarrier/capture/engagement.h"
 #include "pkbarrier/capture/vv_capture_region.h"
 #include "pkbarrier/levelset/vv_game_hamiltonian.h"
+#include "pkbarrier/vv/partition.h"
 #include "pkbarrier/vv/game.h"
 
 namespace {
@@ -46,7 +53,46 @@ struct GridCase {
   std::string axis;  // which axis this case varies ("base" for the base grid)
   int x_nodes = 21, y_nodes = 31, psi_nodes = 37, vp_nodes = 5, ve_nodes = 5;
   double delta_deg = 2.0;
+  // The windows (the spacing kept: nodes scale with the range): |ψ| ≤ psi_half_deg and
+  // |Y| ≤ y_half_ft; the defaults are the base grid's box.
+  double psi_half_deg = 90.0, y_half_ft = 6000.0;
+  double x_min_ft = -9000.0, x_max_ft = -1000.0;
 };
+
+// Every case the study knows, by name: the base grid, refinements and coarsenings along
+// one axis at a time (the cells in brackets; base: 400 ft, 5°, 145 ft/s per speed),
+// δ, the windows (item 2: the base spacing on a smaller box) and the wide box (the base
+// spacing on a larger one: X [−11000, 1000], |Y| ≤ 8000 ft, |ψ| ≤ 120°).
+std::vector<std::pair<std::string, GridCase>> Cases() {
+  std::vector<std::pair<std::string, GridCase>> out;
+  auto add = [&](const std::string& name, const std::string& axis, auto change) {
+    GridCase c;
+    c.axis = axis;
+    change(c);
+    out.emplace_back(name, c);
+  };
+  add("base", "base", [](GridCase&) {});
+  add("xy_fine", "xy", [](GridCase& c) { c.x_nodes = 31, c.y_nodes = 46; });  // 267 ft
+  add("psi_fine", "psi", [](GridCase& c) { c.psi_nodes = 55; });               // 3.33°
+  add("xy_coarse", "xy", [](GridCase& c) { c.x_nodes = 15, c.y_nodes = 22; });  // 571 ft
+  add("psi_coarse", "psi", [](GridCase& c) { c.psi_nodes = 25; });              // 7.5°
+  add("vp7", "vp", [](GridCase& c) { c.vp_nodes = 7; });                       // 97 ft/s
+  add("vp9", "vp", [](GridCase& c) { c.vp_nodes = 9; });                       // 73 ft/s
+  add("ve7", "ve", [](GridCase& c) { c.ve_nodes = 7; });
+  add("ve9", "ve", [](GridCase& c) { c.ve_nodes = 9; });
+  add("delta5", "delta", [](GridCase& c) { c.delta_deg = 5.0; });
+  add("delta10", "delta", [](GridCase& c) { c.delta_deg = 10.0; });
+  // The refinements that moved the rear bound most, together: ψ 3.33°, 7 × 7 speeds.
+  add("psi_fine_speeds7", "combined", [](GridCase& c) { c.psi_nodes = 55, c.vp_nodes = 7, c.ve_nodes = 7; });
+  add("psi_window", "psi_window", [](GridCase& c) { c.psi_half_deg = 60.0, c.psi_nodes = 25; });
+  add("y_window", "y_window", [](GridCase& c) { c.y_half_ft = 4800.0, c.y_nodes = 25; });
+  add("wide_box", "wide_box", [](GridCase& c) {
+    c.x_min_ft = -11000.0, c.x_max_ft = 1000.0, c.x_nodes = 31;
+    c.y_half_ft = 8000.0, c.y_nodes = 41;
+    c.psi_half_deg = 120.0, c.psi_nodes = 49;
+  });
+  return out;
+}
 
 // The band half-width (rad) at the X node nearest p = kBandPFt, NaN when there is none.
 double BandHalfWidthAt(const PAxisCapture& axis, double p_ft) {
@@ -69,6 +115,12 @@ VvCaptureRegion Initial(const GridCase& c) {
   spec.position_heading.x_nodes = c.x_nodes;
   spec.position_heading.y_nodes = c.y_nodes;
   spec.position_heading.psi_nodes = c.psi_nodes;
+  spec.position_heading.psi_min_rad = -c.psi_half_deg * kDeg;
+  spec.position_heading.psi_max_rad = c.psi_half_deg * kDeg;
+  spec.position_heading.x_min_ft = c.x_min_ft;
+  spec.position_heading.x_max_ft = c.x_max_ft;
+  spec.position_heading.y_min_ft = -c.y_half_ft;
+  spec.position_heading.y_max_ft = c.y_half_ft;
   spec.pursuer_speed_nodes = c.vp_nodes;
   spec.evader_speed_nodes = c.ve_nodes;
   VvCaptureRegion region(game, target, spec.MakeGrid(game));
@@ -103,11 +155,17 @@ VvCaptureRegion Run(const GridCase& c, double horizon_s, std::ofstream& csv) {
     const CaptureRegion slice = region.SliceAtSpeeds(game.pursuer_speed_tf_ft_s, game.evader_speed_tf_ft_s);
     const PAxisCapture a = PAxisInterval(slice);
     char line[512];
-    std::snprintf(line, sizeof line, "%s,%d,%d,%d,%d,%d,%.1f,%zu,%.1f,%ld,%.1f,%.2f,%.2f,%d,%d,%.5f,%.6g\n",
+    std::string edges;  // the faces of the 5-D grid the capture set reaches (";"-separated)
+    static const char* const kAxes[] = {"vp", "ve", "x", "y", "psi"};
+    for (const GridEdgeReach& e : CaptureSetAtGridEdges(region.grid, region.values)) {
+      edges += std::string(edges.empty() ? "" : ";") + kAxes[e.axis] + (e.upper ? "_max" : "_min");
+    }
+    std::snprintf(line, sizeof line, "%s,%d,%d,%d,%d,%d,%.1f,%.0f,%.0f,%zu,%.1f,%ld,%.1f,%.2f,%.2f,%d,%d,%.5f,%.6g,%s\n",
                   c.axis.c_str(), c.x_nodes, c.y_nodes, c.psi_nodes, c.vp_nodes, c.ve_nodes, c.delta_deg,
+                  c.psi_half_deg, c.y_half_ft,
                   region.grid.size(), tau, steps, seconds, a.found ? a.rear_p_ft : NAN, a.found ? a.front_p_ft : NAN,
                   a.rear_at_grid_edge ? 1 : 0, a.front_at_grid_edge ? 1 : 0, BandHalfWidthAt(a, kBandPFt) / kDeg,
-                  slice.CaptureVolume());
+                  slice.CaptureVolume(), edges.c_str());
     csv << line << std::flush;
     std::printf("%s", line);
     std::fflush(stdout);
@@ -116,19 +174,19 @@ VvCaptureRegion Run(const GridCase& c, double horizon_s, std::ofstream& csv) {
 }
 
 // Item 5a: start states inside and outside the slice at (850, 780) ft/s of the base grid's
-// τ = 40 s region, played forward for 40 s (the reach set's meaning: capture within τ).
-int Validate(const std::string& path, int samples) {
+// region at τ = tau_s, played forward for tau_s (the reach set's meaning: capture within τ).
+int Validate(const std::string& path, int samples, double tau_s) {
   std::ofstream solve_csv(path + ".region.csv");
-  const VvCaptureRegion region = Run(GridCase{"base"}, 40.0, solve_csv);
+  const VvCaptureRegion region = Run(GridCase{"base"}, tau_s, solve_csv);
   const VvGame& game = region.game;
   const double vp = game.pursuer_speed_tf_ft_s, ve = game.evader_speed_tf_ft_s;
   std::mt19937_64 rng(20261222);
   // Inside the (X, Y, ψ) box by a cell: no start on an extrapolated edge.
   std::uniform_real_distribution<double> ux(-8600, -1400), uy(-5600, 5600), upsi(-85 * kDeg, 85 * kDeg);
   EngagementOptions opt;
-  opt.horizon_s = 40.0;
+  opt.horizon_s = tau_s;
   opt.step_s = 0.01;
-  opt.sample_spacing_s = 40.0;
+  opt.sample_spacing_s = tau_s;
   std::ofstream csv(path);
   csv << "x_ft,y_ft,psi_rad,value_ft,inside,near_boundary,role_strategy,opponent,status,outcome,capture_time_s\n";
   int inside_n = 0, outside_n = 0, agree = 0, disagree = 0, disagree_near = 0, left_model = 0;
@@ -163,6 +221,40 @@ int Validate(const std::string& path, int samples) {
   std::printf("states: %d inside, %d outside; runs in the model: %d agree, %d disagree (%d of them within two "
               "cells of the boundary); runs that left the speed box: %d\n",
               inside_n, outside_n, agree, disagree, disagree_near, left_model);
+  // Item 5b: the VV partition's q = 0 crossings (each a point of the barrier, at its own
+  // speeds) against the 5-D region: on or inside its boundary within the grid's resolution
+  // (V ≤ 0, or a sign change within two cells). Crossings more than tau_s back lie outside
+  // what the set at τ = tau_s can say; they are counted apart.
+  const VvPartitionResult partition = ComputeVvPartition(game);
+  std::ofstream crossings(path + ".crossings.csv");
+  crossings << "p_ft,psi_rad,t_s,vp_ft_s,ve_ft_s,value_ft,near_boundary,verdict\n";
+  int on = 0, off = 0, beyond = 0, outside_grid = 0;
+  const double offset = region.target.POffsetFt();
+  for (const VvCrossingPoint& c : partition.crossings) {
+    const double x = c.p_ft - offset;
+    std::string verdict;
+    double v = NAN;
+    bool near = false;
+    if (c.t_s < -tau_s) {
+      verdict = "beyond_horizon";
+      ++beyond;
+    } else if (!region.InGrid(x, 0.0, c.relative_heading_rad, c.pursuer_speed_ft_s, c.evader_speed_ft_s)) {
+      verdict = "outside_grid";
+      ++outside_grid;
+    } else {
+      v = region.ValueAt(x, 0.0, c.relative_heading_rad, c.pursuer_speed_ft_s, c.evader_speed_ft_s);
+      near = region.NearBoundary(x, 0.0, c.relative_heading_rad, c.pursuer_speed_ft_s, c.evader_speed_ft_s, 2);
+      verdict = v <= 0.0 || near ? "on_or_inside" : "outside";
+      ++(v <= 0.0 || near ? on : off);
+    }
+    char line[256];
+    std::snprintf(line, sizeof line, "%.2f,%.5f,%.3f,%.2f,%.2f,%.3f,%d,%s\n", c.p_ft, c.relative_heading_rad, c.t_s,
+                  c.pursuer_speed_ft_s, c.evader_speed_ft_s, v, near ? 1 : 0, verdict.c_str());
+    crossings << line;
+  }
+  std::printf("partition crossings: %d on or inside the level-set boundary (within two cells), %d outside, %d more "
+              "than %g s back, %d outside the grid\n",
+              on, off, beyond, tau_s, outside_grid);
   return disagree == 0 ? 0 : 1;
 }
 
@@ -170,44 +262,39 @@ int Validate(const std::string& path, int samples) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s study|long|validate OUT.csv [quick|N]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s study|long|windows|cases|validate OUT.csv [NAME…|N]\n", argv[0]);
     return 2;
   }
   const std::string mode = argv[1], path = argv[2];
-  if (mode == "validate") return Validate(path, argc > 3 ? std::atoi(argv[3]) : 100);
+  if (mode == "validate") return Validate(path, argc > 3 ? std::atoi(argv[3]) : 100, argc > 4 ? std::atof(argv[4]) : 40.0);
   std::ofstream csv(path);
-  csv << "axis,x_nodes,y_nodes,psi_nodes,vp_nodes,ve_nodes,delta_deg,nodes,tau_s,steps,seconds,rear_p_ft,"
-         "front_p_ft,rear_at_edge,front_at_edge,band_half_width_deg_at_p0,slice_volume_ft2_rad\n";
+  csv << "axis,x_nodes,y_nodes,psi_nodes,vp_nodes,ve_nodes,delta_deg,psi_half_deg,y_half_ft,nodes,tau_s,steps,"
+         "seconds,rear_p_ft,front_p_ft,rear_at_edge,front_at_edge,band_half_width_deg_at_p0,slice_volume_ft2_rad,"
+         "edges_reached\n";
   if (mode == "long") {
     Run(GridCase{"base"}, 80.0, csv);
     return 0;
   }
-  if (mode != "study") {
+  // The cases to run: `cases OUT.csv NAME…`, or the study's standard list.
+  std::vector<std::string> names;
+  if (mode == "cases") {
+    for (int i = 3; i < argc; ++i) names.emplace_back(argv[i]);
+  } else if (mode == "study") {
+    names = {"base", "xy_fine", "psi_fine", "xy_coarse", "psi_coarse", "vp7", "ve7", "delta5"};
+  } else if (mode == "windows") {
+    names = {"psi_window", "y_window", "wide_box"};
+  } else {
     std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
     return 2;
   }
-  const bool quick = argc > 3 && std::string(argv[3]) == "quick";
-  std::vector<GridCase> cases;
-  const GridCase base{"base"};
-  cases.push_back(base);
-  auto vary = [&](const std::string& axis, auto change) {
-    GridCase c = base;
-    c.axis = axis;
-    change(c);
-    cases.push_back(c);
-  };
-  vary("xy", [](GridCase& c) { c.x_nodes = 31, c.y_nodes = 46; });  // 267 ft cells (400 ft)
-  vary("psi", [](GridCase& c) { c.psi_nodes = 55; });                 // 3.33° (5°)
-  if (!quick) {
-    vary("xy", [](GridCase& c) { c.x_nodes = 15, c.y_nodes = 22; });  // 571 ft
-    vary("psi", [](GridCase& c) { c.psi_nodes = 25; });               // 7.5°
-    vary("vp", [](GridCase& c) { c.vp_nodes = 7; });                  // 97 ft/s (145)
-    vary("vp", [](GridCase& c) { c.vp_nodes = 9; });                  // 73 ft/s
-    vary("ve", [](GridCase& c) { c.ve_nodes = 7; });
-    vary("ve", [](GridCase& c) { c.ve_nodes = 9; });
-    vary("delta", [](GridCase& c) { c.delta_deg = 5.0; });
-    vary("delta", [](GridCase& c) { c.delta_deg = 10.0; });
+  const auto all = Cases();
+  for (const std::string& name : names) {
+    const auto it = std::find_if(all.begin(), all.end(), [&](const auto& c) { return c.first == name; });
+    if (it == all.end()) {
+      std::fprintf(stderr, "unknown case %s\n", name.c_str());
+      return 2;
+    }
+    Run(it->second, 40.0, csv);
   }
-  for (const GridCase& c : cases) Run(c, quick ? 20.0 : 40.0, csv);
   return 0;
 }

@@ -2,7 +2,7 @@
 """The convergence study of the 5-D capture region (bench/vv_convergence.cc) as tables and a
 figure, for docs/VV_CONVERGENCE.md. Standard library only.
 
-  python3 tools/vv_convergence_report.py docs/data/vv_convergence.csv docs/figures/vv_convergence.svg
+  python3 tools/vv_convergence_report.py docs/data/vv_convergence*.csv docs/figures/vv_convergence.svg [--tau 30]
 
 Prints, in Markdown: the per-grid table at every recorded horizon; per refined axis, the
 successive differences at the last horizon, the observed order and the Richardson
@@ -13,7 +13,11 @@ quadrature). Writes the figure: the rear bound and the slice volume against τ, 
 """
 import csv
 import math
+import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import svg_plot  # noqa: E402
 
 QUANTITIES = [("rear_p_ft", "rear p (ft)"), ("front_p_ft", "front p (ft)"),
               ("band_half_width_deg_at_p0", "band half-width at p = 0 (deg)"),
@@ -23,20 +27,38 @@ AXIS_NODES = {"xy": "x_nodes", "psi": "psi_nodes", "vp": "vp_nodes", "ve": "ve_n
 
 
 def label(row):
+    window = ""
+    if float(row.get("psi_half_deg", 90)) != 90 or float(row.get("y_half_ft", 6000)) != 6000:
+        window = f", |ψ| ≤ {float(row['psi_half_deg']):g}°, |Y| ≤ {float(row['y_half_ft']):g} ft"
     return (f"{row['x_nodes']}×{row['y_nodes']}×{row['psi_nodes']} × {row['vp_nodes']}×{row['ve_nodes']}, "
-            f"δ = {float(row['delta_deg']):g}°")
+            f"δ = {float(row['delta_deg']):g}°{window}")
 
 
-def load(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
+def md(text):
+    """`text` for a Markdown table cell (its | escaped)."""
+    return text.replace("|", "\\|")
+
+
+def load(paths):
+    rows = []
+    for path in paths:
+        with open(path, newline="") as f:
+            rows += list(csv.DictReader(f))
     for r in rows:
         for k in ("tau_s", "seconds", "rear_p_ft", "front_p_ft", "band_half_width_deg_at_p0", "slice_volume_ft2_rad",
                   "delta_deg"):
             r[k] = float(r[k])
         for k in ("x_nodes", "y_nodes", "psi_nodes", "vp_nodes", "ve_nodes", "nodes", "steps"):
             r[k] = int(r[k])
-    return rows
+    # A grid and τ met in two files (the long run repeats the base grid's first 40 s, bit for
+    # bit): one row, the one that records the faces reached.
+    unique = {}
+    for r in rows:
+        key = (label(r), r["tau_s"])
+        recorded = lambda row: row.get("edges_reached") not in (None, "not_recorded")
+        if key not in unique or (not recorded(unique[key]) and recorded(r)):
+            unique[key] = r
+    return list(unique.values())
 
 
 def fmt(q, v):
@@ -65,21 +87,32 @@ def richardson(levels, q):
     if order is None or order <= 0:
         return f3, abs(d23), None
     estimate = f3 + d23 / (r ** order - 1.0)
-    return estimate, abs(estimate - f3), order
+    # Conservative: never less than the last change (two refinements fix an order only
+    # roughly; an order far above the schemes' says the coarse level is not yet asymptotic).
+    return estimate, max(abs(estimate - f3), abs(d23)), order
 
 
 def main():
-    rows = load(sys.argv[1])
-    figure = sys.argv[2] if len(sys.argv) > 2 else None
+    args = sys.argv[1:]
+    csvs = [a for a in args if a.endswith(".csv")]
+    svgs = [a for a in args if a.endswith(".svg")]
+    # --tau T: the horizon the per-axis analysis reads (default: the study's last one).
+    tau_arg = float(args[args.index("--tau") + 1]) if "--tau" in args else None
+    rows = load(csvs)
+    figure = svgs[0] if svgs else None
     by_grid = grids(rows)
-    last_tau = max(r["tau_s"] for r in rows)
-    print("| grid | nodes | τ (s) | " + " | ".join(name for _, name in QUANTITIES) + " | edge | wall (s) |")
+    study_taus = [r["tau_s"] for r in rows if r["axis"] != "base"] or [r["tau_s"] for r in rows]
+    last_tau = tau_arg if tau_arg is not None else max(study_taus)
+    print("| grid | nodes | τ (s) | " + " | ".join(name for _, name in QUANTITIES) +
+          " | 5-D faces reached | wall (s) |")
     print("|---|---|---|" + "---|" * len(QUANTITIES) + "---|---|")
     for name, rs in by_grid.items():
         for r in rs:
-            edge = ("rear " if r["rear_at_edge"] == "1" else "") + ("front" if r["front_at_edge"] == "1" else "")
-            print(f"| {name} | {r['nodes']:,} | {r['tau_s']:g} | " +
-                  " | ".join(fmt(q, r[q]) for q, _ in QUANTITIES) + f" | {edge or '—'} | {r['seconds']:.0f} |")
+            edges = r.get("edges_reached")
+            # "not_recorded": rows computed before the tool wrote the faces.
+            edges = "not recorded" if edges in (None, "not_recorded") else (edges.replace(";", ", ") or "none")
+            print(f"| {md(name)} | {r['nodes']:,} | {r['tau_s']:g} | " +
+                  " | ".join(fmt(q, r[q]) for q, _ in QUANTITIES) + f" | {edges} | {r['seconds']:.0f} |")
     base = [r for r in rows if r["axis"] == "base" and r["tau_s"] == last_tau][0]
     print(f"\nPer axis at τ = {last_tau:g} s (base grid {label(base)}):\n")
     print("| axis | quantity | levels (coarse → fine) | differences | order | estimate | uncertainty |")
@@ -112,8 +145,20 @@ def main():
         shift = sum(c for c, _ in corrections[q])
         unc = math.sqrt(sum(u * u for _, u in corrections[q]))
         print(f"- {name}: {fmt(q, base[q] + shift)} ± {fmt(q, unc)} (base {fmt(q, base[q])})")
+    windows = [r for r in rows if r["axis"].endswith("_window") or r["axis"] == "wide_box"]
+    if windows:
+        print("\nWindows (the base spacing on a smaller box, or the wider box X [−11000, 1000]) against the base "
+              "grid, same τ:\n")
+        print("| window | nodes (base 602,175) | τ (s) | " + " | ".join(f"Δ {name}" for _, name in QUANTITIES) + " |")
+        print("|---|---|---|" + "---|" * len(QUANTITIES))
+        for w in windows:
+            ref = [r for r in rows if r["axis"] == "base" and r["tau_s"] == w["tau_s"]]
+            if not ref:
+                continue
+            print(f"| {md(label(w))} | {w['nodes']:,} | {w['tau_s']:g} | " +
+                  " | ".join(fmt(q, w[q] - ref[0][q]) for q, _ in QUANTITIES) + " |")
     print("\nGrowth with the horizon on the base grid (change per second of τ):\n")
-    base_rows = by_grid[label(base)]
+    base_rows = sorted({r["tau_s"]: r for r in rows if r["axis"] == "base"}.values(), key=lambda r: r["tau_s"])
     for q, name in QUANTITIES:
         rates = [f"{a['tau_s']:g}–{b['tau_s']:g} s: {(b[q] - a[q]) / (b['tau_s'] - a['tau_s']):+.3g}"
                  for a, b in zip(base_rows, base_rows[1:])]
@@ -123,37 +168,33 @@ def main():
 
 
 def draw(by_grid, path):
-    width, height, pad = 860, 360, 60
-    panels = [("rear_p_ft", "rear p (ft)"), ("slice_volume_ft2_rad", "slice volume (ft²·rad)")]
-    colors = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
-              "#17becf", "#000000"]
-    svg = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height + 40 + 18 * len(by_grid)}" '
-           f'font-family="sans-serif" font-size="11">']
-    pw = (width - 3 * pad) / 2
+    """Two panels against τ: the rear bound and the slice volume, one line per grid (the
+    legend below the panels)."""
+    colours = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
+               "#17becf", "#000000", "#aa3377", "#44aa99"]
+    W, H, M = 1000, 420, 55
+    legend_rows = (len(by_grid) + 1) // 2
+    figure = svg_plot.Figure(W, H, M)
     taus = sorted({r["tau_s"] for rs in by_grid.values() for r in rs})
-    for k, (q, title) in enumerate(panels):
-        x0 = pad + k * (pw + pad)
-        values = [r[q] for rs in by_grid.values() for r in rs if not math.isnan(r[q])]
-        lo, hi = min(values), max(values)
-        span = hi - lo or 1.0
-        sx = lambda t: x0 + (t - taus[0]) / ((taus[-1] - taus[0]) or 1.0) * pw
-        sy = lambda v: 20 + (1.0 - (v - lo) / span) * (height - 60)
-        svg.append(f'<rect x="{x0}" y="20" width="{pw}" height="{height - 60}" fill="none" stroke="#888"/>')
-        svg.append(f'<text x="{x0 + pw / 2}" y="14" text-anchor="middle">{title} against τ (s)</text>')
-        for t in taus:
-            svg.append(f'<text x="{sx(t)}" y="{height - 26}" text-anchor="middle">{t:g}</text>')
-        for v in (lo, lo + span / 2, hi):
-            svg.append(f'<text x="{x0 - 4}" y="{sy(v) + 4}" text-anchor="end">{v:.4g}</text>')
+    panels = [("rear_p_ft", "rear p (ft)", "(a) p-axis rear bound"),
+              ("slice_volume_ft2_rad", "volume (1e6 ft²·rad)", "(b) capture volume of the slice")]
+    for k, (q, ylabel, title) in enumerate(panels):
+        scale = 1e-6 if q == "slice_volume_ft2_rad" else 1.0
+        values = [r[q] * scale for rs in by_grid.values() for r in rs if not math.isnan(r[q])]
+        sx, sy = figure.panel(k * W / 2, W / 2, (taus[0], taus[-1]), (min(values), max(values)), "τ (s)", ylabel,
+                              title)
         for i, rs in enumerate(by_grid.values()):
-            pts = " ".join(f"{sx(r['tau_s']):.1f},{sy(r[q]):.1f}" for r in rs if not math.isnan(r[q]))
-            svg.append(f'<polyline points="{pts}" fill="none" stroke="{colors[i % len(colors)]}" stroke-width="1.5"/>')
+            pts = " ".join(f"{sx(r['tau_s']):.1f},{sy(r[q] * scale):.1f}" for r in rs if not math.isnan(r[q]))
+            figure.svg.append(f'<polyline points="{pts}" fill="none" stroke="{colours[i % len(colours)]}" '
+                              f'stroke-width="1.6"/>')
+    # The legend, in two columns under the panels.
+    figure.svg[0] = figure.svg[0].replace(f'height="{H}"', f'height="{H + 20 + 18 * legend_rows}"')
     for i, name in enumerate(by_grid):
-        y = height + 10 + 18 * i
-        svg.append(f'<line x1="{pad}" y1="{y}" x2="{pad + 20}" y2="{y}" stroke="{colors[i % len(colors)]}" stroke-width="2"/>')
-        svg.append(f'<text x="{pad + 26}" y="{y + 4}">{name}</text>')
-    svg.append("</svg>")
-    with open(path, "w") as f:
-        f.write("\n".join(svg) + "\n")
+        x, y = 60 + (i % 2) * W / 2, H + 10 + 18 * (i // 2)
+        figure.svg.append(f'<line x1="{x}" y1="{y}" x2="{x + 24}" y2="{y}" stroke="{colours[i % len(colours)]}" '
+                          f'stroke-width="2"/>')
+        figure.svg.append(f'<text x="{x + 30}" y="{y + 4}">{name}</text>')
+    figure.write(path)
 
 
 if __name__ == "__main__":

@@ -259,6 +259,10 @@ CaptureComputationRequest DefaultCaptureComputation(VelocityModel model) {
   // The late rear front creeps at under a cell per second: a 1 s window stopped some
   // chapter V runs early, 2 s did not.
   c.solver.convergence_window = 2.0;
+  // The variable-velocity set stalls between τ ≈ 20 and 30 s and then grows again
+  // (docs/VV_CONVERGENCE.md): a stalled zero level set is not convergence there, so its
+  // default runs to the horizon and reports the capture-within-τ set.
+  if (model == VelocityModel::kVariable) c.solver.convergence = levelset::ConvergenceCriterion::kNone;
   return c;
 }
 

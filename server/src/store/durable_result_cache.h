@@ -11,7 +11,8 @@
 // reuses them (GetIntermediates) instead of computing them again. They are the first the
 // store's bound evicts (sqlite_store.h), and a blob that cannot be stored or read back is
 // logged and computed again when needed. A decoded blob is not kept in the memory tier:
-// each dependent analysis reads and decodes it (about 10 ms per 5 MB of values).
+// each dependent analysis reads and decodes it (the default 5-D grid's 4.8 MB blob: 3–14 ms
+// to decode, bench/RESULTS.md).
 //
 // Admission (AnalysisService::Submit) compares the store's held bytes with the store's
 // bound (HeldLimitBytes). A store that cannot take a result (disk full, the held results
