@@ -8,6 +8,7 @@
 
 #include "kinds.h"
 #include "pkbarrier/api/digest.h"
+#include "pkbarrier/api/errors.h"
 #include "pkbarrier/capture/isosurface.h"
 
 namespace pkbarrier::api {
@@ -44,6 +45,7 @@ std::vector<std::string> EdgeNames(const std::vector<capture::GridEdgeReach>& ed
   static const char* const kAxes[] = {"x", "y", "psi"};
   std::vector<std::string> names;
   for (const capture::GridEdgeReach& e : edges) {
+    if (e.axis < 0 || e.axis > 2) throw InternalError("a capture region's grid has more than three axes");
     names.push_back(std::string(kAxes[e.axis]) + (e.upper ? "_max" : "_min"));
   }
   return names;

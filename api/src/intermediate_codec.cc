@@ -340,7 +340,7 @@ void VvDispersalFields(A& a, T& v) {
   BasicDispersalFields(a, v);
   a.Enum(v.method, VvDispersalMethod::kNuSearch);
   CvDispersalFields(a, v.singular_arc);
-  a.Sequence(v.candidates, 8 * 7, [](auto& b, auto& c) {
+  a.Sequence(v.candidates, 8 * 6 + 1, [](auto& b, auto& c) {  // six 8-byte fields and a flag
     b(c.nu);
     b(c.branch);
     b(c.theta_rad);
@@ -442,7 +442,11 @@ levelset::Grid ReadGrid(Reader& r) {
     std::string error;
     if (!axis.IsValid(&error)) throw DecodeError("a grid axis is invalid: " + error);
   }
-  return levelset::Grid(std::move(axes));
+  try {
+    return levelset::Grid(std::move(axes));
+  } catch (const std::invalid_argument& e) {  // e.g. more nodes than a grid may have
+    throw DecodeError(std::string("a grid is invalid: ") + e.what());
+  }
 }
 
 // The values and the solve's summary of a value function on `grid`.
@@ -644,6 +648,11 @@ bool DecodeIntermediates(std::string_view blob, AnalysisIntermediates* out, std:
     return true;
   } catch (const DecodeError& e) {
     if (error) *error = e.what();
+    return false;
+  } catch (const std::exception& e) {
+    // Anything else a damaged blob could provoke (an allocation it asks for, a constructor's
+    // own check): a refusal too, never an exception for the caller.
+    if (error) *error = std::string("the blob could not be decoded: ") + e.what();
     return false;
   }
 }

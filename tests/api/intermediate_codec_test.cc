@@ -12,6 +12,7 @@
 
 #include "pkbarrier/api/analysis.h"
 #include "pkbarrier/api/digest.h"
+#include "pkbarrier/vv/game.h"
 #include "api_test_util.h"
 #include "level_set_requests.h"
 
@@ -199,24 +200,61 @@ TEST(IntermediateCodec, AValueFunctionWhoseValuesDoNotFitItsGridIsRefused) {
   EXPECT_NE(Refusal(EncodeIntermediates(in)).find("values on a grid of"), std::string::npos);
 }
 
-// Every single-byte change of a resealed payload decodes or is refused; none crashes or
-// reads out of bounds (the sanitizer build runs this too).
+// A VV dispersal result with many candidates as the blob's only section: each candidate's
+// minimum size (six doubles and a flag) must not be overstated, or a valid blob is refused.
+TEST(IntermediateCodec, AVvDispersalWithManyCandidatesAloneRoundTrips) {
+  auto result = std::make_shared<VvDispersalResult>();
+  result->candidates.resize(40);
+  for (std::size_t i = 0; i < result->candidates.size(); ++i) result->candidates[i].nu = -0.01 * static_cast<double>(i);
+  AnalysisIntermediates in;
+  in.dispersal = std::shared_ptr<const VvDispersalResult>(result);
+  const AnalysisIntermediates out = RoundTrip(in);
+  ASSERT_TRUE(Held<VvDispersalResult>(out.dispersal));
+  EXPECT_EQ(Held<VvDispersalResult>(out.dispersal)->candidates.size(), 40u);
+}
+
+// Tiny value functions of both models (2 nodes per axis), for the damage test.
+AnalysisIntermediates TinyValueFunction(bool variable_velocity) {
+  AnalysisIntermediates in;
+  if (variable_velocity) {
+    const VvGame game = ChapterSixGame();
+    std::vector<levelset::GridAxis> axes(5, levelset::GridAxis{0.0, 1.0, 2});
+    auto region = std::make_shared<capture::VvCaptureRegion>(game, capture::CaptureTarget{}, levelset::Grid(axes));
+    region->values.assign(region->grid.size(), -1.0);
+    in.value_function = std::shared_ptr<const capture::VvCaptureRegion>(region);
+  } else {
+    auto region = std::make_shared<capture::CaptureRegion>();
+    region->grid = levelset::Grid(std::vector<levelset::GridAxis>(3, levelset::GridAxis{0.0, 1.0, 2}));
+    region->values.assign(region->grid.size(), 2.0);
+    in.value_function = std::shared_ptr<const capture::CaptureRegion>(region);
+  }
+  return in;
+}
+
+// Every single-byte change of a resealed payload decodes or is refused, with a message;
+// none crashes, throws or reads out of bounds (the sanitizer build runs this too): an end
+// point set, and value functions of both models (whose grids and aircraft are rebuilt by
+// constructors with checks of their own).
 TEST(IntermediateCodec, EveryOneByteDamageIsDecodedOrRefusedNeverACrash) {
-  const std::string payload = EncodeIntermediates(SmallEndPoints()).substr(kHeaderBytes);
-  int refused = 0;
-  for (std::size_t i = 0; i < payload.size(); ++i) {
-    for (int value : {0x00, 0x07, 0x80, 0xFF}) {
-      std::string damaged = payload;
-      damaged[i] = static_cast<char>(value);
-      AnalysisIntermediates out;
-      std::string error;
-      if (!DecodeIntermediates(Sealed(damaged), &out, &error)) {
-        ++refused;
-        EXPECT_FALSE(error.empty());
+  for (const AnalysisIntermediates& in : {SmallEndPoints(), TinyValueFunction(false), TinyValueFunction(true)}) {
+    const std::string payload = EncodeIntermediates(in).substr(kHeaderBytes);
+    int refused = 0;
+    for (std::size_t i = 0; i < payload.size(); ++i) {
+      for (int value : {0x00, 0x07, 0x80, 0xFF}) {
+        std::string damaged = payload;
+        damaged[i] = static_cast<char>(value);
+        AnalysisIntermediates out;
+        std::string error;
+        bool decoded = false;
+        EXPECT_NO_THROW(decoded = DecodeIntermediates(Sealed(damaged), &out, &error)) << "byte " << i;
+        if (!decoded) {
+          ++refused;
+          EXPECT_FALSE(error.empty());
+        }
       }
     }
+    EXPECT_GT(refused, 0);
   }
-  EXPECT_GT(refused, 0);
 }
 
 }  // namespace

@@ -42,6 +42,7 @@ struct Evaluation {
   double psi = kNaN;
   VvBranchPoint point;
   Termination termination = Termination::kHorizon;
+  bool no_end_point = false;  // the ν had no end point in the upper half plane
 };
 
 class RootFunction {
@@ -61,7 +62,10 @@ class RootFunction {
     for (const EndPoint& e : end_points) {
       if (!ep || std::abs(e.theta_rad - theta_ref) < std::abs(ep->theta_rad - theta_ref)) ep = &e;
     }
-    if (!ep) return out;
+    if (!ep) {
+      out.no_end_point = true;
+      return out;
+    }
     const VvTrajectory tr = integrator_.Integrate(
         game_, ToVvState(ep->x, game_.pursuer_speed_tf_ft_s, game_.evader_speed_tf_ft_s), ToVvCostate(ep->lambda),
         ep->controls, search_);
@@ -107,6 +111,10 @@ Correction Correct(const VvGame& game, double epsilon, double nu_guess, double t
   for (int k = 0; k <= options.bracket_doublings; ++k, half *= 2.0) {
     const double a = nu_guess - half, b = nu_guess + half;
     const Evaluation fa = f.At(a, theta_ref, t_ref), fb = f.At(b, theta_ref, t_ref);
+    if (fa.no_end_point || fb.no_end_point) {
+      out.failure = "no end point in the upper half plane for nu = " + Number(fa.no_end_point ? a : b);
+      return out;
+    }
     if (!std::isfinite(fa.psi) || !std::isfinite(fb.psi)) {
       out.failure = "no q = 0 crossing at all (before t = -" + Number(options.min_crossing_time_s) +
                     " s) for nu = " + Number(std::isfinite(fa.psi) ? b : a) + ": the trajectory ran to its " +
@@ -114,7 +122,7 @@ Correction Correct(const VvGame& game, double epsilon, double nu_guess, double t
                     " (the crossing near t = " + Number(t_ref) + " s has gone: q(t) no longer reaches 0)";
       return out;
     }
-    if (fa.psi * fb.psi > 0.0) continue;
+    if (std::signbit(fa.psi) == std::signbit(fb.psi) && fa.psi != 0.0 && fb.psi != 0.0) continue;  // no sign change
     double theta = theta_ref;
     const BracketedRoot r = BrentRoot(
         [&](double nu) {
@@ -158,8 +166,12 @@ VvDispersalBranch FollowVvDispersalRoot(const VvGame& game, double epsilon_from,
                                         double t0_start_s, const VvContinuationOptions& options,
                                         const RunContext& run) {
   if (!(options.min_epsilon_step > 0.0) || options.max_epsilon_step < options.min_epsilon_step ||
-      options.epsilon_step < options.min_epsilon_step || !(options.first_bracket_nu > 0.0)) {
+      options.epsilon_step < options.min_epsilon_step || options.epsilon_step > options.max_epsilon_step ||
+      !(options.first_bracket_nu > 0.0)) {
     throw std::invalid_argument("continuation steps must satisfy 0 < min <= step <= max and the bracket be > 0");
+  }
+  for (double e : {epsilon_from, epsilon_to}) {
+    if (!std::isfinite(e) || e < 0.0) throw std::invalid_argument("epsilon must be finite and >= 0, got " + std::to_string(e));
   }
   VvDispersalBranch branch;
   const double direction = epsilon_to >= epsilon_from ? 1.0 : -1.0;
@@ -175,7 +187,12 @@ VvDispersalBranch FollowVvDispersalRoot(const VvGame& game, double epsilon_from,
   }
   branch.points.push_back(*first.root);
   double step = options.epsilon_step;
-  while (!run.Cancelled()) {
+  while (true) {
+    if (run.Cancelled()) {
+      branch.lost_at_epsilon = branch.points.back().epsilon;
+      branch.lost_reason = "cancelled";
+      break;
+    }
     const VvBranchPoint& last = branch.points.back();
     if (direction * (epsilon_to - last.epsilon) <= 1e-15) {
       branch.reached_end = true;
@@ -196,12 +213,15 @@ VvDispersalBranch FollowVvDispersalRoot(const VvGame& game, double epsilon_from,
       run.Progress(std::abs(epsilon - epsilon_from) / std::max(1e-300, std::abs(epsilon_to - epsilon_from)));
       continue;
     }
-    if (step / 2.0 < options.min_epsilon_step) {
+    // Halved (the step actually taken, which may have been clamped at epsilon_to) down to
+    // the smallest step; a failure at the smallest step ends the branch.
+    const double taken = std::abs(epsilon - last.epsilon);
+    if (taken <= options.min_epsilon_step) {
       branch.lost_at_epsilon = epsilon;
       branch.lost_reason = c.failure;
       break;
     }
-    step /= 2.0;
+    step = std::max(taken / 2.0, options.min_epsilon_step);
   }
   return branch;
 }

@@ -58,7 +58,7 @@ void DurableResultCache::FirstRead(const std::string& hash) {
 std::shared_ptr<const CachedResult> DurableResultCache::Get(const std::string& hash) {
   auto found = memory_.Peek(hash);
   if (found) {
-    memory_.Read(hash);  // recency (a held one in memory stays held)
+    memory_.Get(hash);  // recency only: Get keeps a hold (Read would end it)
   } else {
     found = Load(hash);
   }
@@ -91,7 +91,7 @@ void DurableResultCache::StoreIntermediates(const std::string& hash, const Cache
 
 api::AnalysisIntermediates DurableResultCache::GetIntermediates(const std::string& hash, api::IntermediateSlot slot) {
   if (const auto found = memory_.Peek(hash); found && found->intermediates.Has(slot)) {
-    memory_.Read(hash);  // recency, as Get
+    memory_.Get(hash);  // recency, keeping a hold, as Get
     ++hits_;
     return found->intermediates.Pick(slot);
   }

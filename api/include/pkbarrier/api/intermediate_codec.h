@@ -20,7 +20,8 @@
 //                    value function), then the object's fields; each slot at most once
 //
 // Decoding checks everything it reads: the magic, the version, the length, the checksum,
-// every count against the bytes left (no allocation larger than the blob), every enum's
+// every count against the bytes left (no allocation beyond a small multiple of the blob's
+// size), every enum's
 // range and flag's value, the grids' axes and the values' count against the grid's size,
 // and that the payload is consumed exactly. A blob that fails any check is refused with a
 // message naming the check; nothing partly decoded is returned.

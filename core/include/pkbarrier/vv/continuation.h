@@ -13,7 +13,7 @@
 // its index, so that crossings appearing or vanishing elsewhere do not switch the root.
 // A step whose root is not found is halved down to a minimum; there the branch ends, and
 // the result says why (no sign change within the widest bracket; the sign changes by a
-// jump of ψ, not through zero; the trajectory stopped: its termination).
+// jump of ψ, not through zero; the trajectory stopped: its termination; cancelled).
 //
 // Cost: each step takes about 20–60 backward integrations (each of up to horizon_s of
 // flight, ~1–5 ms). Deterministic; not thread-safe per call (one integrator inside).
@@ -39,7 +39,7 @@ struct VvContinuationOptions {
   double min_epsilon_step = 1e-4;   // a step that fails is halved down to this
   double max_epsilon_step = 0.02;   // a step that succeeds is doubled up to this
   double first_bracket_nu = 1e-7;   // the bracket's half width around the prediction
-  int bracket_doublings = 14;       // … doubled at most this often (then 1.6e-3 wide)
+  int bracket_doublings = 14;       // … doubled at most this often (then ±1.6e-3)
   double nu_tolerance = 1e-12;      // Brent's tolerance in ν
   double root_tolerance_rad = 1e-6; // |ψ| at a root; more is a jump, not a root
   double min_crossing_time_s = 0.5; // crossings nearer t_f are the end point's own
