@@ -22,7 +22,7 @@ constexpr double kReductionSwitchTimeToleranceS = 1e-7;
 // |H| relative to its scale at t_f (≈ 1 for these end points): rtol 1e-10 gives ≲ 3e-10
 // over the chapter VI trajectories; 1e-8 as in backward_test.cc.
 constexpr double kHamiltonianTolerance = 1e-8;
-// H_u / (|λ_ψ| g/V) on interior arcs: the closed-form root is exact to round-off.
+// H_u / (|λ_ψ| g/V) on interior arcs: the Newton root is exact to round-off.
 constexpr double kInteriorResidualTolerance = 1e-12;
 // The rotation invariant is 0 at the end points and constant: integration error only.
 constexpr double kRotationInvariantTolerance = 1e-10;

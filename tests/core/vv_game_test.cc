@@ -1,7 +1,10 @@
 #include "pkbarrier/vv/game.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -15,7 +18,7 @@ namespace {
 // ~ε|f|/h. With |x| ≲ 1e4 ft, 1e3 ft/s and relative steps 1e-6 both are ≲ 1e-8 of the
 // scale of H's terms: checked relative to that scale.
 constexpr double kFiniteDifferenceTolerance = 1e-7;
-// H_u at the closed-form interior root, relative to |λ_ψ| g / V: the Newton-polished
+// H_u at the interior root, relative to |λ_ψ| g / V: the Newton
 // root is exact to a few ulps of the cubic's terms.
 constexpr double kInteriorResidualTolerance = 1e-12;
 // The brute-force optimum over a grid of 20,001 controls on [−u_max, u_max] is within
@@ -107,6 +110,35 @@ TEST(VvGameTest, InteriorControlSolvesTheCubicOverManyDecades) {
       EXPECT_EQ(u > 0.0, c > 0.0);
     }
   }
+}
+
+// The previous closed form of the interior root (hyperbolic Cardano polished by one Newton
+// step): u = 2k sinh(asinh(r/(2k³))/3), k = √(p/3), for u³ + p u = r.
+double HyperbolicCardanoRoot(double p, double r) {
+  const double k = std::sqrt(p / 3.0);
+  double u = 2.0 * k * std::sinh(std::asinh(r / (2.0 * k * k * k)) / 3.0);
+  u -= (u * u * u + p * u - r) / (3.0 * u * u + p);
+  return u;
+}
+
+// The Newton root agrees with the closed form it replaced to a few ulps, over random speeds
+// and costate ratios λ_ψ/λ_V spanning the linear (|u| ≪ √p) and cubic regimes.
+TEST(VvGameTest, InteriorControlAgreesWithTheHyperbolicCardanoRoot) {
+  const VvPlayer& p = ChapterSixGame().pursuer;
+  const double a4 = p.aircraft().A4(), a5 = p.aircraft().A5(), w = p.WeightLb();
+  std::mt19937_64 rng(14);
+  std::uniform_real_distribution<double> speed(p.aircraft().MinSpeed() + 1.0, p.aircraft().MaxSpeed());
+  std::uniform_real_distribution<double> decade(-12.0, 6.0);
+  double max_relative = 0.0;
+  for (int i = 0; i < 200000; ++i) {
+    const double v = speed(rng), ratio = (i % 2 ? 1.0 : -1.0) * std::pow(10.0, decade(rng));
+    const double a = 4 * a5, b = a + 2 * a4 * v * v * v * v, c = ratio * w * v * v * v * v * v;
+    const double old_u = HyperbolicCardanoRoot(b / a, c / a), u = p.InteriorControl(v, ratio, 1.0);
+    max_relative = std::max(max_relative, std::abs(u - old_u) / std::abs(old_u));
+  }
+  RecordProperty("max_relative_difference", std::to_string(max_relative));
+  std::printf("max |u_newton − u_cardano| / |u_cardano| = %.3g\n", max_relative);
+  EXPECT_LE(max_relative, 1e-15);  // both within ~2 ulp of the true root
 }
 
 TEST(VvGameTest, OptimalControlsAreTheSaddlePointOfH) {

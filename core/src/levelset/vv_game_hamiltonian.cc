@@ -89,7 +89,7 @@ inline double NodeHamiltonian(const SpeedConstants& k, double x, double y, doubl
 // bound, vectorised: the margins and the arc choice of VvPlayerOptimalControl (VvControlMargins,
 // VvChooseArc), ω = ±g u_max/V and V̇ on the bound are then the same operations on the same
 // values, so h[k] is bit-identical to NodeHamiltonian's. Where either player's law picks the
-// interior root (sinh/asinh, scalar), interior[k] = 1 and h[k] is to be recomputed by
+// interior root (VvInteriorCubic::Root, scalar), interior[k] = 1 and h[k] is to be recomputed by
 // NodeHamiltonian.
 PKB_LEVELSET_SIMD_CLONES
 void BoundArcHamiltonianLine(const PlayerLineConstants& pursuer, const PlayerLineConstants& evader, double x,

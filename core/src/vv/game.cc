@@ -121,21 +121,44 @@ bool VvPlayer::HasSpeedDynamics() const {
 }
 
 double VvPlayer::InteriorControl(double v, double lambda_heading, double lambda_speed) const {
+  return VvInteriorCubic(*this, v).Root(lambda_heading, lambda_speed);
+}
+
+VvInteriorCubic::VvInteriorCubic(const VvPlayer& player, double v_ft_s) {
   // H_u = 0 ⇔ λ_ψ g/V = λ_V (g/W) u (2A4/V² + 4A5 (u²+1)/V⁶); times V⁶ W/(g λ_V):
   // a u³ + b u = c with a = 4A5, b = 4A5 + 2A4 V⁴, c = λ_ψ W V⁵ / λ_V (6-4, 6-5 re-derived).
-  const double v4 = v * v * v * v;
-  const double a = 4.0 * aircraft_.A5();
-  const double b = a + 2.0 * aircraft_.A4() * v4;
-  const double c = lambda_heading * WeightLb() * v4 * v / lambda_speed;
+  const double v4 = v_ft_s * v_ft_s * v_ft_s * v_ft_s;
+  a = 4.0 * player.aircraft().A5();
+  b = a + 2.0 * player.aircraft().A4() * v4;
+  p = b / a;
+  c_per_ratio = player.WeightLb() * v4 * v_ft_s;
+}
+
+double VvInteriorCubic::Root(double lambda_heading, double lambda_speed) const {
+  const double c = lambda_heading * c_per_ratio / lambda_speed;
   if (!std::isfinite(c)) return std::copysign(std::numeric_limits<double>::infinity(), c);
   if (a == 0.0) return c / b;
-  // u³ + p u − r = 0 with p > 0: u = 2k sinh(asinh(r / (2k³)) / 3), k = sqrt(p/3)
-  // (free of Cardano's cancellation for small r).
-  const double p = b / a, r = c / a;
-  const double k = std::sqrt(p / 3.0);
-  double u = 2.0 * k * std::sinh(std::asinh(r / (2.0 * k * k * k)) / 3.0);
-  u -= (u * u * u + p * u - r) / (3.0 * u * u + p);  // one Newton step: round-off only
-  return u;
+  // u³ + p u = r with p > 0: f(u) = u³ + p u − r is odd in (u, r) and strictly increasing,
+  // so solve for |r| and restore the sign. In x = u/√p, ρ = r/p^{3/2} (x³ + x = ρ) the start
+  // is the series for small ρ, x ≈ ρ/(1 + ρ²), or the one for large ρ, x ≈ ∛ρ − 1/(3∛ρ),
+  // switched at ρ = 0.7: within 2.5 % of the root, so Newton takes one to four steps. A step
+  // of relative size δ leaves an error ≲ δ² |u| (f'' = 6u ≤ 2f'/u), so a step under 2⁻²⁶ |u|
+  // is the last. Only the large-ρ start calls a transcendental (∛).
+  const double r = std::abs(c / a), t = r / p;  // t = √p ρ
+  double u = 0.0;
+  if (t * t > 0.49 * p) {
+    const double y = std::cbrt(r);
+    u = y - p / (3.0 * y);
+  } else {
+    u = r / (p + t * t);
+  }
+  if (!std::isfinite(u)) return std::copysign(std::numeric_limits<double>::infinity(), c);
+  for (int i = 0; i < 64; ++i) {
+    const double step = (u * u * u + p * u - r) / (3.0 * u * u + p);
+    u -= step;
+    if (!(std::abs(step) > 0x1p-26 * u)) break;
+  }
+  return std::copysign(u, c);
 }
 
 bool VvGame::IsValid(std::string* error) const {
@@ -309,7 +332,8 @@ VvPlayerAtSpeed::VvPlayerAtSpeed(const VvPlayer& player_in, double gravity_ft_s2
       v(v_ft_s),
       gravity(gravity_ft_s2),
       u_max(player_in.MaxTurnControl(v_ft_s)),
-      drag_control_derivative_at_max(player_in.DragControlDerivative(v_ft_s, u_max)) {}
+      drag_control_derivative_at_max(player_in.DragControlDerivative(v_ft_s, u_max)),
+      interior(player_in, v_ft_s) {}
 
 VvPlayerControl VvPlayerOptimalControl(const VvPlayerAtSpeed& at, bool minimiser, double lambda_heading,
                                        double lambda_speed) {
@@ -326,7 +350,7 @@ VvPlayerControl VvPlayerOptimalControl(const VvPlayerAtSpeed& at, bool minimiser
   switch (c.arc) {
     case VvControlArc::kUpper: c.u = at.u_max; break;
     case VvControlArc::kLower: c.u = -at.u_max; break;
-    case VvControlArc::kInterior: c.u = at.player->InteriorControl(at.v, lambda_heading, lambda_speed); break;
+    case VvControlArc::kInterior: c.u = at.interior.Root(lambda_heading, lambda_speed); break;
     case VvControlArc::kSingular: c.u = 0.0; break;
   }
   return c;

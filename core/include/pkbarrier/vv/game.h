@@ -85,13 +85,26 @@ class VvPlayer {
   // The unconstrained root of H_u = 0 for this player (the cubic (6-4)/(6-5) re-derived):
   //   4A5 u³ + (4A5 + 2A4 V⁴) u − λ_ψ W V⁵ / λ_V = 0,
   // the g of H_u cancels. Its left side is strictly increasing in u, so the real root is
-  // unique; solved in closed form (hyperbolic Cardano) and polished by one Newton step.
+  // unique; solved by Newton's method from a start above |u*| (monotone, to round-off).
   // Requires DragConvexInControl() and λ_V ≠ 0; returns ±inf when the root overflows.
+  // Same as VvInteriorCubic(*this, v).Root(lambda_heading, lambda_speed).
   double InteriorControl(double v, double lambda_heading, double lambda_speed) const;
 
  private:
   AircraftModel aircraft_;
   TurnLimit turn_limit_;
+};
+
+// VvPlayer::InteriorControl in two parts: the cubic a u³ + b u = c's coefficients that depend
+// on the speed V only, built once per speed, and the root per (λ_ψ, λ_V). The level-set kernel builds it once per line; every path (trajectory,
+// Hamiltonian, line) solves the cubic through Root, so all agree bit for bit.
+struct VvInteriorCubic {
+  VvInteriorCubic(const VvPlayer& player, double v_ft_s);
+  // The root u (dimensionless) of u³ + p u = c/a (of b u = c when A5 = 0); ±inf when it overflows.
+  double Root(double lambda_heading, double lambda_speed) const;
+  double a, b;         // 4A5, 4A5 + 2A4 V⁴: lb (ft/s)⁶
+  double p;            // b/a, dimensionless
+  double c_per_ratio;  // W V⁵, lb (ft/s)⁵: c = (λ_ψ/λ_V) W V⁵ with λ_ψ/λ_V in ft/s
 };
 
 // A fully resolved VV game. The end speeds are those of the end points (x5(t_f),
@@ -190,6 +203,7 @@ struct VvPlayerAtSpeed {
   VvPlayerAtSpeed(const VvPlayer& player, double gravity_ft_s2, double v_ft_s);
   const VvPlayer* player;
   double v, gravity, u_max, drag_control_derivative_at_max;
+  VvInteriorCubic interior;  // the interior root's constants at v
 };
 struct VvPlayerControl {
   double u = 0.0;
