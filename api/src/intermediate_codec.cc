@@ -52,7 +52,9 @@ class Writer {
   static constexpr bool kReading = false;
   explicit Writer(std::string* out) : out_(*out) {}
 
-  void Raw(const void* data, std::size_t bytes) { out_.append(static_cast<const char*>(data), bytes); }
+  void Raw(const void* data, std::size_t bytes) {
+    if (bytes != 0) out_.append(static_cast<const char*>(data), bytes);  // an empty vector's data() may be null
+  }
   void operator()(double v) { Raw(&v, sizeof v); }
   void operator()(int v) { operator()(static_cast<std::int64_t>(v)); }
   void operator()(std::int64_t v) { Raw(&v, sizeof v); }
@@ -101,6 +103,7 @@ class Reader {
   std::size_t Left() const { return in_.size() - pos_; }
   void Raw(void* data, std::size_t bytes) {
     if (bytes > Left()) throw DecodeError("truncated at byte " + std::to_string(pos_));
+    if (bytes == 0) return;  // an empty vector's data() may be null: no memcpy
     std::memcpy(data, in_.data() + pos_, bytes);
     pos_ += bytes;
   }

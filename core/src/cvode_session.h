@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <optional>
 #include <string>
 #include <vector>
@@ -225,8 +226,12 @@ class BackwardRun {
       const int flag = CVode(cv_.cvode(), t_end_, cv_.y(), &t_ret, CV_ONE_STEP);
       ++traj_.steps;
       if (flag < 0) {
+        // CVodeGetReturnFlagName returns a malloc'ed string the caller frees.
+        char* flag_name = CVodeGetReturnFlagName(flag);
+        const std::string name = flag_name ? flag_name : std::to_string(flag);
+        std::free(flag_name);
         Fail(Termination::kSolverFailure, Status::kSolverFailure,
-             std::string("CVODE failed at t = ") + std::to_string(t_) + " s: " + CVodeGetReturnFlagName(flag) +
+             std::string("CVODE failed at t = ") + std::to_string(t_) + " s: " + name +
                  (cv_.last_error().empty() ? "" : " — " + cv_.last_error()));
         break;
       }
