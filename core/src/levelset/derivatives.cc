@@ -229,12 +229,29 @@ void LineDifferences(int n, double inv_h, const double* __restrict line, const d
   for (int k = 0; k < n; ++k) out[k] = (next[k] - line[k]) * inv_h;
 }
 
-// A ghost line s ≥ 1 cells beyond an extrapolated edge: out[i] = edge[i] + s (edge[i] − inner[i])
-// (PadLine's formula).
+// The ghost lines of one side of an extrapolated edge, `count` (1..3) of them back to back in
+// out (line c at out + c·n), line c s_first + c·s_step cells beyond the edge:
+// out[c·n + i] = edge[i] + s (edge[i] − inner[i]) (PadLine's formula). One pass reads the edge
+// and the inner line once for all of a side's ghosts.
+template <int kCount>
+[[gnu::always_inline]] inline void ExtrapolatedLinesOf(int n, int s_first, int s_step, const double* __restrict edge,
+                                                       const double* __restrict inner, double* __restrict out) {
+  double s[kCount];
+  for (int c = 0; c < kCount; ++c) s[c] = s_first + c * s_step;
+  for (int i = 0; i < n; ++i) {
+    const double e = edge[i], slope = e - inner[i];
+    for (int c = 0; c < kCount; ++c) out[static_cast<std::size_t>(c) * static_cast<std::size_t>(n) + i] = e + s[c] * slope;
+  }
+}
+
 PKB_LEVELSET_SIMD_CLONES
-void ExtrapolatedLine(int n, int s, const double* __restrict edge, const double* __restrict inner,
-                      double* __restrict out) {
-  for (int i = 0; i < n; ++i) out[i] = edge[i] + s * (edge[i] - inner[i]);
+void ExtrapolatedLines(int n, int count, int s_first, int s_step, const double* __restrict edge,
+                       const double* __restrict inner, double* __restrict out) {
+  switch (count) {
+    case 1: ExtrapolatedLinesOf<1>(n, s_first, s_step, edge, inner, out); break;
+    case 2: ExtrapolatedLinesOf<2>(n, s_first, s_step, edge, inner, out); break;
+    default: ExtrapolatedLinesOf<3>(n, s_first, s_step, edge, inner, out); break;
+  }
 }
 
 }  // namespace
@@ -299,6 +316,8 @@ void StencilLineRun(BoundaryKind boundary, const double* line, std::size_t strid
   const auto at = [line, stride, index](int j) {
     return line + (static_cast<std::ptrdiff_t>(j) - index) * static_cast<std::ptrdiff_t>(stride);
   };
+  // Ghost slots 0..g−1 below the edge, g..2g−1 above it; a side's ghosts are consecutive slots.
+  int below = 0, above = 0;  // the ghosts on each side
   for (int k = 0; k < count + 2 * g; ++k) {
     const int j = index - g + k;
     if (j >= 0 && j < nodes) {
@@ -306,16 +325,17 @@ void StencilLineRun(BoundaryKind boundary, const double* line, std::size_t strid
     } else if (boundary == BoundaryKind::kPeriodic) {
       lines[k] = at((j % nodes + nodes) % nodes);
     } else {
-      // PadLine's φ_{−s} = φ_0 + s (φ_0 − φ_1) and φ_{n−1+s} = φ_{n−1} + s (φ_{n−1} − φ_{n−2}).
-      const bool below = j < 0;
-      const double* edge = at(below ? 0 : nodes - 1);
-      const double* inner = at(below ? 1 : nodes - 2);
-      const int s = below ? -j : j - (nodes - 1);
-      // Ghost slots 0..g−1 below the edge, g..2g−1 above it.
-      double* ghost = ghosts + static_cast<std::ptrdiff_t>(k < g ? k : k - count) * n;
-      ExtrapolatedLine(n, s, edge, inner, ghost);
-      lines[k] = ghost;
+      const int slot = j < 0 ? k : k - count;
+      lines[k] = ghosts + static_cast<std::ptrdiff_t>(slot) * n;
+      ++(j < 0 ? below : above);
     }
+  }
+  // PadLine's φ_{−s} = φ_0 + s (φ_0 − φ_1) and φ_{n−1+s} = φ_{n−1} + s (φ_{n−1} − φ_{n−2}):
+  // below, slots 0.. hold s = g − index, g − index − 1, …; above, slots g.. hold s = 1, 2, ….
+  if (below > 0) ExtrapolatedLines(n, below, g - index, -1, at(0), at(1), ghosts);
+  if (above > 0) {
+    const int first_slot = nodes - index + g - count;  // k = nodes − index + g: j = nodes
+    ExtrapolatedLines(n, above, 1, 1, at(nodes - 1), at(nodes - 2), ghosts + static_cast<std::ptrdiff_t>(first_slot) * n);
   }
 }
 

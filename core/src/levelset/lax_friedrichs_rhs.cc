@@ -10,23 +10,51 @@
 namespace pkbarrier::levelset::detail {
 namespace {
 
+// One dimension's part of RowGradientAndDissipation over n nodes: avg[k] = (D⁻ + D⁺)/2 and
+// dissipation[k] += α (D⁺ − D⁻)/2 (for the first dimension, kFirst: dissipation[k] = 0 + …,
+// the same rounding as a zeroed sum), with α = alpha[k], or alpha[0] for every node when
+// kOneAlpha (global dissipation). Separate restrict pointers and unit strides, so that GCC
+// vectorises the loop without alias checks or a gather; the same operations in the same
+// order as the strided form it replaces (bit-identical).
+template <bool kOneAlpha, bool kFirst>
+[[gnu::always_inline]] inline void GradientAndDissipationTerm(std::size_t n, const double* __restrict m,
+                                                              const double* __restrict p,
+                                                              const double* __restrict alpha,
+                                                              double* __restrict avg,
+                                                              double* __restrict dissipation) {
+  const double one_alpha = alpha[0];
+  for (std::size_t k = 0; k < n; ++k) {
+    avg[k] = 0.5 * (m[k] + p[k]);
+    const double term = (kOneAlpha ? one_alpha : alpha[k]) * 0.5 * (p[k] - m[k]);
+    dissipation[k] = (kFirst ? 0.0 : dissipation[k]) + term;
+  }
+}
+
+// GradientAndDissipationTerm for one dimension, its variant picked by one_alpha and first.
+PKB_LEVELSET_SIMD_CLONES
+void GradientAndDissipation(bool one_alpha, bool first, std::size_t n, const double* __restrict m,
+                            const double* __restrict p, const double* __restrict alpha, double* __restrict avg,
+                            double* __restrict dissipation) {
+  if (one_alpha && first) {
+    GradientAndDissipationTerm<true, true>(n, m, p, alpha, avg, dissipation);
+  } else if (one_alpha) {
+    GradientAndDissipationTerm<true, false>(n, m, p, alpha, avg, dissipation);
+  } else if (first) {
+    GradientAndDissipationTerm<false, true>(n, m, p, alpha, avg, dissipation);
+  } else {
+    GradientAndDissipationTerm<false, false>(n, m, p, alpha, avg, dissipation);
+  }
+}
+
 // For n nodes (a block): average[d][k] = (D⁻_d + D⁺_d)/2 (the gradient H is evaluated at)
 // and dissipation[k] = Σ_d α_d (D⁺_d − D⁻_d)/2, summed in d order from 0 (as LaxFriedrichs
-// does); alpha_stride 0 repeats one α_d for every node (global dissipation).
-PKB_LEVELSET_SIMD_CLONES
+// does); alpha_stride 0 repeats one α_d for every node (global dissipation), 1 reads α_d per
+// node.
 void RowGradientAndDissipation(int dims, std::size_t n, const double* const* dminus, const double* const* dplus,
                                const double* const* alpha, std::size_t alpha_stride, double* const* average,
                                double* dissipation) {
-  for (std::size_t k = 0; k < n; ++k) dissipation[k] = 0.0;
   for (int d = 0; d < dims; ++d) {
-    const double* m = dminus[d];
-    const double* p = dplus[d];
-    const double* a = alpha[d];
-    double* avg = average[d];
-    for (std::size_t k = 0; k < n; ++k) {
-      avg[k] = 0.5 * (m[k] + p[k]);
-      dissipation[k] += a[k * alpha_stride] * 0.5 * (p[k] - m[k]);
-    }
+    GradientAndDissipation(alpha_stride == 0, d == 0, n, dminus[d], dplus[d], alpha[d], average[d], dissipation);
   }
 }
 
