@@ -16,8 +16,8 @@
 //   vv_convergence windows OUT.csv         the base spacing on a narrowed ψ range and Y window,
 //                                          and on a wider box
 //   vv_convergence cases OUT.csv NAME…     the named cases of Cases() (vp9, ve9, delta10, …)
-//   vv_convergence validate OUT.csv [N] [TAU]  N start states (default 100) inside and outside
-//                                          the base grid's slice at (850, 780) ft/s at τ = TAU
+//   vv_convergence validate OUT.csv [N] [TAU] [CASE]  N start states (default 100) inside and outside
+//                                          the slice at (850, 780) ft/s of the base grid (or CASE) at τ = TAU
 //                                          (default 40 s), played forward (SimulateVvEngagement)
 //                                          for TAU: inside, P's
 //                                          optimal feedback against every E strategy; outside,
@@ -175,9 +175,9 @@ VvCaptureRegion Run(const GridCase& c, double horizon_s, std::ofstream& csv) {
 
 // Item 5a: start states inside and outside the slice at (850, 780) ft/s of the base grid's
 // region at τ = tau_s, played forward for tau_s (the reach set's meaning: capture within τ).
-int Validate(const std::string& path, int samples, double tau_s) {
+int Validate(const std::string& path, int samples, double tau_s, const GridCase& grid_case) {
   std::ofstream solve_csv(path + ".region.csv");
-  const VvCaptureRegion region = Run(GridCase{"base"}, tau_s, solve_csv);
+  const VvCaptureRegion region = Run(grid_case, tau_s, solve_csv);
   const VvGame& game = region.game;
   const double vp = game.pursuer_speed_tf_ft_s, ve = game.evader_speed_tf_ft_s;
   std::mt19937_64 rng(20261222);
@@ -262,11 +262,25 @@ int Validate(const std::string& path, int samples, double tau_s) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s study|long|windows|cases|validate OUT.csv [NAME…|N]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s study|long|windows|cases|validate OUT.csv [NAME…|N [TAU_S [CASE]]]\n", argv[0]);
     return 2;
   }
   const std::string mode = argv[1], path = argv[2];
-  if (mode == "validate") return Validate(path, argc > 3 ? std::atoi(argv[3]) : 100, argc > 4 ? std::atof(argv[4]) : 40.0);
+  const auto all = Cases();
+  const auto find_case = [&all](const std::string& name) -> const GridCase* {
+    const auto it = std::find_if(all.begin(), all.end(), [&](const auto& c) { return c.first == name; });
+    if (it == all.end()) {
+      std::fprintf(stderr, "unknown case %s\n", name.c_str());
+      return nullptr;
+    }
+    return &it->second;
+  };
+  if (mode == "validate") {
+    // validate OUT.csv [N [TAU_S [CASE]]]: the base grid unless a case is named.
+    const GridCase* grid_case = find_case(argc > 5 ? argv[5] : "base");
+    if (!grid_case) return 2;
+    return Validate(path, argc > 3 ? std::atoi(argv[3]) : 100, argc > 4 ? std::atof(argv[4]) : 40.0, *grid_case);
+  }
   std::ofstream csv(path);
   csv << "axis,x_nodes,y_nodes,psi_nodes,vp_nodes,ve_nodes,delta_deg,psi_half_deg,y_half_ft,nodes,tau_s,steps,"
          "seconds,rear_p_ft,front_p_ft,rear_at_edge,front_at_edge,band_half_width_deg_at_p0,slice_volume_ft2_rad,"
@@ -287,14 +301,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
     return 2;
   }
-  const auto all = Cases();
   for (const std::string& name : names) {
-    const auto it = std::find_if(all.begin(), all.end(), [&](const auto& c) { return c.first == name; });
-    if (it == all.end()) {
-      std::fprintf(stderr, "unknown case %s\n", name.c_str());
-      return 2;
-    }
-    Run(it->second, 40.0, csv);
+    const GridCase* grid_case = find_case(name);
+    if (!grid_case) return 2;
+    Run(*grid_case, 40.0, csv);
   }
   return 0;
 }

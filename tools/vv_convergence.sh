@@ -14,4 +14,5 @@ data=docs/data
 "$tool" windows "$data/vv_convergence_windows.csv"
 "$tool" cases "$data/vv_convergence_combined.csv" psi_fine_speeds7
 "$tool" validate "$data/vv_validation.csv" 100 30
+"$tool" validate "$data/vv_validation_psi_fine.csv" 100 30 psi_fine
 python3 tools/vv_convergence_report.py "$data"/vv_convergence*.csv docs/figures/vv_convergence.svg --tau 30

@@ -437,8 +437,8 @@ export const presets = {
   },
   // Chapter VI: the same F-4Es with thrust and drag (variable velocity), end speeds 850 / 780
   // ft/s for the thesis analyses, start speeds for the 5-D capture region. Its grid is the
-  // API's 5-D default (VvCaptureGridSpec: 400 ft, ψ [−90°, 90°] at 5°, 5 × 5 speeds over
-  // the speed domain) with δ = 10°, two ψ cells (docs/LEVELSET.md).
+  // API's 5-D default (VvCaptureGridSpec: 400 ft, ψ [−90°, 90°] at 3.33°, 5 × 5 speeds over
+  // the speed domain) with δ = 10°, three ψ cells (docs/LEVELSET.md).
   chapter6: {
     model: 'variable_velocity', ...NO_SPEED_AXES,
     altitude_ft: 20000, pursuer_speed: 850, evader_speed: 780, pursuer_limit: 'aircraft', evader_limit: 'aircraft',
@@ -447,7 +447,7 @@ export const presets = {
     // Mach 0.9 for the whole horizon (the other end point of each ν reaches it within 4 s).
     traj_nu: '-0.15, -0.1, -0.05', traj_horizon: 12,
     grid_x_min: -9000, grid_x_max: -1000, grid_x_nodes: 21, grid_y_min: -6000, grid_y_max: 6000, grid_y_nodes: 31,
-    grid_psi_nodes: 37, grid_psi_min: -90, grid_psi_max: 90, horizon: 30, scheme_spatial: 'weno5', scheme_time: 'rk3',
+    grid_psi_nodes: 55, grid_psi_min: -90, grid_psi_max: 90, horizon: 30, scheme_spatial: 'weno5', scheme_time: 'rk3',
     cfl: 0.75, start_x: -7000, start_y: 1500, start_psi: 0.3, sim_horizon: 30, sim_step: 0.01,
   },
 };

@@ -202,7 +202,7 @@ GameReadState ReadGame(Object& top, AnalysisKind kind, bool kind_known, GameRequ
     state.pursuer_ok = ReadPlayer(o, "pursuer", game->model, state.altitude_ok, game->altitude_ft, &game->pursuer);
     state.evader_ok = ReadPlayer(o, "evader", game->model, state.altitude_ok, game->altitude_ft, &game->evader);
     // The boresight tolerance must span two ψ cells of the grid (capture_analysis.cc notes
-    // less): the VV default grid has 5° cells, so its default δ is 10°.
+    // less): the VV default grid has 3.33° cells, and its default δ is 10° (three).
     if (game->model == VelocityModel::kVariable && level_set) {
       game->target.boresight_tolerance_deg = kVvDefaultBoresightToleranceDeg;
     }

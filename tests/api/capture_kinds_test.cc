@@ -245,9 +245,13 @@ TEST(CaptureKinds, VariableVelocityDefaultsAndCanonicalForm) {
   EXPECT_EQ(r.game.model, VelocityModel::kVariable);
   EXPECT_EQ(c.grid.position_heading.x_nodes, defaults.position_heading.x_nodes);
   EXPECT_EQ(c.grid.pursuer_speed_nodes, defaults.pursuer_speed_nodes);
-  // δ defaults to two ψ cells of the default 5° grid (the CV 2° would leak on it); given, it is kept.
+  // δ defaults to 10°, at least two ψ cells of the default grid (3.33°: three cells; the CV 2°
+  // would leak on it); given, it is kept.
   EXPECT_EQ(r.game.target.boresight_tolerance_deg, kVvDefaultBoresightToleranceDeg);
-  EXPECT_NEAR(2.0 * (c.grid.position_heading.psi_max_rad - c.grid.position_heading.psi_min_rad) / (c.grid.position_heading.psi_nodes - 1), kVvDefaultBoresightToleranceDeg * kPi / 180.0, 1e-12);
+  EXPECT_EQ(c.grid.position_heading.psi_nodes, 55);
+  const double psi_cell_rad = (c.grid.position_heading.psi_max_rad - c.grid.position_heading.psi_min_rad) /
+                              (c.grid.position_heading.psi_nodes - 1);
+  EXPECT_GE(kVvDefaultBoresightToleranceDeg * kPi / 180.0, 2.0 * psi_cell_rad);
   EXPECT_EQ(ParseOk(VvLevelSet("capture_region")).game.target.boresight_tolerance_deg, 10.0);
   json with_delta = VvLevelSet("capture_region");
   with_delta["game"]["target"]["boresight_tolerance_deg"] = 12.5;

@@ -61,7 +61,7 @@ CaptureGridSpec VvCaptureGridSpec::DefaultPositionHeading() {
   s.x_nodes = 21;     // 400 ft
   s.y_nodes = 31;     // 400 ft
   s.psi_periodic = false;
-  s.psi_nodes = 37;  // [−90°, 90°], 5°
+  s.psi_nodes = 55;  // [−90°, 90°], 3.33° (chosen by docs/VV_CONVERGENCE.md §3)
   return s;
 }
 

@@ -196,8 +196,10 @@ struct AnalysisRequest {
   SimulateRequest simulate;
 };
 
-// δ's default for the variable-velocity level-set kinds: two ψ cells of their default grid
-// (5°); the CV default, 2°, would leak on it.
+// δ's default for the variable-velocity level-set kinds: at least two ψ cells of their
+// default grid (3.33° cells since issue 14: three; it was chosen as two of the earlier 5°
+// cells, and kept so that the default answer does not move with the grid); the CV default,
+// 2°, would leak on it.
 inline constexpr double kVvDefaultBoresightToleranceDeg = 10.0;
 // The variable-velocity model's singular-arc method (V̇ ≡ 0) searches ν < this.
 inline constexpr double kVvSingularArcNuMax = -1e-3;

@@ -28,8 +28,9 @@ namespace pkbarrier::capture {
 
 struct VvCaptureGridSpec {
   // X, Y, ψ as in the CV game. The default is a 5-D budget: X [−9000, −1000] × 21, Y ±6000 × 31
-  // (400 ft), ψ [−90°, 90°] × 37 (5°, extrapolated); with 5 × 5 speeds 602,175 nodes, about
-  // 2 min on two cores to τ = 40 s and 22 MiB (docs/LEVELSET.md, bench/RESULTS.md).
+  // (400 ft), ψ [−90°, 90°] × 55 (3.33°, extrapolated); with 5 × 5 speeds 895,125 nodes: the
+  // cheapest grid of the convergence study whose τ = 30 s rear bound lies within its stated
+  // uncertainty of the limit (docs/VV_CONVERGENCE.md §3; wall time in bench/RESULTS.md).
   CaptureGridSpec position_heading = DefaultPositionHeading();
   // Speed ranges, ft/s; 0 = the aircraft's MinSpeed() (min) / its Mach-limit speed (max).
   double pursuer_speed_min_ft_s = 0.0, pursuer_speed_max_ft_s = 0.0;
