@@ -120,3 +120,79 @@ export async function runAnalysis(request, { onOperation, onProgress }) {
   if (first.operation.done) return outcome(first.operation);
   return followOperation(name, onProgress);
 }
+
+// ---- reading what the service already holds: finished operations, results, batches ------
+
+/** GET of an API path (JSON), with the token; rejects with ApiError. */
+async function getJson(path) {
+  const res = await fetch(path, withToken({ headers: { Accept: 'application/json' } }));
+  const body = await readBody(res);
+  if (!res.ok) throw new ApiError(res.status, body);
+  return body;
+}
+
+/** The result document of `/v1/results/{hash}`. */
+export function getResult(hash) { return getJson(`/v1/results/${encodeURIComponent(hash)}`); }
+
+/**
+ * The result document of a finished operation, `operations/{id}` or its id alone; one still
+ * running is followed to its end (onProgress as followOperation). A succeeded operation whose
+ * result the cache gave up (410 result-evicted) is read from /v1/results/{hash} instead.
+ */
+export async function getOperationResult(idOrName, onProgress = () => {}) {
+  const name = String(idOrName).trim().replace(/^\/?(v1\/)?/, '').replace(/^(operations\/)?/, 'operations/');
+  const op = await getJson(`/v1/${name}`);
+  if (!op.done) return followOperation(name, onProgress);
+  if (op.error && op.error.status === 410 && op.metadata && op.metadata.result_hash) return getResult(op.metadata.result_hash);
+  return outcome(op);
+}
+
+/** The finished, succeeded operations the service lists (GET /v1/operations, up to `pages` pages), newest first. */
+export async function listFinishedOperations(pages = 5) {
+  const out = [];
+  let token = '';
+  for (let n = 0; n < pages; n++) {
+    const page = await getJson(`/v1/operations?page_size=1000${token ? `&page_token=${encodeURIComponent(token)}` : ''}`);
+    for (const op of page.operations || []) if (op.done && op.metadata && op.metadata.state === 'succeeded') out.push(op);
+    if (!page.next_page_token) break;
+    token = page.next_page_token;
+  }
+  return out.reverse();
+}
+
+/** Submits a batch (a list or a sweep, POST /v1/batches); resolves to the batch resource. */
+export async function submitBatch(body) {
+  const res = await fetch('/v1/batches', withToken({
+    method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body),
+  }));
+  const batch = await readBody(res);
+  if (res.status !== 202 && res.status !== 200) throw new ApiError(res.status, batch);
+  return batch;
+}
+
+/** `batches/{id}` from an id, a name or a path. */
+export function batchName(idOrName) {
+  return String(idOrName).trim().replace(/^\/?(v1\/)?/, '').replace(/^(batches\/)?/, 'batches/');
+}
+
+/** The batch resource (GET /v1/batches/{id}). */
+export function getBatch(idOrName) { return getJson(`/v1/${batchName(idOrName)}`); }
+
+/**
+ * Polls a batch until every item is done, reporting onProgress(batch) each time (at most
+ * once a second); resolves to the finished batch.
+ */
+export async function followBatch(idOrName, onProgress = () => {}) {
+  for (;;) {
+    const batch = await getBatch(idOrName);
+    onProgress(batch);
+    if (batch.done) return batch;
+    await new Promise((r) => setTimeout(r, 1000));
+  }
+}
+
+/**
+ * The batch's figures of merit (GET /v1/batches/{id}/summary): {batch, columns, rows: [{item,
+ * state, status, params: {pointer: value}, summary}]}.
+ */
+export function getBatchSummary(idOrName) { return getJson(`/v1/${batchName(idOrName)}/summary`); }

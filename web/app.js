@@ -2,6 +2,7 @@
 // fed by the public API only (api.js). State for tests and the console: window.pkb.
 /* global Plotly */
 import { ApiError, cancelOperation, runAnalysis, setAccessToken } from './api.js';
+import { initViews } from './compare.js';
 import {
   drawEngagement, drawLoci, drawPartition, drawProjection, drawRegion, drawSlice, drawTrajectories,
   formatDegrees, moveEngagement, moveSlice, regionSlices, tracesCsv, tracesJson,
@@ -206,7 +207,8 @@ function jobRow(kind) {
   return { li, bar, state, cancel };
 }
 
-async function run(kind) {
+/** Runs the form's request of `kind` as a row of the operations list; `info.operation` gets its id. */
+async function run(kind, info = {}) {
   const request = requests[kind]();
   const job = { kind, name: null, state: 'submitting', progress: 0 };
   pkb.jobs.push(job);
@@ -218,7 +220,11 @@ async function run(kind) {
   });
   try {
     const result = await runAnalysis(request, {
-      onOperation: (name) => { job.name = name; row.cancel.disabled = false; row.li.dataset.operation = name; },
+      onOperation: (name) => {
+        job.name = name; row.cancel.disabled = false; row.li.dataset.operation = name;
+        info.operation = name.replace(/^operations\//, '');
+        row.li.title = name;
+      },
       onProgress: (fraction, meta) => {
         job.progress = fraction;
         job.state = meta.cached ? 'cached' : meta.state || 'running';
@@ -384,6 +390,7 @@ function save(filename, text, type) {
 function addDownloads() {
   for (const panel of document.querySelectorAll('.panel')) {
     const gd = panel.querySelector('.plot');
+    if (!gd) continue;
     const base = gd.id.replace(/^plot-/, 'pkbarrier-');
     const bar = document.createElement('div');
     bar.className = 'downloads';
@@ -401,6 +408,26 @@ function addDownloads() {
     button('JSON', () => save(`${base}.json`, JSON.stringify({ figure: gd.id, traces: tracesJson(gd) }), 'application/json'));
     panel.querySelector('h2').after(bar);
   }
+}
+
+// ---- views: the analyses (the figures above), compare, study (compare.js) ---------------
+
+const VIEWS = ['analyses', 'compare', 'study'];
+
+/** Shows the view a location hash names (#compare, #study; anything else: the analyses). */
+function showView(hash) {
+  const name = VIEWS.includes(String(hash).replace(/^#/, '')) ? String(hash).replace(/^#/, '') : 'analyses';
+  for (const v of VIEWS) {
+    $(`view-${v}`).hidden = v !== name;
+    if (v === name) $(`view-link-${v}`).setAttribute('aria-current', 'page');
+    else $(`view-link-${v}`).removeAttribute('aria-current');
+  }
+  pkb.view = name;
+  // Figures drawn while their view was hidden have no size yet: fit them now.
+  plotlyReady.then(() => {
+    for (const gd of $(`view-${name}`).querySelectorAll('.plot.drawn')) Plotly.Plots.resize(gd);
+  });
+  if (name === 'compare') pkb.views.refreshOperations();
 }
 
 // ---- presets and wiring ----------------------------------------------------------------
@@ -506,6 +533,19 @@ function init() {
   $('play').addEventListener('click', play);
   $('time-slider').addEventListener('input', () => { if (pkb.results.simulate) showTime(Number($('time-slider').value)); });
   addDownloads();
+  pkb.views = initViews({
+    run, plotlyReady, pkb, clearViolations,
+    targetIsCircle: () => $('target_type').value === 'circle',
+    // A sweep's base: the form's request, a capture region without its large outputs (a
+    // batch's results share one budget; the study reads the summary).
+    sweepBase: (kind) => {
+      const r = requests[kind]();
+      if (kind === 'capture_region') r.output = { isosurface: false };
+      return r;
+    },
+  });
+  window.addEventListener('hashchange', () => showView(location.hash));
+  showView(location.hash);
   pkb.run = { thesis: runThesis, region: runRegion, simulate: runSimulate };
   pkb.ready = performance.now();
   document.documentElement.dataset.ready = 'true';

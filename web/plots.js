@@ -11,8 +11,8 @@ export function formatDegrees(rad) {
   return Number(text) === 0 ? '0.0' : text;
 }
 // The V = 0 line alone (a constraint contour shaded the wrong side of it).
-const V_ZERO = { coloring: 'lines', start: 0, end: 0, size: 1, showlabels: false };
-const COLORS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22'];
+export const V_ZERO = { coloring: 'lines', start: 0, end: 0, size: 1, showlabels: false };
+export const COLORS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22'];
 
 export const PLOT_CONFIG = {
   responsive: true,
@@ -31,12 +31,12 @@ function baseLayout(extra) {
   }, extra);
 }
 
-const equalAxes = (xTitle, yTitle) => ({
+export const equalAxes = (xTitle, yTitle) => ({
   xaxis: { title: { text: xTitle }, zeroline: true },
   yaxis: { title: { text: yTitle }, scaleanchor: 'x', scaleratio: 1, zeroline: true },
 });
 
-function draw(gd, traces, layout) {
+export function draw(gd, traces, layout) {
   gd.classList.add('drawn');
   return Plotly.react(gd, traces, baseLayout(layout), PLOT_CONFIG);
 }
@@ -133,7 +133,7 @@ export function drawTrajectories(gd, result, { arrowsEvery = 8 } = {}) {
 // The ψ range of Fig 9: the headings the thesis partition and the level set's captured part
 // of q = 0 (V ≤ 0) reach, with a margin — not the q = 0 slice's whole [−180°, 180°], which
 // would flatten the band when the region arrives. Undefined (autorange) when neither has any.
-function headingRange(partition, region) {
+export function headingRange(partition, region) {
   const psi = [];
   const ax = partition && partition.p_axis;
   if (ax) {
