@@ -472,7 +472,8 @@ export function initViews({ run, plotlyReady, pkb, targetIsCircle, clearViolatio
       if (targetIsCircle()) $('compare-errors').textContent = 'The thesis partition needs a P_K target: the circle target has the capture region only.';
       else kinds.push('partition');
     }
-    if (!kinds.length) { if (!$('compare-errors').textContent) setError('compare-errors', 'Choose the capture region and/or the thesis partition.'); return; }
+    if ($('compare-with-simulate').checked) kinds.push('simulate');
+    if (!kinds.length) { if (!$('compare-errors').textContent) setError('compare-errors', 'Choose what to run: the capture region, the thesis partition, the engagement.'); return; }
     const label = $('compare-label').value;
     const button = $('compare-add-form');
     button.disabled = true;
