@@ -46,6 +46,7 @@ add_library(pkbarrier_api
   src/cost.cc
   src/result_json.cc
   src/endpoint_kinds.cc
+  src/summary.cc
   src/capture_kinds.cc
   src/constant_velocity_model.cc
   src/variable_velocity_model.cc

@@ -10,6 +10,7 @@
 #include "kinds.h"
 #include "pkbarrier/api/errors.h"
 #include "pkbarrier/api/json_output.h"
+#include "pkbarrier/api/summary.h"
 #include "pkbarrier/api/version.h"
 
 namespace pkbarrier::api {
@@ -34,6 +35,16 @@ AnalysisResult RunAnalysisWith(const ResolvedAnalysis& analysis, const RunContex
   out["request"] = analysis.canonical();
   out["game"] = model.GameJson(r.kind, r.game);
   model.AddModelFields(&out);
+  // The figures of merit, null until the kind finds them (summary.h).
+  json start = nullptr;
+  if (r.kind == AnalysisKind::kSimulate) {
+    start = {{"x_ft", r.simulate.start.x_ft}, {"y_ft", r.simulate.start.y_ft}, {"psi_rad", r.simulate.start.psi_rad}};
+    if (model.velocity_model() == VelocityModel::kVariable) {
+      start["pursuer_speed_ft_s"] = r.game.pursuer.speed_ft_s;
+      start["evader_speed_ft_s"] = r.game.evader.speed_ft_s;
+    }
+  }
+  if (auto summary = EmptySummary(r.kind, start)) out["summary"] = std::move(*summary);
   // RunContext promises non-decreasing progress; some core calls restart it for inner
   // integrations (FindDispersalPoint's final trajectories), so forward only new maxima.
   double last_progress = 0.0;

@@ -6,6 +6,7 @@
 #include <optional>
 #include <sstream>
 
+#include "figures.h"
 #include "kinds.h"
 #include "pkbarrier/api/digest.h"
 #include "pkbarrier/api/errors.h"
@@ -100,7 +101,8 @@ json PAxisJson(const capture::PAxisCapture& axis) {
           {"heading_band", band}};
 }
 
-json SlicesJson(const capture::CaptureRegion& region, const std::vector<double>& psi_deg) {
+json SlicesJson(const capture::CaptureRegion& region, const std::vector<double>& psi_deg,
+               const capture::Slice2d& projection) {
   const capture::Slice2d q0 = capture::QZeroSlice(region);
   json psi_slices = json::array();
   for (double deg : psi_deg) {
@@ -110,7 +112,6 @@ json SlicesJson(const capture::CaptureRegion& region, const std::vector<double>&
                           {"q_ft", RoundedArray(slice.rows, kFtQuantum)},
                           {"value", Rows(slice)}});
   }
-  const capture::Slice2d projection = capture::Projection(region);
   return {{"q0", {{"p_ft", RoundedArray(q0.columns, kFtQuantum)}, {"psi_rad", RoundedArray(q0.rows, kRadQuantum)}, {"value", Rows(q0)}}},
           {"psi", psi_slices},
           {"projection",
@@ -127,6 +128,28 @@ json IsosurfaceJson(const capture::CaptureRegion& region, const capture::Triangl
   }
   for (const auto& t : mesh.triangles) triangles.push_back({t[0], t[1], t[2]});
   return {{"vertices", vertices}, {"triangles", triangles}, {"triangle_count", mesh.triangles.size()}, {"stride", stride}};
+}
+
+// The capture region's figures (api/README.md "Summary"), read as the document writes them:
+// the p-axis interval and its band (rounded as p_axis), the p–q projection's area (the nodes
+// of slices.projection whose written value is ≤ 0, each ΔX·ΔY) and the capture volume.
+void SetCaptureFigures(const capture::CaptureRegion& region, const capture::PAxisCapture& axis,
+                       const capture::Slice2d& projection, json* summary) {
+  json& s = *summary;
+  std::vector<BandWidth> band;
+  if (axis.found) {
+    s["rear_p_ft"] = Round(axis.rear_p_ft, kFtQuantum);
+    s["front_p_ft"] = Round(axis.front_p_ft, kFtQuantum);
+    for (const capture::HeadingBandSample& b : axis.heading_band) {
+      const double width = Round(b.heading_max_rad, kRadQuantum) - Round(b.heading_min_rad, kRadQuantum);
+      band.push_back({Round(b.p_ft, kFtQuantum), Round(width, kRadQuantum)});
+    }
+  }
+  SetHeadingBand(band, summary);
+  std::size_t captured = 0;
+  for (double v : projection.value) captured += Round(v, kFtQuantum) <= 0.0 ? 1 : 0;
+  s["pq_area_ft2"] = static_cast<double>(captured) * region.grid.spacing(0) * region.grid.spacing(1);
+  s["capture_volume_ft2_rad"] = region.CaptureVolume();
 }
 
 // The whole grid's values as little-endian float32, base64.
@@ -234,7 +257,9 @@ Outcome RunCaptureRegion(const AnalysisRequest& r, const GameModel& model, const
   if (axis.found) (*out)["p_axis"] = PAxisJson(axis);
   const std::vector<std::string> edges = EdgeNames(capture::CaptureSetAtGridEdges(region.grid, region.values));
   (*out)["grid_edges_reached"] = edges;
-  (*out)["slices"] = SlicesJson(region, q.slice_psi_deg);
+  const capture::Slice2d projection = capture::Projection(region);
+  (*out)["slices"] = SlicesJson(region, q.slice_psi_deg, projection);
+  SetCaptureFigures(region, axis, projection, &(*out)["summary"]);
   run.Progress(0.97);
   if (q.isosurface) {
     const capture::TriangleMesh mesh = capture::ZeroIsosurface(region.grid, region.values, q.isosurface_stride);
@@ -278,7 +303,10 @@ Outcome RunSimulate(const AnalysisRequest& r, const GameModel& model, const RunL
   // out_of_domain (a speed left the VV model's validity) still has the engagement up to then.
   if (e.status != Status::kOk && e.status != Status::kOutOfDomain) return {e.status, e.message};
   if (e.status == Status::kOk) (*out)["outcome"] = e.captured ? "captured" : "escaped";
-  if (e.captured) (*out)["capture_time_s"] = e.capture_time_s;
+  if (e.captured) {
+    (*out)["capture_time_s"] = e.capture_time_s;
+    (*out)["summary"]["time_to_capture_s"][0]["t_s"] = e.capture_time_s;
+  }
   (*out)["steps"] = e.steps;
   if (f && f->region()) {
     (*out)["value_function"] = {{"start_value", f->region()->ValueAt(q.start.x_ft, q.start.y_ft, q.start.psi_rad)},

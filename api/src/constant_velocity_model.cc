@@ -7,6 +7,7 @@
 #include "pkbarrier/api/errors.h"
 #include "pkbarrier/capture/capture_region.h"
 #include "pkbarrier/partition.h"
+#include "figures.h"
 #include "result_json.h"
 
 namespace pkbarrier::api {
@@ -108,6 +109,7 @@ class ConstantVelocityModel : public GameModel {
       (*out)["trajectories"] = XdsTrajectoriesJson(game_, d.end_point, d.trajectory, d.mirror);
     }
     if (d.status == Status::kOk) {
+      (*out)["summary"]["x_ds_p_ft"] = N(d.x_ds.p_ft, "summary.x_ds_p_ft");
       (*out)["x_ds"] = XdsJson(d.x_ds);
       (*out)["lambda_t0"] = FiniteArray(d.lambda_t0, "lambda_t0");
       (*out)["lambda_t0_mirror"] = FiniteArray(d.lambda_t0_mirror, "lambda_t0_mirror");
@@ -140,9 +142,11 @@ class ConstantVelocityModel : public GameModel {
       dj["nu_star"] = N(d.arc.nu, "dispersal.nu_star");
       dj["x_ds"] = XdsJson(d.x_ds);
       dj["lambda_t0"] = FiniteArray(d.lambda_t0, "dispersal.lambda_t0");
+      (*out)["summary"]["x_ds_p_ft"] = N(d.x_ds.p_ft, "summary.x_ds_p_ft");
     }
     (*out)["dispersal"] = dj;
     if (p.status != Status::kOk) return {p.status, p.message};  // the band and projection are incomplete or absent
+    SetPartitionFigures(p, p.rear_p_ft, &(*out)["summary"]);
     json band = json::array(), crossings = json::array();
     for (const HeadingBandBin& bin : p.band) band.push_back(BandBinJson(bin));
     for (const CrossingPoint& c : p.crossings) crossings.push_back(CvCrossingJson(c));

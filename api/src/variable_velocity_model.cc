@@ -12,6 +12,7 @@
 #include "pkbarrier/vv/backward.h"
 #include "pkbarrier/vv/dispersal.h"
 #include "pkbarrier/vv/partition.h"
+#include "figures.h"
 #include "result_json.h"
 
 namespace pkbarrier::api {
@@ -173,6 +174,7 @@ class VariableVelocityModel : public GameModel {
     }
     (*out)["candidates"] = candidates;
     if (d.status != Status::kOk) return {d.status, d.message};  // x_DS and its trajectories exist only when ok
+    (*out)["summary"]["x_ds_p_ft"] = N(d.p_ft, "summary.x_ds_p_ft");
     (*out)["nu_star"] = N(d.nu, "nu_star");
     (*out)["end_point"] = EndPointJson(terminal_, d.end_point);
     (*out)["x_ds"] = VvXdsJson(game_, d);
@@ -206,9 +208,11 @@ class VariableVelocityModel : public GameModel {
       dj["nu_star"] = N(d.nu, "dispersal.nu_star");
       dj["x_ds"] = VvXdsJson(game_, d);
       dj["lambda_t0"] = FiniteArray(d.lambda_t0, "dispersal.lambda_t0");
+      (*out)["summary"]["x_ds_p_ft"] = N(d.p_ft, "summary.x_ds_p_ft");
     }
     (*out)["dispersal"] = dj;
     if (p.status != Status::kOk) return {p.status, p.message};  // the band is incomplete or absent
+    SetPartitionFigures(p, p.x_ds_p_ft, &(*out)["summary"]);
     json band = json::array(), crossings = json::array();
     for (const VvHeadingBandBin& bin : p.band) band.push_back(VvBandBinJson(bin));
     for (const VvCrossingPoint& c : p.crossings) crossings.push_back(VvCrossingJson(c));

@@ -12,3 +12,4 @@ pkb_add_test(api_batch_test SOURCES batch_test.cc LIBS pkbarrier::api LABELS api
 pkb_add_test(api_intermediate_codec_test SOURCES intermediate_codec_test.cc LIBS pkbarrier::api LABELS api)
 pkb_add_test(api_cost_test SOURCES cost_test.cc LIBS pkbarrier::api LABELS api)
 target_compile_definitions(api_cost_test PRIVATE PKB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+pkb_add_test(api_summary_test SOURCES summary_test.cc LIBS pkbarrier::api LABELS api)

@@ -10,6 +10,7 @@
 #include "pkbarrier/api/json_output.h"
 #include "pkbarrier/api/validation.h"
 #include "pkbarrier/api/version.h"
+#include "api_test_util.h"
 #include "test_util.h"
 
 namespace pkbarrier::api {
@@ -17,11 +18,7 @@ namespace {
 
 using nlohmann::json;
 
-json Minimal(const std::string& kind) {
-  return {{"kind", kind},
-          {"game",
-           {{"pursuer", {{"speed_ft_s", 850}}}, {"evader", {{"speed_ft_s", 780}}}, {"target", {{"pk", 5.0 / 9.0}}}}}};
-}
+json Minimal(const std::string& kind) { return MinimalRequest(kind); }
 
 std::shared_ptr<const ResolvedAnalysis> Request(const json& doc) {
   auto r = ValidateAnalysisRequest(doc);
@@ -144,10 +141,8 @@ TEST(RunAnalysis, CvPartitionAtEqualSpeedsClaimsNoIntervalAndSaysWhy) {
 }
 
 TEST(RunAnalysis, CancelledBeforeStartReportsCancelled) {
-  CancellationToken token;
-  token.RequestCancel();
-  RunContext run;
-  run.cancel = &token;
+  const CancelledRun cancelled;
+  const RunContext& run = cancelled.run;
   const json result = Document(Request(Minimal("endpoints")), run);
   EXPECT_EQ(result["status"], "cancelled");
   const json dispersal = Document(Request(Minimal("dispersal")), run);

@@ -19,6 +19,26 @@
 
 namespace pkbarrier::api {
 
+// The smallest request of `kind`: the chapter V game (850 / 780 ft/s, P_K 5/9), every
+// other field its default.
+inline nlohmann::json MinimalRequest(const std::string& kind) {
+  return {{"kind", kind},
+          {"game",
+           {{"pursuer", {{"speed_ft_s", 850}}}, {"evader", {{"speed_ft_s", 780}}}, {"target", {{"pk", 5.0 / 9.0}}}}}};
+}
+
+// A run whose cancellation token fired before it started (`run` points at `token`).
+struct CancelledRun {
+  CancellationToken token;
+  RunContext run;
+  CancelledRun() {
+    token.RequestCancel();
+    run.cancel = &token;
+  }
+  CancelledRun(const CancelledRun&) = delete;
+  CancelledRun& operator=(const CancelledRun&) = delete;
+};
+
 inline ValidationResult Parse(const nlohmann::json& doc) { return ParseAnalysisRequest(doc.dump(), Limits{}); }
 
 // A parsed request: its fields (the validated request with every default) and the resolved
