@@ -209,7 +209,7 @@ export function meritRows(configs) {
       if (!doc || !doc.summary) continue;
       for (const f of flattenSummary(doc.summary)) {
         const key = `${kind}|${f.key}`;
-        if (!rows.has(key)) rows.set(key, { key, kind, ...f, source: SOURCES[kind] || kind, values: new Array(configs.length).fill(undefined) });
+        if (!rows.has(key)) rows.set(key, { ...f, key, kind, source: SOURCES[kind] || kind, values: new Array(configs.length).fill(undefined) });
         rows.get(key).values[i] = f.value;
       }
     }
