@@ -171,6 +171,21 @@ describe('dashboard: compare and study views', { timeout: 900_000 }, () => {
     await page.waitForFunction(() => document.querySelector('#compare-table thead').textContent.includes('E 800 − E 780'));
     await shot('compare-1280x800');
 
+    // A result hash reads /v1/results/{hash}: a third configuration, removed again; an unknown
+    // id is refused with the API's reason.
+    const hash = (await (await fetch(`${base}/v1/operations/${regionId}`)).json()).metadata.result_hash;
+    await page.locator('#compare-ids').fill(hash);
+    await page.locator('#compare-add-ids').click();
+    await page.waitForFunction(() => window.pkb.compare.configs.length === 3);
+    assert.equal(await page.evaluate(() => window.pkb.compare.configs[2].docs.capture_region.summary.rear_p_ft), docs[1].region.rear_p_ft);
+    await page.locator('#compare-list li').nth(2).getByRole('button', { name: 'Remove configuration C' }).click();
+    await page.waitForFunction(() => window.pkb.compare.configs.length === 2 && document.getElementById('plot-compare-outline').data.length === 2);
+    await page.locator('#compare-ids').fill('no-such-operation');
+    await page.locator('#compare-add-ids').click();
+    await page.waitForFunction(() => document.getElementById('compare-errors').textContent !== '');
+    assert.match(await page.locator('#compare-errors').textContent(), /^no-such-operation: /);
+    assert.equal(await page.evaluate(() => window.pkb.compare.configs.length), 2);
+
     // Narrow screen: one column, no horizontal scroll.
     await page.setViewportSize({ width: 390, height: 844 });
     await page.waitForTimeout(500);  // Plotly's responsive resize
