@@ -221,16 +221,18 @@ SubmitOutcome AnalysisService::Submit(const Analysis& analysis, const std::strin
 
 std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<Analysis>& requests,
                                                     const std::string& request_id, SubmitOutcome::Kind* refused,
-                                                    ResultRoom* room, const std::string& owner) {
+                                                    ResultRoom* room, const std::string& owner,
+                                                    const api::BatchParameters& parameters) {
   if (draining_) {
     *refused = SubmitOutcome::Kind::kDraining;
     return nullptr;
   }
-  if (clustered()) return SubmitBatchToCluster(requests, request_id, refused, owner);
+  if (clustered()) return SubmitBatchToCluster(requests, request_id, refused, owner, parameters);
   auto batch = std::make_shared<Batch>();
   batch->id = NewResourceId();
   batch->owner = owner;
   batch->create_time = WallClock::now();
+  batch->sweep_pointers = parameters.pointers;
   std::vector<std::size_t> predicted(requests.size());  // computed here, outside the lock
   for (std::size_t i = 0; i < requests.size(); ++i) {
     if (!cache_->Peek(requests[i]->hash())) predicted[i] = PredictedResultBytes(*requests[i]);
@@ -244,6 +246,7 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatch(const std::vector<Analysis>&
     const Analysis& request = requests[i];
     BatchItem item;
     item.hash = request->hash();
+    if (i < parameters.items.size()) item.params = parameters.items[i];
     if (auto cached = cache_->Get(item.hash)) {
       item.cached_status = cached->status;
       batch->items.push_back(std::move(item));

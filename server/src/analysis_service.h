@@ -33,6 +33,7 @@
 #include "operation.h"
 #include "operation_store.h"
 #include "pkbarrier/api/analysis.h"
+#include "pkbarrier/api/batch.h"
 #include "pkbarrier/api/resolved_analysis.h"
 #include "pkbarrier/run_context.h"
 #include "resource_ids.h"
@@ -93,6 +94,7 @@ struct BatchItem {
   std::string hash;
   std::optional<Status> cached_status;  // a cache hit at submission: the result's status
   std::shared_ptr<Operation> op;        // otherwise: the item's own operation
+  nlohmann::json params = nlohmann::json::object();  // its swept values {pointer: value} (api::BatchParameters)
 };
 
 struct Batch {
@@ -100,6 +102,7 @@ struct Batch {
   std::string owner;  // the owner id of the token that submitted it; "" without one
   std::uint64_t sequence = 0;
   WallClock::time_point create_time;
+  std::vector<std::string> sweep_pointers;  // the sweep's JSON Pointers (none for a list of items)
   std::vector<BatchItem> items;
 };
 
@@ -129,10 +132,11 @@ class AnalysisService {
   SubmitOutcome Submit(const Analysis& analysis, const std::string& request_id, const std::string& owner = {});
   // All items or none (kQueueFull / kDraining / kResultsUnfetched in `*refused`, with
   // `*room` for the last); returns the batch. `owner` as for Submit: the batch's and its
-  // new operations'.
+  // new operations'. `parameters`: the items' swept values (api::BatchParametersOf the
+  // body; one entry per analysis, or none), kept with the batch for its summary.
   std::shared_ptr<Batch> SubmitBatch(const std::vector<Analysis>& analyses, const std::string& request_id,
                                      SubmitOutcome::Kind* refused, ResultRoom* room = nullptr,
-                                     const std::string& owner = {});
+                                     const std::string& owner = {}, const api::BatchParameters& parameters = {});
 
   // After a restart, before any submission: every operation the journal stored, done ones
   // as they ended, queued and running ones queued again (ServiceOptions::journal; nothing
@@ -216,7 +220,8 @@ class AnalysisService {
   std::shared_ptr<Operation> PlaceInCluster(const Analysis& analysis, const std::string& request_id,
                                             const std::string& owner, bool* joined);
   std::shared_ptr<Batch> SubmitBatchToCluster(const std::vector<Analysis>& analyses, const std::string& request_id,
-                                              SubmitOutcome::Kind* refused, const std::string& owner);
+                                              SubmitOutcome::Kind* refused, const std::string& owner,
+                                              const api::BatchParameters& parameters);
   // The local mirror of computation `id` at `state`/`rev`, made when there is none.
   std::shared_ptr<Computation> MirrorLocked(const std::string& id, const Analysis& analysis, const std::string& state,
                                             std::uint64_t rev);

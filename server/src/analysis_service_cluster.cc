@@ -115,11 +115,13 @@ SubmitOutcome AnalysisService::SubmitToCluster(const Analysis& analysis, const s
 
 std::shared_ptr<Batch> AnalysisService::SubmitBatchToCluster(const std::vector<Analysis>& requests,
                                                              const std::string& request_id,
-                                                             SubmitOutcome::Kind* refused, const std::string& owner) {
+                                                             SubmitOutcome::Kind* refused, const std::string& owner,
+                                                             const api::BatchParameters& parameters) {
   auto batch = std::make_shared<Batch>();
   batch->id = NewResourceId();
   batch->owner = owner;
   batch->create_time = WallClock::now();
+  batch->sweep_pointers = parameters.pointers;
   std::vector<std::shared_ptr<Operation>> created;
   bool accepted = false;
   try {
@@ -132,9 +134,11 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatchToCluster(const std::vector<A
       return nullptr;
     }
     bool queue_filled = false;
-    for (const Analysis& request : requests) {
+    for (std::size_t i = 0; i < requests.size(); ++i) {
+      const Analysis& request = requests[i];
       BatchItem item;
       item.hash = request->hash();
+      if (i < parameters.items.size()) item.params = parameters.items[i];
       if (auto cached = cache_->Get(item.hash)) {
         item.cached_status = cached->status;
       } else {
@@ -158,12 +162,14 @@ std::shared_ptr<Batch> AnalysisService::SubmitBatchToCluster(const std::vector<A
         json j = {{"hash", item.hash}};
         if (item.cached_status) j["cached_status"] = StatusToString(*item.cached_status);
         if (item.op) j["op"] = item.op->id();
+        if (!item.params.empty()) j["params"] = item.params;
         items.push_back(std::move(j));
       }
       options_.cluster->PutBatch(batch->id, json{{"id", batch->id},
                                                  {"owner", owner},
                                                  {"sequence", batch->sequence},
                                                  {"create_ms", store::ToEpochMs(batch->create_time)},
+                                                 {"sweep_pointers", batch->sweep_pointers},
                                                  {"items", items}}
                                                 .dump());
       accepted = true;
@@ -226,9 +232,15 @@ std::shared_ptr<Batch> AnalysisService::LoadClusterBatch(const std::string& id) 
   batch->owner = j.value("owner", "");
   batch->sequence = j.value("sequence", std::uint64_t{0});
   batch->create_time = store::FromEpochMs(j.value("create_ms", std::int64_t{0}));
+  if (j.contains("sweep_pointers") && j["sweep_pointers"].is_array()) {
+    for (const json& p : j["sweep_pointers"]) {
+      if (p.is_string()) batch->sweep_pointers.push_back(p.get<std::string>());
+    }
+  }
   for (const json& item : j["items"]) {
     BatchItem b;
     b.hash = item.value("hash", "");
+    if (item.contains("params") && item["params"].is_object()) b.params = item["params"];
     if (item.contains("cached_status")) {
       Status status = Status::kOk;
       if (StringToStatus(item.value("cached_status", ""), &status)) b.cached_status = status;

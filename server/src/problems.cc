@@ -252,6 +252,10 @@ Problem InvalidWait(const std::string& value) {
   return api::ValidationProblem({{"/wait", "must be a number of seconds like 30s (at most 60)", value}});
 }
 
+Problem InvalidSummaryFormat(const std::string& value) {
+  return api::ValidationProblem({{"/format", "must be csv or json", value}});
+}
+
 Problem HandlerException(const std::string& request_id) {
   return api::InternalProblem("internal error (request id " + request_id + ")");
 }

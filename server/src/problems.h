@@ -127,6 +127,8 @@ Problem OverBudget(const api::OverBudget& over);
 Problem RefusalProblem(const api::Refusal& refusal);
 // 400 validation: a ?wait= that is not a number of seconds.
 Problem InvalidWait(const std::string& value);
+// 400: the batch summary's ?format= is neither csv nor json.
+Problem InvalidSummaryFormat(const std::string& value);
 // 500 internal: an exception escaped a handler (its text stays in the log).
 Problem HandlerException(const std::string& request_id);
 // Any other HTTP error httplib reports (http-<status>).

@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include "pkbarrier/api/summary.h"
+#include "support/csv_reader.h"
+
 namespace pkbarrier::api {
 namespace {
 
@@ -153,6 +156,169 @@ TEST(RenderBatchResultLine, SplicesTheResultTextIn) {
   const json error = {{"status", 409}};
   EXPECT_EQ(RenderBatchResultLine(0, "bb", std::string("operations/x"), "cancelled", nullptr, &error),
             R"({"index":0,"result_hash":"bb","operation":"operations/x","state":"cancelled","error":{"status":409}})");
+}
+
+
+// Ranges: from + k·step up to `to` (inclusive when on the grid), integers when from and step
+// are, rounded to their decimal places otherwise.
+TEST(ExpandBatch, RangesExpandInclusiveOfToOnTheGrid) {
+  const auto values = [](const json& range) {
+    const auto items = ExpandBatch({{"base", Endpoints()}, {"sweep", {{"/game/pursuer/speed_ft_s", range}}}});
+    EXPECT_TRUE(items) << range.dump() << ": " << (items ? "" : items.error().front().field + " " + items.error().front().rule);
+    json out = json::array();
+    if (items) {
+      for (const json& item : items.value()) out.push_back(item["game"]["pursuer"]["speed_ft_s"]);
+    }
+    return out;
+  };
+  EXPECT_EQ(values({{"from", 800}, {"to", 900}, {"step", 25}}), json({800, 825, 850, 875, 900}));
+  EXPECT_TRUE(values({{"from", 800}, {"to", 900}, {"step", 25}})[1].is_number_integer());
+  EXPECT_EQ(values({{"from", 800}, {"to", 890}, {"step", 25}}), json({800, 825, 850, 875}));  // 890 is off the grid
+  EXPECT_EQ(values({{"from", 850}, {"to", 850}, {"step", 1}}), json({850}));
+  // 0.1 + 2 × 0.1 is 0.30000000000000004 in doubles: rounded to one place, 0.3; and the
+  // quotient (0.5 − 0.1)/0.1 = 3.9999999999999996 still counts 0.5 in.
+  EXPECT_EQ(values({{"from", 0.1}, {"to", 0.5}, {"step", 0.1}}), json({0.1, 0.2, 0.3, 0.4, 0.5}));
+  EXPECT_EQ(values({{"from", 0}, {"to", 1}, {"step", 0.3}}), json({0.0, 0.3, 0.6, 0.9}));
+  EXPECT_EQ(values({{"from", 800.5}, {"to", 801}, {"step", 0.25}}), json({800.5, 800.75, 801.0}));
+  EXPECT_EQ(values({{"from", 0}, {"to", 999}, {"step", 1}}).size(), kMaxBatchItems);
+  // A range beside a list: the product, last pointer fastest.
+  const auto both = ExpandBatch({{"base", Endpoints()},
+                                 {"sweep", {{"/game/evader/speed_ft_s", {700, 780}},
+                                            {"/game/pursuer/speed_ft_s", {{"from", 800}, {"to", 900}, {"step", 50}}}}}});
+  ASSERT_TRUE(both);
+  ASSERT_EQ(both.value().size(), 6u);
+  EXPECT_EQ(both.value()[4]["game"]["evader"]["speed_ft_s"], 780);
+  EXPECT_EQ(both.value()[4]["game"]["pursuer"]["speed_ft_s"], 850);
+}
+
+TEST(ExpandBatch, BadRangesNameTheirField) {
+  const auto fields = [](const json& range) {
+    const auto r = ExpandBatch({{"base", Endpoints()}, {"sweep", {{"/game/pursuer/speed_ft_s", range}}}});
+    EXPECT_FALSE(r) << range.dump();
+    return r ? std::vector<std::string>{} : Fields(r.error());
+  };
+  const std::string f = "/sweep/~1game~1pursuer~1speed_ft_s";
+  using V = std::vector<std::string>;
+  EXPECT_EQ(fields({{"from", 800}, {"to", 900}, {"step", 0}}), V{f + "/step"});
+  EXPECT_EQ(fields({{"from", 800}, {"to", 900}, {"step", -25}}), V{f + "/step"});
+  EXPECT_EQ(fields({{"from", 900}, {"to", 800}, {"step", 25}}), V{f + "/to"});
+  EXPECT_EQ(fields({{"from", "800"}, {"to", 900}, {"step", 25}}), V{f + "/from"});
+  EXPECT_EQ(fields({{"from", 800}, {"to", nullptr}, {"step", true}}), (V{f + "/to", f + "/step"}));
+  EXPECT_EQ(fields({{"from", 800}, {"step", 25}}), V{f + "/to"});
+  EXPECT_EQ(fields({{"from", 800}, {"to", 900}, {"step", 25}, {"by", 1}}), V{f + "/by"});
+  EXPECT_EQ(fields(json::object()), (V{f + "/from", f + "/to", f + "/step"}));
+  // More values than the batch's cap: at the step, before anything is built.
+  EXPECT_EQ(fields({{"from", 0}, {"to", 1000}, {"step", 1}}), V{f + "/step"});
+  EXPECT_EQ(fields({{"from", -1e308}, {"to", 1e308}, {"step", 1e-300}}), V{f + "/step"});
+  const auto r = ExpandBatch({{"base", Endpoints()}, {"sweep", {{"/game/pursuer/speed_ft_s", {{"from", 0}, {"to", 1000}, {"step", 1}}}}}});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().front().rule.find("1000"), std::string::npos) << r.error().front().rule;
+  // Within the cap alone, past it in the product: the sweep's rule.
+  const auto product = ExpandBatch({{"base", Endpoints()},
+                                    {"sweep", {{"/game/evader/speed_ft_s", {700, 780}},
+                                               {"/game/pursuer/speed_ft_s", {{"from", 0}, {"to", 999}, {"step", 1}}}}}});
+  ASSERT_FALSE(product);
+  EXPECT_EQ(Fields(product.error()), V{"/sweep"});
+}
+
+TEST(BatchParametersOf, OneObjectPerItemKeyedByTheSweepsPointers) {
+  const json body = {{"base", Endpoints()},
+                     {"sweep", {{"/game/evader/speed_ft_s", {700, 780}},
+                                {"/game/pursuer/speed_ft_s", {{"from", 800}, {"to", 900}, {"step", 50}}}}}};
+  const BatchParameters p = BatchParametersOf(body);
+  EXPECT_EQ(p.pointers, (std::vector<std::string>{"/game/evader/speed_ft_s", "/game/pursuer/speed_ft_s"}));
+  const auto items = ExpandBatch(body);
+  ASSERT_TRUE(items);
+  ASSERT_EQ(p.items.size(), items.value().size());
+  for (std::size_t i = 0; i < p.items.size(); ++i) {
+    ASSERT_EQ(p.items[i].size(), 2u);
+    for (const std::string& pointer : p.pointers) {
+      EXPECT_EQ(p.items[i][pointer], items.value()[i][json::json_pointer(pointer)]) << i << pointer;
+    }
+  }
+  const BatchParameters list = BatchParametersOf({{"items", {Endpoints(), Endpoints()}}});
+  EXPECT_TRUE(list.pointers.empty());
+  EXPECT_EQ(list.items, (std::vector<json>{json::object(), json::object()}));
+}
+
+std::vector<BatchSummaryRow> SummaryRows() {
+  BatchSummaryRow ok;
+  ok.result_hash = "aa";
+  ok.state = "succeeded";
+  ok.status = "ok";
+  ok.params = {{"/game/pursuer/speed_ft_s", 825}, {"/game/target/type", "a,\"b\""}};
+  ok.summary = {{"rear_p_ft", -2323.25}, {"front_p_ft", 2000.0}, {"x_ds_p_ft", -2323.25}, {"pq_area_ft2", nullptr},
+                {"heading_band_width_rad", json::array()}, {"heading_band_max_width_rad", 0.1}};
+  BatchSummaryRow not_ok = ok;
+  not_ok.result_hash = "bb";
+  not_ok.status = "no_solution";
+  not_ok.params["/game/pursuer/speed_ft_s"] = 850.5;
+  BatchSummaryRow running;
+  running.result_hash = "cc";
+  running.state = "running";
+  running.params = {{"/game/pursuer/speed_ft_s", 875}};
+  return {ok, not_ok, running};
+}
+
+TEST(RenderBatchSummary, RowsCarryParamsAndOnlyOkSummaries) {
+  const std::vector<std::string> pointers = {"/game/pursuer/speed_ft_s", "/game/target/type"};
+  const json doc = json::parse(RenderBatchSummary("b1", pointers, SummaryRows()));
+  EXPECT_EQ(doc["batch"], "b1");
+  EXPECT_EQ(doc["pointers"], pointers);
+  EXPECT_EQ(doc["figures"], SummaryScalarFigures());
+  EXPECT_EQ(doc["columns"][0], "item");
+  EXPECT_EQ(doc["columns"].size(), 3 + pointers.size() + SummaryScalarFigures().size());
+  ASSERT_EQ(doc["rows"].size(), 3u);
+  EXPECT_EQ(doc["rows"][0]["item"], 0);
+  EXPECT_EQ(doc["rows"][0]["params"]["/game/pursuer/speed_ft_s"], 825);
+  EXPECT_EQ(doc["rows"][0]["summary"], SummaryRows()[0].summary);
+  EXPECT_EQ(doc["rows"][1]["status"], "no_solution");
+  EXPECT_TRUE(doc["rows"][1]["summary"].is_null());  // missing: the status is not ok
+  EXPECT_TRUE(doc["rows"][2]["status"].is_null());
+  EXPECT_EQ(doc["rows"][2]["state"], "running");
+}
+
+TEST(RenderBatchSummary, CsvIsRfc4180WithAHeader) {
+  const std::vector<std::string> pointers = {"/game/pursuer/speed_ft_s", "/game/target/type"};
+  const std::string csv = RenderBatchSummaryCsv(pointers, SummaryRows());
+  const auto records = testing::ReadCsv(csv);
+  ASSERT_EQ(records.size(), 4u);
+  std::vector<std::string> header = {"item", "state", "status", "/game/pursuer/speed_ft_s", "/game/target/type"};
+  for (const std::string& f : SummaryScalarFigures()) header.push_back(f);
+  EXPECT_EQ(records[0], header);
+  for (const auto& r : records) EXPECT_EQ(r.size(), header.size());
+  const auto cell = [&](std::size_t row, const std::string& column) {
+    for (std::size_t c = 0; c < header.size(); ++c) {
+      if (header[c] == column) return records[row][c];
+    }
+    ADD_FAILURE() << column;
+    return std::string();
+  };
+  EXPECT_EQ(cell(1, "item"), "0");
+  EXPECT_EQ(cell(1, "status"), "ok");
+  EXPECT_EQ(cell(1, "/game/pursuer/speed_ft_s"), "825");
+  EXPECT_EQ(cell(1, "/game/target/type"), "a,\"b\"");  // quoted in the text, as it is here
+  EXPECT_EQ(std::stod(cell(1, "rear_p_ft")), -2323.25);
+  EXPECT_EQ(std::stod(cell(1, "heading_band_max_width_rad")), 0.1);
+  EXPECT_EQ(cell(1, "pq_area_ft2"), "");             // null
+  EXPECT_EQ(cell(1, "capture_volume_ft2_rad"), "");  // the kind lacks it
+  EXPECT_EQ(cell(2, "status"), "no_solution");
+  EXPECT_EQ(cell(2, "/game/pursuer/speed_ft_s"), "850.5");
+  for (const std::string& f : SummaryScalarFigures()) EXPECT_EQ(cell(2, f), "") << f;
+  EXPECT_EQ(cell(3, "state"), "running");
+  EXPECT_EQ(cell(3, "status"), "");
+  EXPECT_EQ(cell(3, "/game/target/type"), "");
+}
+
+TEST(SummaryOfDocument, TakesTheSummaryMemberOnly) {
+  const json doc = {{"kind", "dispersal"},
+                    {"summary", {{"x_ds_p_ft", -2323.25}}},
+                    {"trajectories", {{{"summary", "not this one"}}}},
+                    {"x_ds", {{"p_ft", -2323.25}}}};
+  EXPECT_EQ(SummaryOfDocument(doc.dump()), json({{"x_ds_p_ft", -2323.25}}));
+  EXPECT_TRUE(SummaryOfDocument(R"({"kind":"endpoints"})").is_null());
+  EXPECT_TRUE(SummaryOfDocument("not json").is_null());
+  EXPECT_TRUE(SummaryOfDocument("[1]").is_null());
 }
 
 }  // namespace

@@ -94,6 +94,7 @@ TEST(OpenApiTest, DescribesEveryRoute) {
       {"/v1/batches", "post"},
       {"/v1/batches/{id}", "get"},
       {"/v1/batches/{id}/results", "get"},
+      {"/v1/batches/{id}/summary", "get"},
       {"/openapi.json", "get"},
       {"/metrics", "get"},
       {"/livez", "get"},

@@ -352,6 +352,35 @@ TEST(ClusterServe, APartitionOnAFreshWorkerReusesTheDispersalAnotherOneComputed)
   EXPECT_EQ(HttpOnce(c.port_a, "GET", result).body, HttpOnce(port, "GET", result).body);
 }
 
+// A sweep's swept values live with the batch in Redis: its summary through the other API
+// node has them, and each ok item's figures.
+TEST(ClusterServe, ABatchSummaryThroughTheOtherApiHasTheSweptValues) {
+  PKB_SKIP_WITHOUT_REDIS();
+  Cluster c;
+  ASSERT_TRUE(c.Start(1)) << c.redis.Log() << c.api_a.Stderr();
+  const json base = json::parse(R"({"kind":"dispersal",)" + std::string(kCvGame) + "}");
+  const json body = {{"base", base}, {"sweep", {{"/game/pursuer/speed_ft_s", {{"from", 825}, {"to", 850}, {"step", 25}}}}}};
+  const RawResponse created = HttpOnce(c.port_a, "POST", "/v1/batches", body.dump());
+  ASSERT_EQ(created.status, 202) << created.body;
+  const json batch = Parse(created);
+  ASSERT_EQ(batch["items"].size(), 2u);
+  for (const json& item : batch["items"]) {
+    ASSERT_EQ(WaitDone(c.port_b, "/v1/" + item.value("operation", ""), 60s)["metadata"]["state"], "succeeded");
+  }
+  const RawResponse got = HttpOnce(c.port_b, "GET", "/v1/" + batch.value("name", "") + "/summary");
+  ASSERT_EQ(got.status, 200) << got.body;
+  const json summary = Parse(got);
+  EXPECT_EQ(summary["pointers"], json({"/game/pursuer/speed_ft_s"}));
+  ASSERT_EQ(summary["rows"].size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const json& row = summary["rows"][i];
+    EXPECT_EQ(row["params"]["/game/pursuer/speed_ft_s"], 825 + 25 * static_cast<int>(i)) << row.dump();
+    ASSERT_EQ(row["status"], "ok") << row.dump();
+    const json doc = Parse(HttpOnce(c.port_b, "GET", "/v1/results/" + row.value("result_hash", "")));
+    EXPECT_EQ(row["summary"]["x_ds_p_ft"], doc["x_ds"]["p_ft"]);
+  }
+}
+
 TEST(ClusterServe, ARedisStoppedFor5sAnswers503ThenRecoversWithNothingLost) {
   PKB_SKIP_WITHOUT_REDIS();
   Cluster c;

@@ -94,8 +94,8 @@ TEST(Server, OpenApiDocumentDescribesEveryRoute) {
   const json doc = json::parse(r->body);
   for (const char* path : {"/v1/analyses", "/v1/operations", "/v1/operations/{id}", "/v1/operations/{id}:cancel",
                            "/v1/operations/{id}/events", "/v1/results/{hash}", "/v1/batches", "/v1/batches/{id}",
-                           "/v1/batches/{id}:cancel", "/v1/batches/{id}/results", "/livez", "/readyz", "/metrics",
-                           "/openapi.json"}) {
+                           "/v1/batches/{id}:cancel", "/v1/batches/{id}/results", "/v1/batches/{id}/summary", "/livez",
+                           "/readyz", "/metrics", "/openapi.json"}) {
     EXPECT_TRUE(doc["paths"].contains(path)) << path;
   }
 }

@@ -1,6 +1,11 @@
 // Batches: POST /v1/batches (api/batch.h expands and validates the body), the batch
 // document, :cancel, and its results as NDJSON, one line per item in item order once it
 // is done (the result read from the cache then: an evicted one is a result-evicted error).
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <initializer_list>
+
 #include "pkbarrier/api/batch.h"
 #include "pkbarrier/api/problem.h"
 #include "response_body.h"
@@ -37,6 +42,38 @@ std::string BatchJsonText(const Batch& batch) {
   return api::RenderBatch(batch.id, FormatTime(batch.create_time), views);
 }
 
+// The quality factor (RFC 9110 §12.4.2) the Accept header `accept` gives the best of
+// `media` (full types and ranges, e.g. "text/csv", "text/*", "*/*"); 0 when none is listed.
+double AcceptQuality(const std::string& accept, std::initializer_list<const char*> media) {
+  double best = 0.0;
+  std::size_t start = 0;
+  while (start <= accept.size()) {
+    const std::size_t end = std::min(accept.find(',', start), accept.size());
+    const std::string range = accept.substr(start, end - start);
+    start = end + 1;
+    const std::size_t semicolon = range.find(';');
+    std::string type = range.substr(0, semicolon);
+    type.erase(0, type.find_first_not_of(" \t"));
+    type.erase(type.find_last_not_of(" \t") + 1);
+    for (char& ch : type) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    double q = 1.0;
+    const std::size_t qpos = semicolon == std::string::npos ? std::string::npos : range.find("q=", semicolon);
+    if (qpos != std::string::npos) q = std::strtod(range.c_str() + qpos + 2, nullptr);
+    for (const char* m : media) {
+      if (type == m) best = std::max(best, q);
+    }
+  }
+  return best;
+}
+
+// Whether the batch summary is asked for as CSV: ?format=csv (or json), else an Accept
+// header that prefers text/csv to application/json.
+bool WantsCsv(const httplib::Request& req) {
+  if (req.has_param("format")) return req.get_param_value("format") == "csv";
+  const std::string accept = req.get_header_value("Accept");
+  return AcceptQuality(accept, {"text/csv", "text/*"}) > AcceptQuality(accept, {"application/json", "application/*", "*/*"});
+}
+
 // The batch named by the path, or nullptr after answering 404.
 std::shared_ptr<Batch> FindBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
   auto batch = ctx.service().GetBatch(req.matches[1]);
@@ -61,7 +98,7 @@ void PostBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Re
   SubmitOutcome::Kind refused = SubmitOutcome::Kind::kQueued;
   ResultRoom room;
   auto batch = ctx.service().SubmitBatch(requests.value(), res.get_header_value("X-Request-Id"), &refused, &room,
-                                         ctx.OwnerOf(req));
+                                         ctx.OwnerOf(req), api::BatchParametersOf(doc.value()));
   if (!batch) {
     SendProblem(res, refused == SubmitOutcome::Kind::kDraining           ? problems::Draining()
                      : refused == SubmitOutcome::Kind::kResultsUnfetched ? problems::ResultsUnfetched(room)
@@ -127,6 +164,45 @@ void BatchResults(const RouteContext& ctx, const httplib::Request& req, httplib:
         return sink.write(line.data(), line.size());
       },
       [context](bool) { context->Release(); });
+}
+
+}  // namespace pkbarrier::server
+
+namespace pkbarrier::server {
+
+void BatchSummary(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  auto batch = FindBatch(ctx, req, res);
+  if (!batch) return;
+  if (req.has_param("format") && req.get_param_value("format") != "csv" && req.get_param_value("format") != "json") {
+    SendProblem(res, problems::InvalidSummaryFormat(req.get_param_value("format")));
+    return;
+  }
+  std::vector<api::BatchSummaryRow> rows;
+  rows.reserve(batch->items.size());
+  try {
+    for (const BatchItem& item : batch->items) {
+      const api::BatchItemView view = ViewOf(item);
+      api::BatchSummaryRow row;
+      row.result_hash = item.hash;
+      row.state = view.state;
+      row.status = view.status;
+      row.params = item.params;
+      // Only an ok result's figures are read (the rest are missing values).
+      if (view.state == "succeeded" && view.status == "ok") {
+        if (auto result = ctx.service().ReadResult(item.hash)) row.summary = api::SummaryOfDocument(result->body);
+      }
+      rows.push_back(std::move(row));
+    }
+  } catch (const store::RedisError&) {  // the distributed store cannot be read now
+    SendProblem(res, problems::StoreUnavailable());
+    return;
+  }
+  res.set_header("Vary", "Accept");
+  if (WantsCsv(req)) {
+    SetBody(res, api::RenderBatchSummaryCsv(batch->sweep_pointers, rows), "text/csv; charset=utf-8; header=present");
+  } else {
+    SetBody(res, api::RenderBatchSummary(batch->id, batch->sweep_pointers, rows), kJson);
+  }
 }
 
 }  // namespace pkbarrier::server

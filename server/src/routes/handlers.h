@@ -22,11 +22,14 @@ void OperationEvents(const RouteContext& ctx, const httplib::Request& req, httpl
 void GetResult(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
 
 // routes/batches.cc: POST /v1/batches, GET /v1/batches/{id}, POST /v1/batches/{id}:cancel,
-// GET /v1/batches/{id}/results.
+// GET /v1/batches/{id}/results, GET /v1/batches/{id}/summary.
 void PostBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
 void GetBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
 void CancelBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
 void BatchResults(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
+// GET /v1/batches/{id}/summary: one row per item, its swept values and figures of merit
+// (JSON, or CSV by Accept: text/csv or ?format=csv).
+void BatchSummary(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
 
 // routes/health.cc: GET /livez, /readyz, /metrics, /openapi.json.
 void Livez(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);

@@ -30,6 +30,7 @@ const std::vector<Route>& RouteTable() {
       {"/v1/batches/{id}", {{Method::kGet, GetBatch, kRead}}, kNoColon, kNoHead, kLogged},
       {"/v1/batches/{id}:cancel", {{Method::kPost, CancelBatch, kSubmit}}, kNoColon, kNoHead, kLogged},
       {"/v1/batches/{id}/results", {{Method::kGet, BatchResults, kRead}}, kNoColon, kNoHead, kLogged},
+      {"/v1/batches/{id}/summary", {{Method::kGet, BatchSummary, kRead}}, kNoColon, kNoHead, kLogged},
       {"/livez", {{Method::kGet, Livez, kPublic}}, kSegment, kHead, kQuiet, kOnWorker},
       {"/readyz", {{Method::kGet, Readyz, kPublic}}, kSegment, kHead, kQuiet, kOnWorker},
       {"/metrics", {{Method::kGet, GetMetrics, kRead}}, kSegment, kHead, kQuiet, kOnWorker},

@@ -1,8 +1,9 @@
 // Batches (POST /v1/batches): the request logic and the documents, without HTTP.
 //
 // A batch body is either {"items": [request, ...]} or {"base": request, "sweep": {JSON
-// Pointer: [value, ...], ...}}, the sweep standing for the cartesian product of its axes
-// applied to the base (the last axis varies fastest). At most kMaxBatchItems items.
+// Pointer: [value, ...] | {"from", "to", "step"}, ...}}, the sweep standing for the
+// cartesian product of its axes applied to the base (the last axis varies fastest; a range
+// is from + k·step up to to, api/README.md "Batches"). At most kMaxBatchItems items.
 //
 // The batch document (GET /v1/batches/{id}) and the lines of its results stream are
 // rendered here from plain views of the items, which the server fills from its
@@ -53,6 +54,16 @@ Expected<std::vector<nlohmann::json>, std::vector<Violation>> ExpandBatch(const 
 Expected<std::vector<std::shared_ptr<const ResolvedAnalysis>>, Refusal> ValidateBatch(const nlohmann::json& body,
                                                                                        const Budget& budget);
 
+// The swept parameters of a batch's items: the sweep's pointers (in the order the items are
+// walked: sorted as strings, the last fastest) and for each item {pointer: its value}; a
+// list of items has no pointers and {} for each item. Of a body that ValidateBatch accepts
+// (nothing for one that it refuses).
+struct BatchParameters {
+  std::vector<std::string> pointers;
+  std::vector<nlohmann::json> items;
+};
+BatchParameters BatchParametersOf(const nlohmann::json& body);
+
 // What the batch document says of one item.
 struct BatchItemView {
   std::string result_hash;
@@ -78,6 +89,32 @@ std::string RenderBatch(const std::string& id, const std::string& create_time, c
 std::string RenderBatchResultLine(std::size_t index, const std::string& result_hash,
                                   const std::optional<std::string>& operation, const std::string& state,
                                   const std::string* result, const nlohmann::json* error);
+
+// One row of a batch summary (GET /v1/batches/{id}/summary): an item's state, its result's
+// status and the summary of its result document.
+struct BatchSummaryRow {
+  std::string result_hash;
+  std::string state;                                 // as BatchItemView::state
+  std::string status;                                // the result's status; empty when not known
+  nlohmann::json params = nlohmann::json::object();  // BatchParameters::items of the item
+  nlohmann::json summary;                            // the document's summary (SummaryOfDocument); null: none
+};
+
+// The batch summary document: {"batch": id, "name": "batches/{id}", "pointers", "figures"
+// (SummaryScalarFigures), "columns" (the CSV's), "rows": [{"item", "result_hash", "state",
+// "status" (null when not known), "params" {pointer: value}, "summary" (the document's
+// summary object when the status is ok, else null)}]} as compact text.
+std::string RenderBatchSummary(const std::string& id, const std::vector<std::string>& pointers,
+                               const std::vector<BatchSummaryRow>& rows);
+// The same rows as RFC 4180 CSV (CRLF line ends, a header): item,state,status, one column
+// per swept pointer (its value; text as it is, other JSON as compact JSON), one per scalar
+// figure (SummaryScalarFigures); an empty cell for a missing value: a status not ok, a
+// figure null or absent (the kind lacks it). Fields with a comma, a quote or a line end are
+// quoted, their quotes doubled.
+std::string RenderBatchSummaryCsv(const std::vector<std::string>& pointers, const std::vector<BatchSummaryRow>& rows);
+// The `summary` member of a result document's text, without building the rest of it; null
+// when the text is not a JSON object or has no summary.
+nlohmann::json SummaryOfDocument(const std::string& document);
 
 }  // namespace pkbarrier::api
 
