@@ -300,22 +300,21 @@ export function renderMeritTable(table, configs, ref) {
 
 /**
  * The swept parameters and figures of merit of a batch summary: {params: [pointer],
- * merits: [{key, label, unit}]}, in the order of its `columns` where they name them.
+ * merits: [{key, label, unit}]} — its `pointers` and `figures` (the CSV's columns), the
+ * figures that some row has; without those lists, whatever the rows carry.
  */
 export function studyColumns(doc) {
-  const params = [], merits = new Map();
-  for (const row of doc.rows || []) {
-    for (const p of Object.keys(row.params || {})) if (!params.includes(p)) params.push(p);
-    for (const f of flattenSummary(row.summary, { scalar: true })) if (!merits.has(f.key)) merits.set(f.key, { key: f.key, label: f.label, unit: f.unit, field: f.field });
+  const rows = doc.rows || [];
+  const params = Array.isArray(doc.pointers) ? [...doc.pointers] : [];
+  const merits = new Map();
+  for (const row of rows) {
+    if (!Array.isArray(doc.pointers)) for (const p of Object.keys(row.params || {})) if (!params.includes(p)) params.push(p);
+    for (const f of flattenSummary(row.summary, { scalar: true })) {
+      if (!merits.has(f.key)) merits.set(f.key, { key: f.key, label: f.label, unit: f.unit, field: f.field });
+    }
   }
-  const cols = (doc.columns || []).map(String);
-  const rank = (name) => {
-    const i = cols.findIndex((c) => c === name || c.endsWith(name) || c.endsWith(`.${name}`));
-    return i < 0 ? Infinity : i;
-  };
-  params.sort((a, b) => rank(a) - rank(b));
-  const m = [...merits.values()];
-  m.sort((a, b) => rank(a.field) - rank(b.field));
+  let m = [...merits.values()];
+  if (Array.isArray(doc.figures)) m = doc.figures.map((name) => merits.get(name)).filter(Boolean);
   return { params, merits: m };
 }
 
@@ -584,7 +583,7 @@ export function initViews({ run, plotlyReady, pkb, targetIsCircle, clearViolatio
     }
     const r = await drawStudy($('plot-study'), study.doc, sel);
     const total = (study.doc.rows || []).length;
-    $('study-note').textContent = `${study.doc.batch || study.batch}: ${total} items; ${r.points} points on ${r.curves} curve${r.curves === 1 ? '' : 's'}`
+    $('study-note').textContent = `${study.doc.name || study.batch}: ${total} items; ${r.points} points on ${r.curves} curve${r.curves === 1 ? '' : 's'}`
       + (r.missing ? `; ${r.missing} without this figure (not found, failed or not ok)` : '') + '.';
     study.drawn++;
   }
@@ -621,8 +620,19 @@ export function initViews({ run, plotlyReady, pkb, targetIsCircle, clearViolatio
     }
   }
 
-  /** Comma-separated values: numbers where they parse, strings otherwise. */
-  const values = (text) => text.split(',').map((s) => s.trim()).filter(Boolean).map((s) => (Number.isFinite(Number(s)) ? Number(s) : s));
+  /**
+   * A sweep's values: `from:to:step` as the API's range {from, to, step}, else comma-separated
+   * values (numbers where they parse, strings otherwise).
+   */
+  const values = (text) => {
+    const range = /^\s*([^:,\s]+)\s*:\s*([^:,\s]+)\s*:\s*([^:,\s]+)\s*$/.exec(text);
+    if (range && range.slice(1).every((x) => Number.isFinite(Number(x)))) {
+      const [from, to, step] = range.slice(1).map(Number);
+      return { from, to, step };
+    }
+    return text.split(',').map((s) => s.trim()).filter(Boolean).map((s) => (Number.isFinite(Number(s)) ? Number(s) : s));
+  };
+  const given = (v) => (Array.isArray(v) ? v.length > 0 : true);
 
   async function runSweep() {
     setError('study-errors', '');
@@ -630,8 +640,8 @@ export function initViews({ run, plotlyReady, pkb, targetIsCircle, clearViolatio
     const sweep = {};
     for (const n of ['1', '2']) {
       const p = $(`study-p${n}`).value.trim(), v = values($(`study-v${n}`).value);
-      if (!p && !v.length) continue;
-      if (!p || !v.length) { setError('study-errors', `Parameter ${n}: give both its JSON Pointer and its values.`); return; }
+      if (!p && !given(v)) continue;
+      if (!p || !given(v)) { setError('study-errors', `Parameter ${n}: give both its JSON Pointer and its values.`); return; }
       sweep[p] = v;
     }
     if (!Object.keys(sweep).length) { setError('study-errors', 'Give at least one swept parameter.'); return; }

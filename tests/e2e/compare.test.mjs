@@ -4,7 +4,7 @@
 // finished operations added by id — overlaid on the p-axis partition, the p–q projection,
 // the ψ = 0 slice and the outline at a chosen ψ, with the figures of merit (the documents'
 // `summary`) and their differences in the table; then a parameter sweep run as a batch
-// from the study view, drawn as a figure of merit against the swept parameter with one
+// from the study view (one axis a range from:to:step), drawn as a figure of merit against the swept parameter with one
 // curve per value of the second (GET /v1/batches/{id}/summary), and the same batch loaded
 // again by its id. Screenshots in build/test-artifacts/e2e/ (compare-*.png, study-*.png).
 //
@@ -196,7 +196,7 @@ describe('dashboard: compare and study views', { timeout: 900_000 }, () => {
     assert.deepEqual(pageErrors, [], 'uncaught errors on the page');
   });
 
-  // Needs GET /v1/batches/{id}/summary (issue 15's batch summary, branch design-summary).
+  // Reads GET /v1/batches/{id}/summary (the batch's figures of merit, api/README.md).
   test('study: a figure of merit against a swept parameter from a finished batch', async () => {
     await page.locator('#view-link-study').click();
     await page.waitForFunction(() => !document.getElementById('view-study').hidden);
@@ -204,7 +204,7 @@ describe('dashboard: compare and study views', { timeout: 900_000 }, () => {
     await page.locator('#preset-chapter5').click();
     await page.locator('#study-kind').selectOption('partition');
     await page.locator('#study-p1').fill('/game/evader/speed_ft_s');
-    await page.locator('#study-v1').fill('760, 780, 800');
+    await page.locator('#study-v1').fill('760:800:20');  // the API's range {from, to, step}
     await page.locator('#study-p2').fill('/game/pursuer/speed_ft_s');
     await page.locator('#study-v2').fill('850, 900');
     await page.locator('#study-run').click();
@@ -215,6 +215,13 @@ describe('dashboard: compare and study views', { timeout: 900_000 }, () => {
     assert.match(batch, /^batches\//);
     const doc = await (await fetch(`${base}/v1/${batch}/summary`)).json();
     assert.equal(doc.rows.length, 6);
+    assert.deepEqual(doc.pointers, ['/game/evader/speed_ft_s', '/game/pursuer/speed_ft_s']);
+    // The figures to choose from: the batch's figure columns that its rows have (a partition
+    // has no capture volume or time to capture).
+    const options = await page.evaluate(() => [...document.querySelectorAll('#study-merit option')].map((o) => o.value));
+    assert.deepEqual(options, doc.figures.filter((f) => doc.rows.some((r) => r.summary && f in r.summary)));
+    assert.ok(options.includes('x_ds_p_ft') && !options.includes('capture_volume_ft2_rad'), options.join(', '));
+    assert.deepEqual(await page.evaluate(() => [...document.querySelectorAll('#study-x option')].map((o) => o.value)), doc.pointers);
 
     await page.locator('#study-merit').selectOption('x_ds_p_ft');
     await page.locator('#study-x').selectOption('/game/evader/speed_ft_s');
