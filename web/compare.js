@@ -444,7 +444,14 @@ export function initViews({ run, plotlyReady, pkb, targetIsCircle, clearViolatio
       remove.type = 'button';
       remove.textContent = 'Remove';
       remove.setAttribute('aria-label', `Remove configuration ${c.label}`);
-      remove.addEventListener('click', () => { compare.configs.splice(i, 1); renderList(); redraw(); });
+      remove.addEventListener('click', () => {
+        compare.configs.splice(i, 1);
+        // The reference stays the same configuration (the first when it was this one).
+        if (i < compare.reference) compare.reference--;
+        else if (i === compare.reference) compare.reference = 0;
+        renderList();
+        redraw();
+      });
       li.append(sw, label, what, remove);
       list.appendChild(li);
     });
