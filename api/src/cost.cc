@@ -73,7 +73,7 @@ constexpr double kVvSearchEndPointsPerNu = 2.0;
 constexpr double kBandEndPointsPerNu = 2.0;
 constexpr double kBandLengthFraction = 0.2;
 constexpr double kCrossingBytes = 250.0;  // a crossing and its mirror, each ~125 B
-constexpr double kBinBytes = 120.0;
+constexpr double kBinBytes = 180.0;  // a bin (~120 B) and its row of summary.heading_band_width_rad (~60 B)
 constexpr double kCandidateBytes = 600.0;
 constexpr double kProjectionBytes = 12000.0;
 
@@ -282,7 +282,8 @@ void CaptureRegion(const AnalysisRequest& r, const GameModel& model, bool vv, Co
   const double stride = static_cast<double>(q.isosurface_stride);
   const double triangles = q.isosurface ? kTrianglesPerFace * (nx * ny + ny * npsi + nx * npsi) / (stride * stride) : 0.0;
   const double values = q.values == ValuesEncoding::kBase64Float32 ? c->level_set_nodes * kBase64BytesPerNode : 0.0;
-  const double payload = (slices + static_cast<double>(q.probe.size()) + 3.0 * nx) * kValueBytes +
+  // The p-axis heading band: 3 values per X node, and 2 in its summary rows.
+  const double payload = (slices + static_cast<double>(q.probe.size()) + 5.0 * nx) * kValueBytes +
                          triangles * kTriangleBytes + values;
   // The base64 values are built in a byte buffer and a string before the document takes them.
   SetDocument(payload, arrays + 2.0 * values, c);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,26 @@ double MaxWidth(const json& rows) {
   return widest;
 }
 
+// One band row per partition bin: the bin's centre and the spread of its crossings' headings.
+void ExpectBandOfBins(const json& s, const json& bins) {
+  ASSERT_EQ(s["heading_band_width_rad"].size(), bins.size());
+  bool some = false;
+  for (std::size_t i = 0; i < bins.size(); ++i) {
+    const json& row = s["heading_band_width_rad"][i];
+    EXPECT_NEAR(row["p_ft"].get<double>(), 0.5 * (bins[i]["p_min_ft"].get<double>() + bins[i]["p_max_ft"].get<double>()),
+                1e-9);
+    if (bins[i]["count"].get<int>() == 0) {
+      EXPECT_TRUE(row["width_rad"].is_null());
+    } else {
+      some = true;
+      EXPECT_NEAR(row["width_rad"].get<double>(),
+                  bins[i]["heading_max_rad"].get<double>() - bins[i]["heading_min_rad"].get<double>(), 1e-12);
+    }
+  }
+  EXPECT_TRUE(some);
+  EXPECT_EQ(s["heading_band_max_width_rad"].get<double>(), MaxWidth(s["heading_band_width_rad"]));
+}
+
 void ExpectFiguresOfKind(const json& doc, AnalysisKind kind) {
   ASSERT_TRUE(doc.contains("summary")) << doc["kind"];
   for (const std::string& f : SummaryScalarFigures()) {
@@ -124,23 +145,7 @@ TEST(Summary, PartitionBoundedByXds) {
   const double area = PolygonArea(doc["pq_projection"]);
   EXPECT_GT(area, 0.0);
   EXPECT_NEAR(s["pq_area_ft2"].get<double>(), area, 1e-9 * area);
-  // One band row per bin: the bin's centre and the spread of its crossings' headings.
-  const json& bins = axis["heading_band"];
-  ASSERT_EQ(s["heading_band_width_rad"].size(), bins.size());
-  bool some = false;
-  for (std::size_t i = 0; i < bins.size(); ++i) {
-    const json& row = s["heading_band_width_rad"][i];
-    EXPECT_NEAR(row["p_ft"].get<double>(), 0.5 * (bins[i]["p_min_ft"].get<double>() + bins[i]["p_max_ft"].get<double>()), 1e-9);
-    if (bins[i]["count"].get<int>() == 0) {
-      EXPECT_TRUE(row["width_rad"].is_null());
-    } else {
-      some = true;
-      EXPECT_NEAR(row["width_rad"].get<double>(),
-                  bins[i]["heading_max_rad"].get<double>() - bins[i]["heading_min_rad"].get<double>(), 1e-12);
-    }
-  }
-  EXPECT_TRUE(some);
-  EXPECT_EQ(s["heading_band_max_width_rad"].get<double>(), MaxWidth(s["heading_band_width_rad"]));
+  ExpectBandOfBins(s, axis["heading_band"]);
 }
 
 TEST(Summary, PartitionWithoutIntervalHasNoRearNorArea) {
@@ -155,6 +160,46 @@ TEST(Summary, PartitionWithoutIntervalHasNoRearNorArea) {
   EXPECT_EQ(s["front_p_ft"], doc["p_axis"]["front_p_ft"]);
   EXPECT_EQ(s["x_ds_p_ft"], doc["p_axis"]["x_ds_p_ft"]);
   EXPECT_FALSE(s.contains("capture_volume_ft2_rad"));
+}
+
+TEST(Summary, VariableVelocityPartitionOfChapterVI) {
+  std::ifstream file(PKB_TEST_DATA_DIR "/chapter6_partition.request.json");
+  ASSERT_TRUE(file);
+  const json doc = RunAnalysis(ParseOk(json::parse(file)), RunContext{});
+  ASSERT_EQ(doc["status"], "ok") << doc["message"];
+  ExpectFiguresOfKind(doc, AnalysisKind::kPartition);
+  const json& s = doc["summary"];
+  const json& axis = doc["p_axis"];
+  EXPECT_EQ(s["x_ds_p_ft"], doc["dispersal"]["x_ds"]["p_ft"]);
+  EXPECT_EQ(s["x_ds_p_ft"], axis["x_ds_p_ft"]);
+  EXPECT_EQ(s["front_p_ft"], axis["front_p_ft"]);
+  if (axis["interval_bounded_by_x_ds"].get<bool>()) {
+    EXPECT_EQ(s["rear_p_ft"], axis["rear_p_ft"]);
+    EXPECT_NEAR(s["pq_area_ft2"].get<double>(), PolygonArea(doc["pq_projection"]), 1e-6);
+  } else {  // the chapter VI case: x_DS ahead of x_PB, no interval claimed
+    EXPECT_TRUE(s["rear_p_ft"].is_null());
+    EXPECT_TRUE(s["pq_area_ft2"].is_null());
+  }
+  ExpectBandOfBins(s, axis["heading_band"]);
+}
+
+TEST(Summary, VariableVelocitySimulateStartHasTheStartSpeeds) {
+  json d = VvLevelSet("simulate");
+  d["start"] = {{"x_ft", -3000.0}, {"y_ft", 0.0}, {"psi_rad", 0.0}};
+  d["horizon_s"] = 5;
+  const json doc = RunAnalysis(ParseOk(d), RunContext{});
+  ASSERT_TRUE(doc["status"] == "ok" || doc["status"] == "out_of_domain") << doc["message"];
+  const json& t = doc["summary"]["time_to_capture_s"];
+  ASSERT_EQ(t.size(), 1u);
+  json start = doc["request"]["start"];
+  start["pursuer_speed_ft_s"] = doc["request"]["game"]["pursuer"]["speed_ft_s"];
+  start["evader_speed_ft_s"] = doc["request"]["game"]["evader"]["speed_ft_s"];
+  EXPECT_EQ(t[0]["start"], start);
+  if (doc.value("outcome", "") == "captured") {
+    EXPECT_EQ(t[0]["t_s"], doc["capture_time_s"]);
+  } else {
+    EXPECT_TRUE(t[0]["t_s"].is_null());
+  }
 }
 
 TEST(Summary, CaptureRegionFromTheDocumentsGrids) {
