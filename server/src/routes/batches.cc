@@ -1,6 +1,7 @@
 // Batches: POST /v1/batches (api/batch.h expands and validates the body), the batch
-// document, :cancel, and its results as NDJSON, one line per item in item order once it
-// is done (the result read from the cache then: an evicted one is a result-evicted error).
+// document, :cancel, its results as NDJSON, one line per item in item order once it is done
+// (the result read from the cache then: an evicted one is a result-evicted error), and its
+// summary (the items' swept values and figures of merit, JSON or CSV).
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
@@ -166,10 +167,6 @@ void BatchResults(const RouteContext& ctx, const httplib::Request& req, httplib:
       [context](bool) { context->Release(); });
 }
 
-}  // namespace pkbarrier::server
-
-namespace pkbarrier::server {
-
 void BatchSummary(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
   auto batch = FindBatch(ctx, req, res);
   if (!batch) return;
@@ -187,9 +184,10 @@ void BatchSummary(const RouteContext& ctx, const httplib::Request& req, httplib:
       row.state = view.state;
       row.status = view.status;
       row.params = item.params;
-      // Only an ok result's figures are read (the rest are missing values).
+      // Only an ok result's figures are read (the rest are missing values), by a look that
+      // is not the result's first read: a held result stays held for its download.
       if (view.state == "succeeded" && view.status == "ok") {
-        if (auto result = ctx.service().ReadResult(item.hash)) row.summary = api::SummaryOfDocument(result->body);
+        if (auto result = ctx.service().cache().Peek(item.hash)) row.summary = api::SummaryOfDocument(result->body);
       }
       rows.push_back(std::move(row));
     }
