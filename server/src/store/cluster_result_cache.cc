@@ -68,21 +68,12 @@ api::AnalysisIntermediates ClusterResultCache::GetIntermediates(const std::strin
     ++hits_;
     return found->intermediates.Pick(slot);
   }
-  std::optional<api::AnalysisIntermediates> decoded;
-  try {
-    if (const std::optional<std::string> blob = cluster_.GetIntermediate(hash)) {
-      decoded = DecodeStoredIntermediates(*blob, hash, logger_);
-      if (!decoded) cluster_.EraseIntermediate(hash);
-    }
-  } catch (const RedisError& e) {
-    logger_.warn(nlohmann::json{{"event", "intermediate_not_read"}, {"result_hash", hash}, {"error", e.what()}}.dump());
-  }
-  if (decoded && decoded->Has(slot)) {
-    ++hits_;
-    return decoded->Pick(slot);
-  }
-  ++misses_;
-  return {};
+  return PickStoredIntermediates<RedisError>(
+      hash, slot, logger_, hits_, misses_, [&] { return cluster_.GetIntermediate(hash); },
+      [&] { cluster_.EraseIntermediate(hash); },
+      [&](const RedisError& e) {
+        logger_.warn(nlohmann::json{{"event", "intermediate_not_read"}, {"result_hash", hash}, {"error", e.what()}}.dump());
+      });
 }
 
 void ClusterResultCache::Put(const std::string& hash, std::shared_ptr<const CachedResult> result) {

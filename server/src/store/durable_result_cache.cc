@@ -95,21 +95,12 @@ api::AnalysisIntermediates DurableResultCache::GetIntermediates(const std::strin
     ++hits_;
     return found->intermediates.Pick(slot);
   }
-  std::optional<api::AnalysisIntermediates> decoded;
-  try {
-    if (const std::optional<std::string> blob = store_.GetIntermediate(hash, NowMs())) {
-      decoded = DecodeStoredIntermediates(*blob, hash, logger_);
-      if (!decoded) store_.EraseIntermediate(hash);
-    }
-  } catch (const StoreError& e) {
-    logger_.error(nlohmann::json{{"event", "store_read_failed"}, {"result_hash", hash}, {"error", e.what()}}.dump());
-  }
-  if (decoded && decoded->Has(slot)) {
-    ++hits_;
-    return decoded->Pick(slot);
-  }
-  ++misses_;
-  return {};
+  return PickStoredIntermediates<StoreError>(
+      hash, slot, logger_, hits_, misses_, [&] { return store_.GetIntermediate(hash, NowMs()); },
+      [&] { store_.EraseIntermediate(hash); },
+      [&](const StoreError& e) {
+        logger_.error(nlohmann::json{{"event", "store_read_failed"}, {"result_hash", hash}, {"error", e.what()}}.dump());
+      });
 }
 
 void DurableResultCache::Put(const std::string& hash, std::shared_ptr<const CachedResult> result) {

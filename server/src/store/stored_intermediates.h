@@ -7,6 +7,8 @@
 #ifndef PKBARRIER_SERVER_STORE_STORED_INTERMEDIATES_H_
 #define PKBARRIER_SERVER_STORE_STORED_INTERMEDIATES_H_
 
+#include <atomic>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -21,6 +23,34 @@ namespace pkbarrier::server::store {
 // ("intermediate_unreadable"), when the blob does not decode: the caller removes it.
 std::optional<api::AnalysisIntermediates> DecodeStoredIntermediates(std::string_view blob, const std::string& hash,
                                                                     spdlog::logger& logger);
+
+// The store half of a cache's GetIntermediates, shared by the durable and the distributed
+// cache (the memory tier before it is each cache's own): fetch() returns the stored blob of
+// `hash` (nullopt when there is none), erase() removes a blob that does not decode, and a
+// StoreFailure that either throws goes to on_failure (the caller logs it; the dependency is
+// then computed again). Returns the intermediates of `slot`, counted in `hits`, or none,
+// counted in `misses`. Thread-safe as fetch and erase are.
+template <class StoreFailure, class Fetch, class Erase, class OnFailure>
+api::AnalysisIntermediates PickStoredIntermediates(const std::string& hash, api::IntermediateSlot slot,
+                                                   spdlog::logger& logger, std::atomic<std::size_t>& hits,
+                                                   std::atomic<std::size_t>& misses, Fetch fetch, Erase erase,
+                                                   OnFailure on_failure) {
+  std::optional<api::AnalysisIntermediates> decoded;
+  try {
+    if (const std::optional<std::string> blob = fetch()) {
+      decoded = DecodeStoredIntermediates(*blob, hash, logger);
+      if (!decoded) erase();
+    }
+  } catch (const StoreFailure& e) {
+    on_failure(e);
+  }
+  if (decoded && decoded->Has(slot)) {
+    ++hits;
+    return decoded->Pick(slot);
+  }
+  ++misses;
+  return {};
+}
 
 // Logs that the intermediates of `hash` were not stored ("intermediate_not_stored", a
 // warning: the result itself is; an analysis that depends on it computes them again).
