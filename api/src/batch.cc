@@ -41,9 +41,10 @@ int DecimalPlaces(double x) {
 
 // The values of a range {"from", "to", "step"} (api/README.md "Batches"): from + k·step for
 // k = 0 … n − 1, n = floor((to − from)/step + 1e-9) + 1 (so `to` is included when it lies on
-// the grid, to a relative 1e-9 of a step), each rounded to the decimal places of from and
-// step (0.1 + 2 × 0.1 is 0.3); integers when from and step are. False after reporting why
-// to `c` (fields under `field`).
+// the grid, to a relative 1e-9 of a step, and never passed: a last value past it is `to`), each
+// rounded to the decimal places of from and step (0.1 + 2 × 0.1 is 0.3); integers when from
+// and step are. Values must increase (a step below from's precision is refused at …/step).
+// False after reporting why to `c` (fields under `field`).
 bool ExpandRange(const Json& range, const std::string& field, ViolationCollector& c, Json* values) {
   const std::size_t before = c.total();
   for (const auto& [key, value] : range.items()) {
@@ -86,7 +87,17 @@ bool ExpandRange(const Json& range, const std::string& field, ViolationCollector
       continue;
     }
     double v = from + static_cast<double>(k) * step;
-    if (places >= 0) v = std::round(v * scale) / scale;
+    // Rounded only where the decimal rounding is exact arithmetic (|v|·scale < 2^53): beyond,
+    // v has no digits after the point to round, and v·scale could overflow.
+    if (places >= 0 && std::abs(v) * scale < 9007199254740992.0) v = std::round(v * scale) / scale;
+    v = std::min(v, to);  // the 1e-9 tolerance never takes the last value past `to`
+    if (k > 0 && !(v > values->back().get<double>())) {
+      c.Add(AppendPointer(field, "step"),
+            "is too small for the magnitude of from: the values " + Json(values->back()).dump() + " and " +
+                Json(v).dump() + " do not increase",
+            range["step"]);
+      return false;
+    }
     values->push_back(v);
   }
   return true;

@@ -181,6 +181,13 @@ TEST(ExpandBatch, RangesExpandInclusiveOfToOnTheGrid) {
   EXPECT_EQ(values({{"from", 0}, {"to", 1}, {"step", 0.3}}), json({0.0, 0.3, 0.6, 0.9}));
   EXPECT_EQ(values({{"from", 800.5}, {"to", 801}, {"step", 0.25}}), json({800.5, 800.75, 801.0}));
   EXPECT_EQ(values({{"from", 0}, {"to", 999}, {"step", 1}}).size(), kMaxBatchItems);
+  // The tolerance never takes the last value past `to`: 1.0 would be, so it is `to`.
+  const json near_to = values({{"from", 0}, {"to", 0.99999999995}, {"step", 0.1}});
+  ASSERT_EQ(near_to.size(), 11u);
+  EXPECT_EQ(near_to.back().get<double>(), 0.99999999995);
+  // Huge magnitudes are not rounded (nothing after the point to round; ·10 would overflow).
+  EXPECT_EQ(values({{"from", 1e308}, {"to", 1e308}, {"step", 0.5}}), json({1e308}));
+  EXPECT_EQ(values({{"from", 2e307}, {"to", 2e307}, {"step", 0.1}}), json({2e307}));
   // A range beside a list: the product, last pointer fastest.
   const auto both = ExpandBatch({{"base", Endpoints()},
                                  {"sweep", {{"/game/evader/speed_ft_s", {700, 780}},
@@ -210,6 +217,8 @@ TEST(ExpandBatch, BadRangesNameTheirField) {
   // More values than the batch's cap: at the step, before anything is built.
   EXPECT_EQ(fields({{"from", 0}, {"to", 1000}, {"step", 1}}), V{f + "/step"});
   EXPECT_EQ(fields({{"from", -1e308}, {"to", 1e308}, {"step", 1e-300}}), V{f + "/step"});
+  // A step below from's precision gives values that do not increase: at the step.
+  EXPECT_EQ(fields({{"from", 1e16}, {"to", 1.0000000000000004e16}, {"step", 1.0}}), V{f + "/step"});
   const auto r = ExpandBatch({{"base", Endpoints()}, {"sweep", {{"/game/pursuer/speed_ft_s", {{"from", 0}, {"to", 1000}, {"step", 1}}}}}});
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().front().rule.find("1000"), std::string::npos) << r.error().front().rule;

@@ -160,6 +160,25 @@ TEST(Server, BatchSummaryOfARangeSweep) {
   EXPECT_EQ(c.Get((location + "/summary?format=csv").c_str())->body, csv->body);
   EXPECT_EQ(c.Get((location + "/summary").c_str(), httplib::Headers{{"Accept", "application/json, text/csv;q=0.5"}})->body,
             got->body);
+  // Content negotiation by the most specific matching range's q (RFC 9110 §12.5.1), a
+  // parameter named exactly q (any case), a tie or nothing acceptable: JSON.
+  const std::vector<std::pair<std::string, bool>> accepts = {
+      {"application/json;q=0, */*", true},
+      {"text/*, text/csv;q=0", false},
+      {"text/*;q=0.9, text/csv;q=0.1, application/json;q=0.5", false},
+      {"text/csv;seq=1;q=0.1, application/json;q=0.5", false},
+      {"text/csv;Q=0.1, application/json;q=0.5", false},
+      {"TEXT/CSV", true},
+      {"*/*", false},
+      {"text/*", true},
+      {"text/csv;q=0.5, application/json;q=0.5", false},
+      {"text/csv;q=bad", false},
+  };
+  for (const auto& [accept, wants_csv] : accepts) {
+    auto negotiated = c.Get((location + "/summary").c_str(), httplib::Headers{{"Accept", accept}});
+    ASSERT_EQ(negotiated->status, 200) << accept;
+    EXPECT_EQ(negotiated->body, wants_csv ? csv->body : got->body) << accept;
+  }
   const auto records = testing::ReadCsv(csv->body);
   ASSERT_EQ(records.size(), 7u);
   const std::vector<std::string> header = summary["columns"].get<std::vector<std::string>>();

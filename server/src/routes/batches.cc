@@ -43,36 +43,65 @@ std::string BatchJsonText(const Batch& batch) {
   return api::RenderBatch(batch.id, FormatTime(batch.create_time), views);
 }
 
-// The quality factor (RFC 9110 §12.4.2) the Accept header `accept` gives the best of
-// `media` (full types and ranges, e.g. "text/csv", "text/*", "*/*"); 0 when none is listed.
-double AcceptQuality(const std::string& accept, std::initializer_list<const char*> media) {
-  double best = 0.0;
+// The quality factor (RFC 9110 §12.4.2) that the Accept header `accept` gives the media
+// type `type` ("text/csv"): the q of the most specific range that matches it (the type
+// itself, then "text/*", then "*/*"), 1 when that range has no q, 0 when none matches.
+// Types and parameter names compare case-insensitively; only a parameter named exactly q
+// is the quality.
+double AcceptQuality(const std::string& accept, const std::string& type) {
+  const auto lower = [](std::string text) {
+    for (char& ch : text) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return text;
+  };
+  const auto trim = [](std::string text) {
+    text.erase(0, text.find_first_not_of(" \t"));
+    text.erase(text.find_last_not_of(" \t") + 1);
+    return text;
+  };
+  const std::string wildcard = type.substr(0, type.find('/')) + "/*";
+  int best_specificity = 0;  // 3: the type, 2: type/*, 1: */*
+  double quality = 0.0;
   std::size_t start = 0;
   while (start <= accept.size()) {
     const std::size_t end = std::min(accept.find(',', start), accept.size());
     const std::string range = accept.substr(start, end - start);
     start = end + 1;
-    const std::size_t semicolon = range.find(';');
-    std::string type = range.substr(0, semicolon);
-    type.erase(0, type.find_first_not_of(" \t"));
-    type.erase(type.find_last_not_of(" \t") + 1);
-    for (char& ch : type) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    std::size_t at = range.find(';');
+    const std::string media = lower(trim(range.substr(0, at)));
+    const int specificity = media == type ? 3 : media == wildcard ? 2 : media == "*/*" ? 1 : 0;
+    if (specificity == 0 || specificity < best_specificity) continue;
     double q = 1.0;
-    const std::size_t qpos = semicolon == std::string::npos ? std::string::npos : range.find("q=", semicolon);
-    if (qpos != std::string::npos) q = std::strtod(range.c_str() + qpos + 2, nullptr);
-    for (const char* m : media) {
-      if (type == m) best = std::max(best, q);
+    while (at != std::string::npos) {
+      const std::size_t next = range.find(';', at + 1);
+      const std::string parameter = range.substr(at + 1, next == std::string::npos ? std::string::npos : next - at - 1);
+      const std::size_t equals = parameter.find('=');
+      if (equals != std::string::npos && lower(trim(parameter.substr(0, equals))) == "q") {
+        const std::string value = trim(parameter.substr(equals + 1));
+        char* parsed_end = nullptr;
+        const double parsed = std::strtod(value.c_str(), &parsed_end);
+        // A malformed q makes the range unacceptable rather than preferred.
+        q = parsed_end != value.c_str() && *parsed_end == '\0' && parsed >= 0.0 && parsed <= 1.0 ? parsed : 0.0;
+      }
+      at = next;
+    }
+    if (specificity > best_specificity) {
+      best_specificity = specificity;
+      quality = q;
+    } else {
+      quality = std::max(quality, q);  // the same range listed twice: its better q
     }
   }
-  return best;
+  return quality;
 }
 
 // Whether the batch summary is asked for as CSV: ?format=csv (or json), else an Accept
-// header that prefers text/csv to application/json.
+// header that gives text/csv a higher quality than application/json (no Accept, or a tie:
+// JSON).
 bool WantsCsv(const httplib::Request& req) {
   if (req.has_param("format")) return req.get_param_value("format") == "csv";
+  if (!req.has_header("Accept")) return false;
   const std::string accept = req.get_header_value("Accept");
-  return AcceptQuality(accept, {"text/csv", "text/*"}) > AcceptQuality(accept, {"application/json", "application/*", "*/*"});
+  return AcceptQuality(accept, "text/csv") > AcceptQuality(accept, "application/json");
 }
 
 // The batch named by the path, or nullptr after answering 404.
