@@ -37,7 +37,9 @@ export function nearestSlice(region, psiRad) {
   const diff = (a) => Math.abs(Math.atan2(Math.sin(a - psiRad), Math.cos(a - psiRad)));
   let best = 0;
   for (let k = 1; k < slices.length; k++) if (diff(slices[k].psi_rad) < diff(slices[best].psi_rad)) best = k;
-  const spacing = region.grid && region.grid.psi_rad ? region.grid.psi_rad.spacing : 0;
+  // With the whole value grid, the nearest node is the slice asked for (within half a ψ
+  // cell); with only the requested slices, anything farther than rounding is another ψ.
+  const spacing = region.values && region.grid && region.grid.psi_rad ? region.grid.psi_rad.spacing : 0;
   const exact = diff(slices[best].psi_rad) <= Math.max(1e-6, 0.5 * spacing + 1e-9);
   return { slice: slices[best], exact };
 }
@@ -391,7 +393,8 @@ function describe(docs) {
  */
 export function initViews({ run, plotlyReady, pkb, targetIsCircle, clearViolations, sweepBase }) {
   const compare = { configs: [], reference: 0, drawn: 0 };
-  const study = { doc: null, batch: null, drawn: 0 };
+  // generation: the latest loadStudy's number; an older load that finishes later is dropped.
+  const study = { doc: null, batch: null, drawn: 0, generation: 0 };
   pkb.compare = compare;
   pkb.study = study;
   let nextLetter = 0;
@@ -450,7 +453,7 @@ export function initViews({ run, plotlyReady, pkb, targetIsCircle, clearViolatio
         if (i < compare.reference) compare.reference--;
         else if (i === compare.reference) compare.reference = 0;
         renderList();
-        redraw();
+        redraw().catch(reportTo('compare-errors'));
       });
       li.append(sw, label, what, remove);
       list.appendChild(li);
@@ -542,9 +545,15 @@ export function initViews({ run, plotlyReady, pkb, targetIsCircle, clearViolatio
     }
   }
 
-  $('compare-add-form').addEventListener('click', addFromForm);
-  $('compare-add-ids').addEventListener('click', addFromIds);
-  $('compare-ids').addEventListener('keydown', (ev) => { if (ev.key === 'Enter') { ev.preventDefault(); addFromIds(); } });
+  // Event handlers' promises end here: an error (Plotly, the form, the network) is shown in
+  // the view's error box, never an unhandled rejection.
+  const reportTo = (box) => (e) => setError(box, problemText(e));
+  const inCompare = (f) => () => Promise.resolve().then(f).catch(reportTo('compare-errors'));
+  const inStudy = (f) => () => Promise.resolve().then(f).catch(reportTo('study-errors'));
+
+  $('compare-add-form').addEventListener('click', inCompare(addFromForm));
+  $('compare-add-ids').addEventListener('click', inCompare(addFromIds));
+  $('compare-ids').addEventListener('keydown', (ev) => { if (ev.key === 'Enter') { ev.preventDefault(); inCompare(addFromIds)(); } });
   $('compare-operations').addEventListener('focus', refreshOperations);
   $('compare-operations').addEventListener('change', () => {
     const id = $('compare-operations').value;
@@ -554,9 +563,9 @@ export function initViews({ run, plotlyReady, pkb, targetIsCircle, clearViolatio
     $('compare-operations').value = '';
   });
   $('compare-refresh').addEventListener('click', refreshOperations);
-  $('compare-reference').addEventListener('change', () => { compare.reference = Number($('compare-reference').value); redraw(); });
+  $('compare-reference').addEventListener('change', inCompare(() => { compare.reference = Number($('compare-reference').value); return redraw(); }));
   const showPsi = () => { $('compare-psi-value').textContent = `${formatDegrees(Number($('compare-psi').value) / DEG)}°`; };
-  $('compare-psi').addEventListener('input', () => { showPsi(); plotlyReady.then(() => drawOutline(Number($('compare-psi').value) / DEG)); });
+  $('compare-psi').addEventListener('input', inCompare(() => { showPsi(); return plotlyReady.then(() => drawOutline(Number($('compare-psi').value) / DEG)); }));
   showPsi();
 
   // ---- study ----
@@ -595,20 +604,25 @@ export function initViews({ run, plotlyReady, pkb, targetIsCircle, clearViolatio
     study.drawn++;
   }
 
+  // Thrown from followBatch's progress callback to stop following a batch no longer shown.
+  class StaleLoad extends Error {}
+
   async function loadStudy(idOrName) {
     setError('study-errors', '');
     const id = String(idOrName || $('study-batch').value).trim();
     if (!id) { setError('study-errors', 'Enter a batch id.'); return; }
     $('study-batch').value = id;
+    const generation = ++study.generation;
+    const stale = () => generation !== study.generation;
     try {
       $('study-state').textContent = 'waiting for the batch';
       const batch = await followBatch(id, (b) => {
+        if (stale()) throw new StaleLoad();
         const c = b.counts || {};
         const done = (c.succeeded || 0) + (c.failed || 0) + (c.cancelled || 0);
         $('study-progress').value = c.total ? done / c.total : 0;
         $('study-state').textContent = `${b.state}: ${done} of ${c.total} items done`;
       });
-      study.batch = batch.name;
       let doc;
       try {
         doc = await getBatchSummary(id);
@@ -616,12 +630,15 @@ export function initViews({ run, plotlyReady, pkb, targetIsCircle, clearViolatio
         if (e instanceof ApiError && e.status === 404) throw new Error(`this service has no batch summary (GET /v1/${batch.name}/summary answered 404)`);
         throw e;
       }
+      if (stale()) return;  // another batch was loaded meanwhile: it owns the view
+      study.batch = batch.name;
       study.doc = doc;
       $('study-progress').value = 1;
       $('study-state').textContent = `${batch.state}: ${(batch.counts || {}).total} items`;
       studyChoices();
       await redrawStudy();
     } catch (e) {
+      if (e instanceof StaleLoad || stale()) return;
       setError('study-errors', `${id}: ${problemText(e)}`);
       $('study-state').textContent = '';
     }
@@ -665,13 +682,13 @@ export function initViews({ run, plotlyReady, pkb, targetIsCircle, clearViolatio
     }
   }
 
-  $('study-load').addEventListener('click', () => loadStudy());
-  $('study-batch').addEventListener('keydown', (ev) => { if (ev.key === 'Enter') { ev.preventDefault(); loadStudy(); } });
-  $('study-run').addEventListener('click', runSweep);
-  $('study-x').addEventListener('change', () => { studyChoices(); redrawStudy(); });
-  $('study-merit').addEventListener('change', redrawStudy);
-  $('study-curves').addEventListener('change', redrawStudy);
+  $('study-load').addEventListener('click', inStudy(() => loadStudy()));
+  $('study-batch').addEventListener('keydown', (ev) => { if (ev.key === 'Enter') { ev.preventDefault(); inStudy(() => loadStudy())(); } });
+  $('study-run').addEventListener('click', inStudy(runSweep));
+  $('study-x').addEventListener('change', inStudy(() => { studyChoices(); return redrawStudy(); }));
+  $('study-merit').addEventListener('change', inStudy(redrawStudy));
+  $('study-curves').addEventListener('change', inStudy(redrawStudy));
 
-  redraw();
+  redraw().catch(reportTo('compare-errors'));
   return { redraw, refreshOperations, loadStudy, addFromForm, addFromIds };
 }
