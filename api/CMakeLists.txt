@@ -1,6 +1,7 @@
 # pkbarrier::api — request/result types, JSON mapping, validation, the problem+json
-# builder and the schema/code version. Depends on core and nlohmann-json (both appear in
-# public headers, hence PUBLIC). No HTTP and no CLI code here: server/ reuses all of it.
+# builder, the exports (NetCDF, PLY, VTK) and the schema/code version. Depends on core and
+# nlohmann-json (both appear in public headers, hence PUBLIC). No HTTP and no CLI code
+# here: server/ reuses all of it.
 
 # The schema version is the version of the public JSON contract (requests and results);
 # bump it on any incompatible change. The code version is the project version.
@@ -51,6 +52,9 @@ add_library(pkbarrier_api
   src/variable_velocity_model.cc
   src/analysis.cc
   src/batch.cc
+  src/exports.cc
+  src/netcdf_export.cc
+  src/mesh_export.cc
 )
 add_library(pkbarrier::api ALIAS pkbarrier_api)
 target_include_directories(pkbarrier_api PUBLIC
@@ -59,6 +63,11 @@ target_include_directories(pkbarrier_api PUBLIC
 target_compile_features(pkbarrier_api PUBLIC cxx_std_17)
 # SHA-256 and base64 from OpenSSL's libcrypto (Debian libssl-dev; docs/DEPENDENCIES.md).
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+# NetCDF-C (Debian libnetcdf-dev, found through pkg-config `netcdf`, which also carries the
+# HDF5 include path): the NetCDF-4 export of value functions (src/netcdf_export.cc,
+# api/exports.h; docs/DEPENDENCIES.md). Its types stay in that file, so it is PRIVATE.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf>=4.6.2)
 target_link_libraries(pkbarrier_api
   PUBLIC pkbarrier::core nlohmann_json::nlohmann_json
-  PRIVATE pkb_warnings OpenSSL::Crypto)
+  PRIVATE pkb_warnings OpenSSL::Crypto PkgConfig::NETCDF)

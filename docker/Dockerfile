@@ -22,7 +22,7 @@ ENTRYPOINT ["redis-server"]
 FROM debian:bookworm-slim
 RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
       libsundials-cvode6 libsundials-nvecserial6 libcpp-httplib0.11 libspdlog1.10 libprometheus-cpp-core1.0 libssl3 \
-      libsqlite3-0 libhiredis0.14 curl ca-certificates \
+      libsqlite3-0 libhiredis0.14 libnetcdf19 curl ca-certificates \
     && rm -rf /var/lib/apt/lists/* && useradd --system --uid 10001 pkbarrier \
     && install -d -o pkbarrier -g pkbarrier /var/lib/pkbarrier
 COPY --from=build /src/build/server/pkbarrier /usr/local/bin/pkbarrier

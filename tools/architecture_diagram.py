@@ -59,6 +59,8 @@ COMPONENTS = [
      [r"api/src/cost\.", r"api/include/pkbarrier/api/cost\.h"]),
     ("api", "batch", "batches: expansion, validation, documents",
      [r"api/src/batch\.", r"api/include/pkbarrier/api/batch\.h"]),
+    ("api", "exports", "exports: the value function as NetCDF-4/CF (netCDF-C), the isosurface as PLY and VTK",
+     [r"api/src/(exports\.|export_writers\.h|netcdf_export\.|mesh_export\.)", r"api/include/pkbarrier/api/exports\.h"]),
     ("api", "contract", "contract types: request, intermediates and their binary codec, violations, problems, JSON output, "
      "digests, OpenAPI",
      [r"api/src/", r"api/include/pkbarrier/api/", r"api/openapi/"]),

@@ -10,6 +10,11 @@
 #                                    serializer, served by our own /metrics route)
 #   libcli11-dev                     server/ (CLI11: the flags, environment variables, ranges
 #                                    and --help of `pkbarrier serve` and `pkbarrier analyze`)
+#   libnetcdf-dev                    api/ (netCDF-C, with HDF5 under it: the NetCDF-4/CF export
+#                                    of value functions, GET /v1/results/{hash}/values.nc and
+#                                    `analyze --format netcdf`; found by pkg-config `netcdf`)
+#   netcdf-bin                       tests/ (`ncdump -h` checks the exports' dimensions, units
+#                                    and attributes; the test skips, saying so, without it)
 #   libsqlite3-dev                   server/ (SQLite: the embedded durable store of operations,
 #                                    results and intermediates, server/src/store/; issue 13)
 #   libhiredis-dev                   server/ (hiredis: the client of the distributed store,
@@ -40,7 +45,7 @@
 #                                    which the build embeds into the binary (the dashboard).
 set -euo pipefail
 packages=(cmake g++ make pkg-config python3 libeigen3-dev libsundials-dev nlohmann-json3-dev libssl-dev
-  libcpp-httplib-dev libspdlog-dev prometheus-cpp-dev libcli11-dev libsqlite3-dev libhiredis-dev redis-server prometheus
+  libnetcdf-dev netcdf-bin libcpp-httplib-dev libspdlog-dev prometheus-cpp-dev libcli11-dev libsqlite3-dev libhiredis-dev redis-server prometheus
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev wrk curl chromium)
 missing=()

@@ -12,3 +12,8 @@ pkb_add_test(api_batch_test SOURCES batch_test.cc LIBS pkbarrier::api LABELS api
 pkb_add_test(api_intermediate_codec_test SOURCES intermediate_codec_test.cc LIBS pkbarrier::api LABELS api)
 pkb_add_test(api_cost_test SOURCES cost_test.cc LIBS pkbarrier::api LABELS api)
 target_compile_definitions(api_cost_test PRIVATE PKB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The exports (NetCDF, PLY, VTK; api/exports.h): read back with the netCDF C API
+# (pkg-config netcdf, Debian libnetcdf-dev) and `ncdump -h` (netcdf-bin).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf)
+pkb_add_test(api_exports_test SOURCES exports_test.cc LIBS pkbarrier::api PkgConfig::NETCDF LABELS api)

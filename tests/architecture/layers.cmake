@@ -28,7 +28,11 @@ check("core/*.[ch]*" "pkbarrier/api/|nlohmann|httplib|spdlog|prometheus|CLI/|ope
       "core/ includes no JSON, HTTP, logging, metrics or api header")
 # SUNDIALS stays behind core's .cc files (DESIGN.md).
 check("core/include/*.h" "sundials|cvode|nvector" "no SUNDIALS type in a public core header")
-# api/ is the contract: core and nlohmann-json (and libcrypto), nothing of server/.
+# netCDF-C stays behind api/src/netcdf_export.cc (docs/DEPENDENCIES.md): no netCDF type in a
+# public api header, and nothing else of api/ or server/ includes it.
+check("api/include/*.h" "netcdf" "no netCDF type in a public api header")
+check("server/*.[ch]*" "netcdf" "server/ reaches netCDF through api/exports.h only")
+# api/ is the contract: core and nlohmann-json (and libcrypto, netCDF-C), nothing of server/.
 check("api/*.[ch]*" "httplib|spdlog|prometheus|CLI/|analysis_service|http_server|routes/|problems\\.h"
       "api/ includes no HTTP, logging, metrics, flags or server header")
 
