@@ -92,6 +92,7 @@ add_library(pkbarrier_server
   src/routes/operations.cc
   src/routes/prefer.cc
   src/routes/results.cc
+  src/routes/result_exports.cc
   src/routes/route_table.cc
   src/routes/static.cc
   src/serve_command.cc

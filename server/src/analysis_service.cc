@@ -332,6 +332,10 @@ std::shared_ptr<const CachedResult> AnalysisService::ReadResult(const std::strin
   return cache_->Read(hash);
 }
 
+api::AnalysisIntermediates AnalysisService::ReadIntermediates(const std::string& hash, api::IntermediateSlot slot) const {
+  return cache_->ReadIntermediates(hash, slot);
+}
+
 Operation::CancelOutcome AnalysisService::CancelOperation(Operation& op, const std::string& request_id) {
   if (op.computation()->mirror()) return CancelInCluster(op, request_id);
   Operation::CancelOutcome out = op.Cancel();

@@ -152,6 +152,10 @@ class AnalysisService {
   // The cached result of `hash` for a reader (it counts as a use: the LRU keeps it), or
   // nullptr when it is not (or no longer) cached.
   std::shared_ptr<const CachedResult> ReadResult(const std::string& hash) const;
+  // The intermediate `slot` of the result `hash` for a reader (an export of a value
+  // function, routes/result_exports.cc): not counted as a cache hit or miss; empty when it is
+  // not (or no longer) kept.
+  api::AnalysisIntermediates ReadIntermediates(const std::string& hash, api::IntermediateSlot slot) const;
 
   // Cancels `op` (Operation::Cancel: its computation stops when no other operation wants
   // it) and logs it.

@@ -16,6 +16,7 @@
 #include "exit_codes.h"
 #include "pkbarrier/api/analysis.h"
 #include "pkbarrier/api/errors.h"
+#include "pkbarrier/api/exports.h"
 #include "pkbarrier/api/json_document.h"
 #include "pkbarrier/api/json_output.h"
 #include "pkbarrier/api/problem.h"
@@ -38,6 +39,21 @@ std::string ReadLimited(std::istream& in, std::size_t limit) {
   }
   if (body.size() > limit + 1) body.resize(limit + 1);
   return body;
+}
+
+// The checks of --format against the request, before it runs: the exports are of
+// capture_region results, the meshes of ones with their isosurface.
+std::vector<api::Violation> ExportViolations(const api::ResolvedAnalysis& request, api::ExportFormat format) {
+  const std::string flag = std::string("--format ") + api::ExportFormatToString(format);
+  if (request.kind() != api::AnalysisKind::kCaptureRegion) {
+    return {{"/kind", flag + " exports a capture_region result (this request is of kind " +
+                          api::AnalysisKindToString(request.kind()) + ")", nullptr}};
+  }
+  if (format != api::ExportFormat::kNetcdf && !request.request().capture_region.isosurface) {
+    return {{"/output/isosurface", flag + " writes the isosurface: it needs output.isosurface true (the default)",
+             nullptr}};
+  }
+  return {};
 }
 
 // Writes `text` to `path` through a temporary file renamed into place (a reader never sees a
@@ -94,6 +110,14 @@ int RunAnalyzeCommand(const std::vector<std::string>& args, std::istream& in, st
                  "write the result to FILE instead of stdout (replaced atomically; a level-set result "
                  "is megabytes of JSON)")
       ->type_name("FILE");
+  std::string format_name = "json";
+  app.add_option("--format", format_name,
+                 "json: the result document; or a file of a capture_region result that analysis tools open "
+                 "directly, written to -o FILE: netcdf (the value function, NetCDF-4 with CF conventions: "
+                 "xarray.open_dataset, ncdump, ParaView), ply (the isosurface, binary PLY) or vtk (the isosurface, "
+                 "legacy VTK POLYDATA); api/README.md \"Exports\"")
+      ->check(CLI::IsMember({"json", "netcdf", "ply", "vtk"}))
+      ->capture_default_str();
   app.add_flag("--compact", compact, "compact JSON (no indentation): about half the bytes of the default 2-space form");
   app.add_flag("-q,--quiet", quiet, "no progress line on stderr (it is shown only when stderr is a terminal)");
   app.footer(kExitCodes);
@@ -105,6 +129,17 @@ int RunAnalyzeCommand(const std::vector<std::string>& args, std::istream& in, st
   } catch (const CLI::ParseError& e) {
     err << "pkbarrier analyze: " << e.what() << "\nusage: pkbarrier analyze [FILE|-] (--help for more)\n";
     return kExitBadInput;
+  }
+  std::optional<api::ExportFormat> format;
+  if (format_name != "json") {
+    api::ExportFormat f = api::ExportFormat::kNetcdf;
+    api::StringToExportFormat(format_name, &f);
+    format = f;
+    if (output.empty()) {
+      err << "pkbarrier analyze: --format " << format_name << " writes a file: give -o FILE\n"
+          << "usage: pkbarrier analyze [FILE|-] (--help for more)\n";
+      return kExitBadInput;
+    }
   }
   const api::Limits limits;  // 1 MiB, depth 32
   std::string body;
@@ -130,6 +165,11 @@ int RunAnalyzeCommand(const std::vector<std::string>& args, std::istream& in, st
       if (request.error().over_budget) return OverBudget(*request.error().over_budget, out, err);
       return BadInput(request.error().violations, out, err);
     }
+    if (format) {
+      if (auto violations = ExportViolations(*request.value(), *format); !violations.empty()) {
+        return BadInput(violations, out, err);
+      }
+    }
     ProgressLine progress(err, !quiet && &err == &std::cerr && ::isatty(STDERR_FILENO) == 1);
     RunContext run;
     run.on_progress = [&progress](double fraction) { progress.Update(fraction); };
@@ -137,9 +177,31 @@ int RunAnalyzeCommand(const std::vector<std::string>& args, std::istream& in, st
       progress.Finish();
       err << "pkbarrier: diagnostic: " << message << '\n';
     };
-    const api::AnalysisResult result = api::RunAnalysis(*request.value(), run, budget.ToBudget());
+    // The exports also read the value function the run computed.
+    api::AnalysisIntermediates produced;
+    const api::AnalysisResult result =
+        api::RunAnalysisWith(*request.value(), run, {}, format ? &produced : nullptr, budget.ToBudget());
     progress.Finish();
     if (result.over_budget) return OverBudget(*result.over_budget, out, err);
+    if (format && result.status == Status::kOk) {
+      auto file = api::ExportResult(result.document, request.value()->hash(), produced.value_function, *format);
+      if (!file) {
+        err << "pkbarrier analyze: no " << format_name << " file: " << file.error().detail << '\n';
+        return kExitBadInput;
+      }
+      if (std::string error; !WriteFileAtomically(output, file.value(), &error)) {
+        err << "pkbarrier analyze: cannot write '" << output << "': " << error << '\n';
+        return kExitBadInput;
+      }
+      return kExitOk;
+    }
+    if (format) {
+      // No file: the result (its status and message) on stdout, as for a result that is not ok.
+      err << "pkbarrier analyze: nothing written to '" << output << "': the result's status is "
+          << StatusToString(result.status) << "\n";
+      out << api::DumpJson(result.document, compact ? -1 : 2) << '\n';
+      return kExitNotOk;
+    }
     const std::string text = api::DumpJson(result.document, compact ? -1 : 2) + '\n';
     if (output.empty()) {
       out << text;

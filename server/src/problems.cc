@@ -90,6 +90,18 @@ Problem FromAnotherRun(const std::string& what, const std::string& id_run_start,
   document["run_start"] = this_run_start;
   return document;
 }
+Problem ExportUnavailable(const api::ExportRefusal& refusal, api::ExportFormat format, const std::string& result_hash,
+                          const nlohmann::json& value_function_request) {
+  nlohmann::json document = Document(409, "export-unavailable", "Conflict",
+                                     std::string("this result has no ") + api::ExportFileName(format) + ": " +
+                                         refusal.detail);
+  document["reason"] = api::ExportRefusalReasonToString(refusal.reason);
+  document["format"] = api::ExportFormatToString(format);
+  document["result_hash"] = result_hash;
+  if (!value_function_request.is_null()) document["value_function_request"] = value_function_request;
+  return document;
+}
+
 Problem NoSuchResult() { return NotFound("no such result (not computed yet, or evicted from the cache)"); }
 Problem NotAResultHash() { return NotFound("a result hash is 64 lower-case hex digits"); }
 Problem NoSuchDashboardFile() { return NotFound("no such dashboard file"); }

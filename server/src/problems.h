@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pkbarrier/api/cost.h"
+#include "pkbarrier/api/exports.h"
 #include "pkbarrier/api/validation.h"
 #include "request_head.h"
 #include "result_cache.h"
@@ -88,6 +89,13 @@ Problem BatchAlreadyDone();
 // longer holds (evicted, or larger than the cache's budget); submitting the request
 // again computes it again under the same hash.
 Problem ResultEvicted(const std::string& result_hash);
+// 409 export-unavailable: the result `result_hash` exists but has no file of `format`
+// (api/exports.h: another kind, a status that is not ok, no isosurface, its value function
+// no longer kept), with "reason" (ExportRefusalReasonToString), "format" and "result_hash";
+// `value_function_request`, when not null, is the request whose result holds the value
+// function (POSTing it computes it again).
+Problem ExportUnavailable(const api::ExportRefusal& refusal, api::ExportFormat format, const std::string& result_hash,
+                          const nlohmann::json& value_function_request = nullptr);
 // 411 length-required + Connection: close: a transfer-encoded request body.
 Problem LengthRequired();
 // 400 bad-host: an HTTP/1.1 request without exactly one Host field (RFC 9112 §3.2).

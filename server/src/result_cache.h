@@ -90,6 +90,13 @@ class ResultCache {
     const auto found = Get(hash);
     return found ? found->intermediates.Pick(slot) : api::AnalysisIntermediates{};
   }
+  // The same look-up for a reader (an export of a result's value function, GET
+  // /v1/results/{hash}/values.nc): neither a hit nor a miss (those count the analyses'
+  // dependencies) and no change of recency or hold (the reader read the result already).
+  virtual api::AnalysisIntermediates ReadIntermediates(const std::string& hash, api::IntermediateSlot slot) {
+    const auto found = Peek(hash);
+    return found ? found->intermediates.Pick(slot) : api::AnalysisIntermediates{};
+  }
 };
 
 // LRU bounded by the bytes of the entries (CachedResult::Bytes; an entry larger than the

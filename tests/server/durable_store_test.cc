@@ -254,6 +254,14 @@ TEST(DurableResultCache, IntermediatesAreStoredBesideTheResultAndReadBackAfterAR
   EXPECT_EQ(cache.Hits(), 1u);
   EXPECT_TRUE(cache.GetIntermediates(hash, api::IntermediateSlot::kValueFunction).Empty());
   EXPECT_EQ(cache.Misses(), 1u);
+  // A reader's look-up (an export, GET /v1/results/{hash}/values.nc) finds the same in the
+  // store without counting a hit or a miss.
+  const api::AnalysisIntermediates read_back = cache.ReadIntermediates(hash, api::IntermediateSlot::kDispersal);
+  ASSERT_TRUE(read_back.Has(api::IntermediateSlot::kDispersal));
+  EXPECT_EQ(api::EncodeIntermediates(read_back), api::EncodeIntermediates(produced));
+  EXPECT_TRUE(cache.ReadIntermediates(hash, api::IntermediateSlot::kValueFunction).Empty());
+  EXPECT_EQ(cache.Hits(), 1u);
+  EXPECT_EQ(cache.Misses(), 1u);
 }
 
 // A stored blob that does not decode (damaged on disk, or written by a bug) is never used:

@@ -93,9 +93,10 @@ TEST(Server, OpenApiDocumentDescribesEveryRoute) {
   ASSERT_EQ(r->status, 200);
   const json doc = json::parse(r->body);
   for (const char* path : {"/v1/analyses", "/v1/operations", "/v1/operations/{id}", "/v1/operations/{id}:cancel",
-                           "/v1/operations/{id}/events", "/v1/results/{hash}", "/v1/batches", "/v1/batches/{id}",
-                           "/v1/batches/{id}:cancel", "/v1/batches/{id}/results", "/livez", "/readyz", "/metrics",
-                           "/openapi.json"}) {
+                           "/v1/operations/{id}/events", "/v1/results/{hash}", "/v1/results/{hash}/values.nc",
+                           "/v1/results/{hash}/isosurface.ply", "/v1/results/{hash}/isosurface.vtk", "/v1/batches",
+                           "/v1/batches/{id}", "/v1/batches/{id}:cancel", "/v1/batches/{id}/results", "/livez",
+                           "/readyz", "/metrics", "/openapi.json"}) {
     EXPECT_TRUE(doc["paths"].contains(path)) << path;
   }
 }

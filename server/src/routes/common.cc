@@ -109,6 +109,12 @@ void SendProblem(httplib::Response& res, const Problem& problem) {
   SetBody(res, Dump(problem.document), kProblemJson);
 }
 
+bool IsResultHash(const std::string& s) {
+  return s.size() == 64 && std::all_of(s.begin(), s.end(), [](char c) {
+           return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+         });
+}
+
 std::optional<double> ParseSeconds(std::string text) {
   if (!text.empty() && text.back() == 's') text.pop_back();
   if (text.empty() || text.size() > 20) return std::nullopt;

@@ -97,6 +97,9 @@ std::string Dump(const nlohmann::json& j);
 // Answers with `problem`: its status, its headers, its document as application/problem+json.
 void SendProblem(httplib::Response& res, const Problem& problem);
 
+// Whether `s` is a result hash: 64 lower-case hex digits.
+bool IsResultHash(const std::string& s);
+
 // Seconds from "30", "30s", "1.5s", capped at 60; nullopt when malformed.
 std::optional<double> ParseSeconds(std::string text);
 // The wait preference of the request's Prefer fields (routes/prefer.h), capped at 60 s.

@@ -21,6 +21,12 @@ void OperationEvents(const RouteContext& ctx, const httplib::Request& req, httpl
 // routes/results.cc: GET /v1/results/{hash}.
 void GetResult(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
 
+// routes/result_exports.cc: GET /v1/results/{hash}/values.nc, /isosurface.ply,
+// /isosurface.vtk (api/exports.h).
+void GetResultValues(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
+void GetResultIsosurfacePly(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
+void GetResultIsosurfaceVtk(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);
+
 // routes/batches.cc: POST /v1/batches, GET /v1/batches/{id}, POST /v1/batches/{id}:cancel,
 // GET /v1/batches/{id}/results.
 void PostBatch(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res);

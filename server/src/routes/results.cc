@@ -1,26 +1,15 @@
 // GET /v1/results/{hash}: a cached result, content-addressed (strong ETag, immutable,
 // 304 on If-None-Match).
-#include <algorithm>
-
 #include "response_body.h"
 #include "routes/handlers.h"
 // After the headers that include Eigen: <resolv.h> (via httplib.h) defines the macro _res.
 #include <httplib.h>
 
 namespace pkbarrier::server {
-namespace {
-
-bool IsHash(const std::string& s) {
-  return s.size() == 64 && std::all_of(s.begin(), s.end(), [](char c) {
-           return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
-         });
-}
-
-}  // namespace
 
 void GetResult(const RouteContext& ctx, const httplib::Request& req, httplib::Response& res) {
   const std::string hash = req.matches[1];
-  if (!IsHash(hash)) {
+  if (!IsResultHash(hash)) {
     SendProblem(res, problems::NotAResultHash());
     return;
   }

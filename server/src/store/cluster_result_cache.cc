@@ -63,11 +63,7 @@ void ClusterResultCache::WriteIntermediates(const std::string& hash, const Cache
   }
 }
 
-api::AnalysisIntermediates ClusterResultCache::GetIntermediates(const std::string& hash, api::IntermediateSlot slot) {
-  if (const auto found = memory_.Get(hash); found && found->intermediates.Has(slot)) {
-    ++hits_;
-    return found->intermediates.Pick(slot);
-  }
+std::optional<api::AnalysisIntermediates> ClusterResultCache::SharedIntermediates(const std::string& hash) {
   std::optional<api::AnalysisIntermediates> decoded;
   try {
     if (const std::optional<std::string> blob = cluster_.GetIntermediate(hash)) {
@@ -77,12 +73,29 @@ api::AnalysisIntermediates ClusterResultCache::GetIntermediates(const std::strin
   } catch (const RedisError& e) {
     logger_.warn(nlohmann::json{{"event", "intermediate_not_read"}, {"result_hash", hash}, {"error", e.what()}}.dump());
   }
+  return decoded;
+}
+
+api::AnalysisIntermediates ClusterResultCache::GetIntermediates(const std::string& hash, api::IntermediateSlot slot) {
+  if (const auto found = memory_.Get(hash); found && found->intermediates.Has(slot)) {
+    ++hits_;
+    return found->intermediates.Pick(slot);
+  }
+  const std::optional<api::AnalysisIntermediates> decoded = SharedIntermediates(hash);
   if (decoded && decoded->Has(slot)) {
     ++hits_;
     return decoded->Pick(slot);
   }
   ++misses_;
   return {};
+}
+
+api::AnalysisIntermediates ClusterResultCache::ReadIntermediates(const std::string& hash, api::IntermediateSlot slot) {
+  if (const auto found = memory_.Peek(hash); found && found->intermediates.Has(slot)) {
+    return found->intermediates.Pick(slot);
+  }
+  const std::optional<api::AnalysisIntermediates> decoded = SharedIntermediates(hash);
+  return decoded && decoded->Has(slot) ? decoded->Pick(slot) : api::AnalysisIntermediates{};
 }
 
 void ClusterResultCache::Put(const std::string& hash, std::shared_ptr<const CachedResult> result) {

@@ -29,6 +29,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <unordered_map>
 
@@ -61,6 +62,8 @@ class ClusterResultCache : public ResultCache {
   // From memory, or decoded from Redis's blob (a hit: the slot was found; Redis
   // unreachable: a miss).
   api::AnalysisIntermediates GetIntermediates(const std::string& hash, api::IntermediateSlot slot) override;
+  // As GetIntermediates, not counted.
+  api::AnalysisIntermediates ReadIntermediates(const std::string& hash, api::IntermediateSlot slot) override;
 
  private:
   // The result `hash` from Redis (put into the memory tier), or nullptr. Throws RedisError.
@@ -68,6 +71,9 @@ class ClusterResultCache : public ResultCache {
   void Write(const std::string& hash, const CachedResult& result);  // throws RedisError
   // Writes the blob of `result`'s intermediates, if it has any (a failure is logged).
   void WriteIntermediates(const std::string& hash, const CachedResult& result);
+  // The intermediates of `hash` decoded from Redis's blob; nullopt when there is none, Redis
+  // cannot be reached (logged) or it does not decode (logged, and the blob removed).
+  std::optional<api::AnalysisIntermediates> SharedIntermediates(const std::string& hash);
 
   mutable LruResultCache memory_;
   RedisCluster& cluster_;

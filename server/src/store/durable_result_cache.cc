@@ -89,12 +89,7 @@ void DurableResultCache::StoreIntermediates(const std::string& hash, const Cache
   }
 }
 
-api::AnalysisIntermediates DurableResultCache::GetIntermediates(const std::string& hash, api::IntermediateSlot slot) {
-  if (const auto found = memory_.Peek(hash); found && found->intermediates.Has(slot)) {
-    memory_.Get(hash);  // recency, keeping a hold, as Get
-    ++hits_;
-    return found->intermediates.Pick(slot);
-  }
+std::optional<api::AnalysisIntermediates> DurableResultCache::StoredIntermediates(const std::string& hash) {
   std::optional<api::AnalysisIntermediates> decoded;
   try {
     if (const std::optional<std::string> blob = store_.GetIntermediate(hash, NowMs())) {
@@ -104,12 +99,30 @@ api::AnalysisIntermediates DurableResultCache::GetIntermediates(const std::strin
   } catch (const StoreError& e) {
     logger_.error(nlohmann::json{{"event", "store_read_failed"}, {"result_hash", hash}, {"error", e.what()}}.dump());
   }
+  return decoded;
+}
+
+api::AnalysisIntermediates DurableResultCache::GetIntermediates(const std::string& hash, api::IntermediateSlot slot) {
+  if (const auto found = memory_.Peek(hash); found && found->intermediates.Has(slot)) {
+    memory_.Get(hash);  // recency, keeping a hold, as Get
+    ++hits_;
+    return found->intermediates.Pick(slot);
+  }
+  const std::optional<api::AnalysisIntermediates> decoded = StoredIntermediates(hash);
   if (decoded && decoded->Has(slot)) {
     ++hits_;
     return decoded->Pick(slot);
   }
   ++misses_;
   return {};
+}
+
+api::AnalysisIntermediates DurableResultCache::ReadIntermediates(const std::string& hash, api::IntermediateSlot slot) {
+  if (const auto found = memory_.Peek(hash); found && found->intermediates.Has(slot)) {
+    return found->intermediates.Pick(slot);
+  }
+  const std::optional<api::AnalysisIntermediates> decoded = StoredIntermediates(hash);
+  return decoded && decoded->Has(slot) ? decoded->Pick(slot) : api::AnalysisIntermediates{};
 }
 
 void DurableResultCache::Put(const std::string& hash, std::shared_ptr<const CachedResult> result) {

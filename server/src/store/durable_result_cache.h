@@ -33,6 +33,7 @@
 #include <cstddef>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <unordered_set>
 
@@ -64,6 +65,8 @@ class DurableResultCache : public ResultCache {
   std::size_t Misses() const override { return misses_.load(); }
   // From memory, or decoded from the store's blob (a hit: the slot was found).
   api::AnalysisIntermediates GetIntermediates(const std::string& hash, api::IntermediateSlot slot) override;
+  // As GetIntermediates, not counted.
+  api::AnalysisIntermediates ReadIntermediates(const std::string& hash, api::IntermediateSlot slot) override;
 
   // For 5 s after a result could not be stored (the Retry-After of the 503): then the
   // next result tries the store again.
@@ -72,6 +75,10 @@ class DurableResultCache : public ResultCache {
  private:
   // The stored result `hash` as a cache entry (put into the memory tier), or nullptr.
   std::shared_ptr<const CachedResult> Load(const std::string& hash) const;
+
+  // The intermediates of `hash` decoded from the store's blob; nullopt when there is none, it
+  // cannot be read (logged) or does not decode (logged, and the blob removed).
+  std::optional<api::AnalysisIntermediates> StoredIntermediates(const std::string& hash);
 
   // Writes the blob of `result`'s intermediates, if it has any (a failure is logged).
   void StoreIntermediates(const std::string& hash, const CachedResult& result);
