@@ -2,6 +2,8 @@
 // netcdf_export.cc and mesh_export.cc).
 #include "pkbarrier/api/exports.h"
 
+#include <set>
+#include <string>
 #include <utility>
 
 #include "export_writers.h"
@@ -68,6 +70,17 @@ const char* ExportRefusalReasonToString(ExportRefusalReason reason) {
     case ExportRefusalReason::kValueFunctionUnavailable: return "value_function_unavailable";
   }
   return "not_a_capture_region";
+}
+
+json ParseForExport(std::string_view body, ExportFormat format) {
+  static const std::set<std::string> kRead = {"kind", "status", "message", "model", "request",
+                                              "game", "time",   "grid",    "slice_speeds"};
+  const bool mesh = format != ExportFormat::kNetcdf;
+  return json::parse(body, [mesh](int depth, json::parse_event_t event, json& parsed) {
+    if (depth != 1 || event != json::parse_event_t::key) return true;
+    const std::string& key = parsed.get_ref<const std::string&>();
+    return kRead.count(key) > 0 || (mesh && key == "isosurface");
+  });
 }
 
 std::optional<ExportRefusal> CheckExportable(const json& document, ExportFormat format) {

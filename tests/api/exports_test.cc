@@ -345,6 +345,27 @@ TEST(Exports, ResultsWithoutValuesOrMeshAreRefusedWithTheReason) {
   EXPECT_THROW(ExportResult(wrong_grid, r.hash, other.produced.value_function, ExportFormat::kNetcdf), InternalError);
 }
 
+// The route parses only what an export reads (not the megabytes of values), and makes the
+// same files from that as from the whole document.
+TEST(Exports, ParseForExportKeepsWhatTheExportsRead) {
+  const Result& r = Air3dResult();
+  const std::string body = r.document.dump();
+  const json for_netcdf = ParseForExport(body, ExportFormat::kNetcdf);
+  EXPECT_FALSE(for_netcdf.contains("values"));
+  EXPECT_FALSE(for_netcdf.contains("isosurface"));
+  EXPECT_FALSE(for_netcdf.contains("slices"));
+  for (const char* key : {"kind", "status", "message", "request", "game", "time", "grid"}) {
+    EXPECT_EQ(for_netcdf.at(key), r.document.at(key)) << key;
+  }
+  EXPECT_TRUE(ExportResult(for_netcdf, r.hash, r.produced.value_function, ExportFormat::kNetcdf).value() ==
+              Export(r, ExportFormat::kNetcdf));
+  const json for_mesh = ParseForExport(body, ExportFormat::kPly);
+  EXPECT_EQ(for_mesh.at("isosurface"), r.document.at("isosurface"));
+  EXPECT_FALSE(for_mesh.contains("values"));
+  EXPECT_EQ(ExportResult(for_mesh, r.hash, {}, ExportFormat::kVtk).value(), Export(r, ExportFormat::kVtk));
+  EXPECT_THROW(ParseForExport("{", ExportFormat::kPly), json::parse_error);
+}
+
 // The value function of a capture_region with other outputs is its dependency's (the same
 // computation with the default outputs); with variable velocity that at the middle speeds.
 TEST(Exports, ValueFunctionSourcesFollowTheDependency) {

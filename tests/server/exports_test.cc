@@ -125,7 +125,9 @@ TEST(Exports, ResultsWithoutSuchAFileAnswerTheReason) {
     EXPECT_EQ(json::parse(c.Get(unknown.c_str())->body)["type"], "https://pkbarrier.dev/problems/not-found");
     ExpectProblem(c.Get((std::string("/v1/results/not-a-hash/") + file).c_str()), 404);
   }
-  ExpectEveryFileRefused(c, ResultPath(c, kDispersal), "not_a_capture_region", "kind dispersal");
+  const std::string dispersal = ResultPath(c, kDispersal);
+  ExpectEveryFileRefused(c, dispersal, "not_a_capture_region", "kind dispersal");
+  ExpectProblem(c.Get((dispersal + "/values.nc").c_str(), {{"If-None-Match", "*"}}), 409);  // no file to match
   json no_mesh = json::parse(kCaptureRegion);
   no_mesh["output"] = {{"isosurface", false}};
   const std::string path = ResultPath(c, no_mesh.dump());

@@ -49,17 +49,19 @@ void SendExport(const RouteContext& ctx, const httplib::Request& req, httplib::R
     SendProblem(res, problems::NoSuchResult());
     return;
   }
+  const json document = api::ParseForExport(result->body, format);  // without the members it does not read
+  if (auto refusal = api::CheckExportable(document, format)) {
+    SendProblem(res, problems::ExportUnavailable(*refusal, format, hash));
+    return;
+  }
+  // The file exists (or existed: a client holding its ETag has it even when the value
+  // function is gone since).
   const std::string etag = "W/\"" + hash + "/" + api::ExportFileName(format) + "\"";
   const std::string inm = req.get_header_value("If-None-Match");
   if (!inm.empty() && (inm == "*" || inm.find(etag.substr(2)) != std::string::npos)) {  // weak comparison
     res.set_header("ETag", etag);
     res.set_header("Cache-Control", "public, max-age=31536000, immutable");
     res.status = 304;
-    return;
-  }
-  const json document = json::parse(result->body);
-  if (auto refusal = api::CheckExportable(document, format)) {
-    SendProblem(res, problems::ExportUnavailable(*refusal, format, hash));
     return;
   }
   json request;  // null unless the value function belongs to another request

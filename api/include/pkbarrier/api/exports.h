@@ -32,6 +32,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -68,6 +69,12 @@ struct ExportRefusal {
   ExportRefusalReason reason = ExportRefusalReason::kNotACaptureRegion;
   std::string detail;  // a sentence for the client: what is missing and what to do
 };
+
+// The result document `body` (its JSON text) with only the members an export of `format`
+// reads: kind, status, message, model, request, game, time, grid, slice_speeds, and for the
+// meshes isosurface. The others (the megabytes of `values`, the slices) are skipped while
+// parsing, never built. Throws nlohmann::json::parse_error for text that is not JSON.
+nlohmann::json ParseForExport(std::string_view body, ExportFormat format);
 
 // The refusal that the document alone decides (its kind, its status, its isosurface), or
 // nullopt when it has what `format` needs (NetCDF then still needs its value function).
