@@ -63,17 +63,34 @@ void ClusterResultCache::WriteIntermediates(const std::string& hash, const Cache
   }
 }
 
+std::optional<api::AnalysisIntermediates> ClusterResultCache::SharedIntermediates(const std::string& hash) {
+  return FetchStoredIntermediates<RedisError>(
+      hash, logger_, [&] { return cluster_.GetIntermediate(hash); }, [&] { cluster_.EraseIntermediate(hash); },
+      [&](const RedisError& e) {
+        logger_.warn(nlohmann::json{{"event", "intermediate_not_read"}, {"result_hash", hash}, {"error", e.what()}}.dump());
+      });
+}
+
 api::AnalysisIntermediates ClusterResultCache::GetIntermediates(const std::string& hash, api::IntermediateSlot slot) {
   if (const auto found = memory_.Get(hash); found && found->intermediates.Has(slot)) {
     ++hits_;
     return found->intermediates.Pick(slot);
   }
-  return PickStoredIntermediates<RedisError>(
-      hash, slot, logger_, hits_, misses_, [&] { return cluster_.GetIntermediate(hash); },
-      [&] { cluster_.EraseIntermediate(hash); },
-      [&](const RedisError& e) {
-        logger_.warn(nlohmann::json{{"event", "intermediate_not_read"}, {"result_hash", hash}, {"error", e.what()}}.dump());
-      });
+  const std::optional<api::AnalysisIntermediates> decoded = SharedIntermediates(hash);
+  if (decoded && decoded->Has(slot)) {
+    ++hits_;
+    return decoded->Pick(slot);
+  }
+  ++misses_;
+  return {};
+}
+
+api::AnalysisIntermediates ClusterResultCache::ReadIntermediates(const std::string& hash, api::IntermediateSlot slot) {
+  if (const auto found = memory_.Peek(hash); found && found->intermediates.Has(slot)) {
+    return found->intermediates.Pick(slot);
+  }
+  const std::optional<api::AnalysisIntermediates> decoded = SharedIntermediates(hash);
+  return decoded && decoded->Has(slot) ? decoded->Pick(slot) : api::AnalysisIntermediates{};
 }
 
 void ClusterResultCache::Put(const std::string& hash, std::shared_ptr<const CachedResult> result) {

@@ -89,18 +89,35 @@ void DurableResultCache::StoreIntermediates(const std::string& hash, const Cache
   }
 }
 
+std::optional<api::AnalysisIntermediates> DurableResultCache::StoredIntermediates(const std::string& hash) {
+  return FetchStoredIntermediates<StoreError>(
+      hash, logger_, [&] { return store_.GetIntermediate(hash, NowMs()); }, [&] { store_.EraseIntermediate(hash); },
+      [&](const StoreError& e) {
+        logger_.error(nlohmann::json{{"event", "store_read_failed"}, {"result_hash", hash}, {"error", e.what()}}.dump());
+      });
+}
+
 api::AnalysisIntermediates DurableResultCache::GetIntermediates(const std::string& hash, api::IntermediateSlot slot) {
   if (const auto found = memory_.Peek(hash); found && found->intermediates.Has(slot)) {
     memory_.Get(hash);  // recency, keeping a hold, as Get
     ++hits_;
     return found->intermediates.Pick(slot);
   }
-  return PickStoredIntermediates<StoreError>(
-      hash, slot, logger_, hits_, misses_, [&] { return store_.GetIntermediate(hash, NowMs()); },
-      [&] { store_.EraseIntermediate(hash); },
-      [&](const StoreError& e) {
-        logger_.error(nlohmann::json{{"event", "store_read_failed"}, {"result_hash", hash}, {"error", e.what()}}.dump());
-      });
+  const std::optional<api::AnalysisIntermediates> decoded = StoredIntermediates(hash);
+  if (decoded && decoded->Has(slot)) {
+    ++hits_;
+    return decoded->Pick(slot);
+  }
+  ++misses_;
+  return {};
+}
+
+api::AnalysisIntermediates DurableResultCache::ReadIntermediates(const std::string& hash, api::IntermediateSlot slot) {
+  if (const auto found = memory_.Peek(hash); found && found->intermediates.Has(slot)) {
+    return found->intermediates.Pick(slot);
+  }
+  const std::optional<api::AnalysisIntermediates> decoded = StoredIntermediates(hash);
+  return decoded && decoded->Has(slot) ? decoded->Pick(slot) : api::AnalysisIntermediates{};
 }
 
 void DurableResultCache::Put(const std::string& hash, std::shared_ptr<const CachedResult> result) {

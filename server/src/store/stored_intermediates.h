@@ -7,8 +7,6 @@
 #ifndef PKBARRIER_SERVER_STORE_STORED_INTERMEDIATES_H_
 #define PKBARRIER_SERVER_STORE_STORED_INTERMEDIATES_H_
 
-#include <atomic>
-#include <cstddef>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -24,17 +22,15 @@ namespace pkbarrier::server::store {
 std::optional<api::AnalysisIntermediates> DecodeStoredIntermediates(std::string_view blob, const std::string& hash,
                                                                     spdlog::logger& logger);
 
-// The store half of a cache's GetIntermediates, shared by the durable and the distributed
-// cache (the memory tier before it is each cache's own): fetch() returns the stored blob of
-// `hash` (nullopt when there is none), erase() removes a blob that does not decode, and a
-// StoreFailure that either throws goes to on_failure (the caller logs it; the dependency is
-// then computed again). Returns the intermediates of `slot`, counted in `hits`, or none,
-// counted in `misses`. Thread-safe as fetch and erase are.
+// The store half of a cache's intermediates look-up, shared by the durable and the
+// distributed cache (the memory tier before it, and the hit/miss counting, are each cache's
+// own): fetch() returns the stored blob of `hash` (nullopt when there is none), erase()
+// removes a blob that does not decode, and a StoreFailure that either throws goes to
+// on_failure (the caller logs it; the dependency is then computed again). The decoded
+// intermediates, or nullopt. Thread-safe as fetch and erase are.
 template <class StoreFailure, class Fetch, class Erase, class OnFailure>
-api::AnalysisIntermediates PickStoredIntermediates(const std::string& hash, api::IntermediateSlot slot,
-                                                   spdlog::logger& logger, std::atomic<std::size_t>& hits,
-                                                   std::atomic<std::size_t>& misses, Fetch fetch, Erase erase,
-                                                   OnFailure on_failure) {
+std::optional<api::AnalysisIntermediates> FetchStoredIntermediates(const std::string& hash, spdlog::logger& logger,
+                                                                   Fetch fetch, Erase erase, OnFailure on_failure) {
   std::optional<api::AnalysisIntermediates> decoded;
   try {
     if (const std::optional<std::string> blob = fetch()) {
@@ -44,12 +40,7 @@ api::AnalysisIntermediates PickStoredIntermediates(const std::string& hash, api:
   } catch (const StoreFailure& e) {
     on_failure(e);
   }
-  if (decoded && decoded->Has(slot)) {
-    ++hits;
-    return decoded->Pick(slot);
-  }
-  ++misses;
-  return {};
+  return decoded;
 }
 
 // Logs that the intermediates of `hash` were not stored ("intermediate_not_stored", a
