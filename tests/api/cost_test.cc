@@ -6,11 +6,13 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "pkbarrier/api/analysis.h"
+#include "pkbarrier/api/batch.h"
 #include "pkbarrier/api/validation.h"
 
 namespace pkbarrier::api {
@@ -92,6 +94,22 @@ TEST(CostModel, EveryExampleIsAdmittedByTheDefaultBudget) {
     body << in.rdbuf();
     const auto r = AdmitAnalysisRequest(body.str(), Limits{}, Budget{});
     EXPECT_TRUE(r) << name << ": " << (r ? "" : r.error().over_budget ? r.error().over_budget->Detail() : "invalid");
+  }
+}
+
+// The design study's batches (examples/design_study.sh, docs/DESIGN_STUDY.md): each is valid
+// and admitted whole by the default budgets, with the items of its sweep's product.
+TEST(CostModel, EveryExampleBatchIsAdmittedByTheDefaultBudget) {
+  // P's load limit 3:7:0.5 (9 values) x 3 P_K; the same x 2 evader limits; 3:7:1 (5) x 2.
+  const std::pair<const char*, std::size_t> batches[] = {
+      {"design_study_pk", 9 * 3}, {"design_study_evader", 9 * 2}, {"design_study_evader_levelset", 5 * 2}};
+  for (const auto& [name, items] : batches) {
+    std::ifstream in(std::string(PKB_SOURCE_DIR) + "/examples/" + name + ".batch.json");
+    ASSERT_TRUE(in) << name;
+    const json body = json::parse(in);
+    const auto r = ValidateBatch(body, Budget{});
+    ASSERT_TRUE(r) << name << ": " << (r.error().over_budget ? r.error().over_budget->Detail() : "invalid");
+    EXPECT_EQ(r.value().size(), items) << name;
   }
 }
 
