@@ -144,6 +144,12 @@ async function main() {
           && gd.layout && gd.layout.xaxis.title.text === f.x && gd.data.length > 0 && gd.data.every((t) => t.name.startsWith(tail));
       }, { n, f });
       await page.waitForTimeout(300);  // Plotly's transition
+      // The note names the batch by its id, new every run (the service is in memory): name
+      // its request file instead, so that a rerun redraws the same picture.
+      await page.evaluate((file) => {
+        const note = document.getElementById('study-note');
+        note.textContent = note.textContent.replace(/^batches\/[^:]*/, file);
+      }, `examples/design_study_${b.name}.batch.json`);
       await page.locator('#panel-study').screenshot({ path: path.join(figDir, `design_study_${f.file}.png`) });
       console.log(`figure docs/figures/design_study_${f.file}.png: ${await page.locator('#study-note').textContent()}`);
     }
