@@ -473,6 +473,8 @@ TEST(Validation, EveryShippedExampleIsAValidRequest) {
   int count = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") continue;
+    // A batch body (POST /v1/batches), not a request: cost_test.cc validates those.
+    if (entry.path().stem().extension() == ".batch") continue;
     std::ifstream in(entry.path());
     const std::string body((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const auto r = ParseAnalysisRequest(body, Limits{});
