@@ -379,6 +379,12 @@ TEST(ClusterServe, ABatchSummaryThroughTheOtherApiHasTheSweptValues) {
     const json doc = Parse(HttpOnce(c.port_b, "GET", "/v1/results/" + row.value("result_hash", "")));
     EXPECT_EQ(row["summary"]["x_ds_p_ft"], doc["x_ds"]["p_ft"]);
   }
+  // With Redis stopped, API A (which holds the batch but never read its results, computed by
+  // the worker) cannot read the figures: 503 store-unavailable, not rows of missing values.
+  c.redis.Stop();
+  const RawResponse outage = HttpOnce(c.port_a, "GET", "/v1/" + batch.value("name", "") + "/summary");
+  EXPECT_EQ(outage.status, 503) << outage.body;
+  EXPECT_EQ(Parse(outage).value("type", ""), "https://pkbarrier.dev/problems/store-unavailable") << outage.body;
 }
 
 TEST(ClusterServe, ARedisStoppedFor5sAnswers503ThenRecoversWithNothingLost) {

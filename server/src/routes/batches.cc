@@ -214,9 +214,15 @@ void BatchSummary(const RouteContext& ctx, const httplib::Request& req, httplib:
       row.status = view.status;
       row.params = item.params;
       // Only an ok result's figures are read (the rest are missing values), by a look that
-      // is not the result's first read: a held result stays held for its download.
+      // is not the result's first read: a held result stays held for its download (a
+      // result in memory or in the durable store is found by Peek).
       if (view.state == "succeeded" && view.status == "ok") {
-        if (auto result = ctx.service().cache().Peek(item.hash)) row.summary = api::SummaryOfDocument(result->body);
+        auto result = ctx.service().cache().Peek(item.hash);
+        // Peek answers a miss when the distributed store cannot be read; Read throws then
+        // (RedisError: 503 below), so that an outage is not shown as evicted results. A
+        // result that is in no tier is a miss for both (its figures are missing values).
+        if (!result) result = ctx.service().ReadResult(item.hash);
+        if (result) row.summary = api::SummaryOfDocument(result->body);
       }
       rows.push_back(std::move(row));
     }
