@@ -1,6 +1,7 @@
 // POST /v1/batches (a sweep and its results stream, bad items) and GET /v1/batches/{id}.
 #include <cmath>
 
+#include "support/command_run.h"
 #include "support/csv_reader.h"
 #include "test_server.h"
 
@@ -181,6 +182,12 @@ TEST(Server, BatchSummaryOfARangeSweep) {
   }
   const auto records = testing::ReadCsv(csv->body);
   ASSERT_EQ(records.size(), 7u);
+  // A standard reader, Python's csv module (RFC 4180 dialect), reads the same records.
+  const testing::CommandRun python = testing::RunWithStdin(
+      "python3 -c 'import csv, json; print(json.dumps(list(csv.reader(open(0, newline=\"\"), strict=True))))'", csv->body,
+      "summary_csv");
+  ASSERT_EQ(python.exit_code, 0) << python.output;
+  EXPECT_EQ(json::parse(python.output), json(records));
   const std::vector<std::string> header = summary["columns"].get<std::vector<std::string>>();
   EXPECT_EQ(records[0], header);
   EXPECT_EQ(std::vector<std::string>(header.begin(), header.begin() + 5),

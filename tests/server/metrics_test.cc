@@ -1,15 +1,11 @@
 // GET /metrics after real traffic (an analysis, a cache hit, a 404): `promtool check
 // metrics` (Debian's prometheus) accepts the exposition, and the families follow the
 // Prometheus conventions (HELP and TYPE on each, counters in _total, units in names).
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
+#include "support/command_run.h"
 #include "test_server.h"
 
 namespace pkbarrier::server {
@@ -30,26 +26,6 @@ std::string FindPromtool() {
     }
   }
   return std::filesystem::exists("/usr/bin/promtool") ? "/usr/bin/promtool" : "";
-}
-
-struct CommandRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-CommandRun RunWithStdin(const std::string& command, const std::string& input) {
-  const std::filesystem::path file = std::filesystem::temp_directory_path() /
-                                     ("pkb_metrics_" + std::to_string(::getpid()) + ".txt");
-  std::ofstream(file, std::ios::binary) << input;
-  CommandRun run;
-  FILE* pipe = ::popen((command + " < '" + file.string() + "' 2>&1").c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buffer[4096];
-  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) run.output.append(buffer, n);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::filesystem::remove(file);
-  return run;
 }
 
 // The exposition after an analysis, a cache hit of it and a 404, once the request
@@ -82,7 +58,7 @@ TEST(Metrics, PromtoolAcceptsTheExpositionAfterTraffic) {
                                     "(tools/install_deps.sh) or set PROMTOOL";
   TestServer s;
   const std::string body = ScrapeAfterTraffic(s);
-  const CommandRun check = RunWithStdin("'" + promtool + "' check metrics", body);
+  const testing::CommandRun check = testing::RunWithStdin("'" + promtool + "' check metrics", body, "metrics");
   EXPECT_EQ(check.exit_code, 0) << check.output << "\n--- the exposition:\n" << body;
   EXPECT_EQ(check.output, "") << check.output;  // no lint findings either
 }
