@@ -16,13 +16,13 @@
 //      writing docs/data/design_study_check.json; exits 1 when a figure differs.
 // Environment: PKB_BIN (the binary, default build/server/pkbarrier), PKB_CHROMIUM
 // (default /usr/bin/chromium).
-import { spawn, execFileSync } from 'node:child_process';
+import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
-import { closeAll, freePort } from '../tests/e2e/support.mjs';
+import { closeAll, startServe } from '../tests/e2e/support.mjs';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const bin = process.env.PKB_BIN || path.join(root, 'build/server/pkbarrier');
@@ -58,7 +58,7 @@ const CHECKS = [
 ];
 const SCALARS = ['rear_p_ft', 'front_p_ft', 'heading_band_max_width_rad', 'pq_area_ft2', 'capture_volume_ft2_rad', 'x_ds_p_ft'];
 
-let server, browser, serverLog = '';
+let server, browser, serverLog = () => '';
 
 /** Sets `value` at JSON Pointer `pointer` of `doc` (creating objects on the way). */
 function setPointer(doc, pointer, value) {
@@ -80,17 +80,10 @@ async function main() {
   if (!fs.existsSync(bin)) throw new Error(`no server binary at ${bin} (build first: tools/build.sh)`);
   fs.mkdirSync(dataDir, { recursive: true });
   fs.mkdirSync(figDir, { recursive: true });
-  const port = await freePort();
-  const base = `http://127.0.0.1:${port}`;
-  server = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', String(port), '--log-level', 'warn', '--data-dir', ''],
-    { stdio: ['ignore', 'pipe', 'pipe'] });
-  server.stdout.on('data', (d) => { serverLog += d; });
-  server.stderr.on('data', (d) => { serverLog += d; });
-  for (const until = Date.now() + 30_000; ;) {
-    try { if ((await fetch(`${base}/readyz`)).ok) break; } catch { /* not listening yet */ }
-    if (Date.now() > until || server.exitCode !== null) throw new Error(`pkbarrier serve not ready:\n${serverLog}`);
-    await new Promise((r) => setTimeout(r, 100));
-  }
+  const started = await startServe(bin);  // everything in memory (--data-dir '')
+  server = started.server;
+  serverLog = started.log;
+  const { base } = started;
 
   // 1–3: the batches, one after another (each uses every worker), and their summaries.
   const summaries = {};
@@ -195,7 +188,7 @@ try {
   await main();
 } catch (e) {
   console.error(String(e.stack || e));
-  if (serverLog) console.error(`server log:\n${serverLog}`);
+  if (serverLog()) console.error(`server log:\n${serverLog()}`);
   process.exitCode = 1;
 } finally {
   await closeAll(browser, server);

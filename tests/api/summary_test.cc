@@ -16,6 +16,7 @@
 
 #include "api_test_util.h"
 #include "level_set_requests.h"
+#include "support/float32_values.h"
 
 namespace pkbarrier::api {
 namespace {
@@ -23,37 +24,6 @@ namespace {
 using nlohmann::json;
 
 json Minimal(const std::string& kind) { return MinimalRequest(kind); }
-
-// RFC 4648 base64 (with padding) → bytes.
-std::vector<unsigned char> DecodeBase64(const std::string& text) {
-  static const std::string kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::vector<unsigned char> out;
-  std::uint32_t buffer = 0;
-  int bits = 0;
-  for (char c : text) {
-    if (c == '=') break;
-    const std::size_t v = kAlphabet.find(c);
-    if (v == std::string::npos) throw std::runtime_error("not base64");
-    buffer = (buffer << 6) | static_cast<std::uint32_t>(v);
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out.push_back(static_cast<unsigned char>((buffer >> bits) & 0xFF));
-    }
-  }
-  return out;
-}
-
-std::vector<float> DecodeValues(const json& values) {
-  const std::vector<unsigned char> bytes = DecodeBase64(values["data"].get<std::string>());
-  std::vector<float> out(bytes.size() / 4);
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    std::uint32_t u = 0;
-    for (int b = 0; b < 4; ++b) u |= static_cast<std::uint32_t>(bytes[i * 4 + static_cast<std::size_t>(b)]) << (8 * b);
-    std::memcpy(&out[i], &u, 4);
-  }
-  return out;
-}
 
 // The area of the p–q projection from the document's projection slice: nodes ≤ 0 × ΔX·ΔY.
 double ProjectionSliceArea(const json& doc) {
@@ -225,7 +195,7 @@ TEST(Summary, CaptureRegionFromTheDocumentsGrids) {
   EXPECT_GT(area, 0.0);
   EXPECT_DOUBLE_EQ(s["pq_area_ft2"].get<double>(), area);
   // The volume from the value grid: nodes with V ≤ 0 times the cell.
-  const std::vector<float> values = DecodeValues(doc["values"]);
+  const std::vector<float> values = testing::DecodeFloat32Values(doc["values"]);
   ASSERT_EQ(values.size(), doc["values"]["count"].get<std::size_t>());
   std::size_t captured = 0;
   for (float v : values) captured += v <= 0.0f ? 1 : 0;

@@ -11,14 +11,13 @@
 // Run: node --test tests/e2e/   (tools/test.sh does). Environment as dashboard.test.mjs.
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
-import { closeAll, freePort } from './support.mjs';
+import { closeAll, startServe } from './support.mjs';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const bin = process.env.PKB_BIN || path.join(root, 'build/server/pkbarrier');
@@ -27,7 +26,7 @@ const artifacts = process.env.PKB_E2E_ARTIFACTS || path.join(root, 'build/test-a
 // Generous: the CI machine has 2 cores, shared with other builds.
 const JOB_TIMEOUT_MS = 240_000;
 
-let server, serverLog = '', base, browser, page, dataDir;
+let server, base, browser, page, dataDir;
 const pageErrors = [];
 
 // The chapter V game on a coarse grid (about a second of level-set work on one core).
@@ -64,18 +63,8 @@ describe('dashboard: compare and study views', { timeout: 900_000 }, () => {
   before(async () => {
     assert.ok(fs.existsSync(bin), `no server binary at ${bin} (build first: tools/build.sh)`);
     fs.mkdirSync(artifacts, { recursive: true });
-    const port = await freePort();
-    base = `http://127.0.0.1:${port}`;
     dataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'pkb-e2e-compare-'));
-    server = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', String(port), '--log-level', 'warn', '--data-dir', dataDir],
-      { stdio: ['ignore', 'pipe', 'pipe'] });
-    server.stdout.on('data', (d) => { serverLog += d; });
-    server.stderr.on('data', (d) => { serverLog += d; });
-    for (const until = Date.now() + 30_000; ;) {
-      try { if ((await fetch(`${base}/readyz`)).ok) break; } catch { /* not listening yet */ }
-      if (Date.now() > until || server.exitCode !== null) throw new Error(`pkbarrier serve not ready:\n${serverLog}`);
-      await new Promise((r) => setTimeout(r, 100));
-    }
+    ({ server, base } = await startServe(bin, { dataDir }));
     browser = await chromium.launch({ executablePath: browserPath, args: ['--no-sandbox'] });
     page = await (await browser.newContext({ viewport: { width: 1280, height: 800 } })).newPage();
     page.setDefaultTimeout(60_000);

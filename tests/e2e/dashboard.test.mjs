@@ -12,14 +12,13 @@
 // PKB_E2E_ARTIFACTS (build/test-artifacts/e2e), PKB_E2E_FIRST_RENDER_MS (1000).
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
-import { closeAll, freePort, syntheticResults } from './support.mjs';
+import { closeAll, startServe, syntheticResults } from './support.mjs';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const bin = process.env.PKB_BIN || path.join(root, 'build/server/pkbarrier');
@@ -29,19 +28,9 @@ const firstRenderBudgetMs = Number(process.env.PKB_E2E_FIRST_RENDER_MS || 1000);
 // Generous: the CI machine has 2 cores, shared with other builds.
 const JOB_TIMEOUT_MS = 240_000;
 
-let server, serverLog = '', base, browser, page, kinds = [], dataDir;
+let server, base, browser, page, kinds = [], dataDir;
 const metrics = {};
 const sseRequests = [];
-
-async function waitReady(url, ms) {
-  const until = Date.now() + ms;
-  while (Date.now() < until) {
-    if (server.exitCode !== null) throw new Error(`pkbarrier serve exited (${server.exitCode}):\n${serverLog}`);
-    try { if ((await fetch(url)).ok) return; } catch { /* not listening yet */ }
-    await new Promise((r) => setTimeout(r, 100));
-  }
-  throw new Error(`pkbarrier serve not ready at ${url} within ${ms} ms:\n${serverLog}`);
-}
 
 /** The traces of plot `id`: [{type, name, n (points), ...}] read from the live Plotly div. */
 function traces(id) {
@@ -81,16 +70,9 @@ describe('dashboard', { timeout: 900_000 }, () => {
     assert.ok(fs.existsSync(bin), `no server binary at ${bin} (build first: tools/build.sh)`);
     assert.ok(fs.existsSync(browserPath), `no Chromium at ${browserPath} (tools/install_deps.sh installs Debian's chromium)`);
     fs.mkdirSync(artifacts, { recursive: true });
-    const port = await freePort();
-    base = `http://127.0.0.1:${port}`;
     // A data directory of its own (the durable store), so that no earlier run's operations are in it.
     dataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'pkb-e2e-'));
-    server = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', String(port), '--log-level', 'warn',
-                         '--data-dir', dataDir],
-      { stdio: ['ignore', 'pipe', 'pipe'] });
-    server.stdout.on('data', (d) => { serverLog += d; });
-    server.stderr.on('data', (d) => { serverLog += d; });
-    await waitReady(`${base}/readyz`, 30_000);
+    ({ server, base } = await startServe(bin, { dataDir }));
     const doc = await (await fetch(`${base}/openapi.json`)).text();
     kinds = ['capture_region', 'simulate'].filter((k) => doc.includes(`"${k}"`));
     browser = await chromium.launch({

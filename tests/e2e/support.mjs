@@ -1,6 +1,7 @@
-// Helpers of the dashboard's end-to-end tests (dashboard.test.mjs, token.test.mjs): a free
-// loopback port, their shared teardown, and synthetic results of the API's shapes for the
-// panel test.
+// Helpers of the dashboard's end-to-end tests (dashboard, token, compare) and of
+// examples/design_study.mjs: a free loopback port, `pkbarrier serve` started and awaited, their
+// shared teardown, and synthetic results of the API's shapes for the panel test.
+import { spawn } from 'node:child_process';
 import net from 'node:net';
 
 /** Closes the browser and stops `pkbarrier serve` (SIGTERM: it drains), waiting for both. */
@@ -19,6 +20,32 @@ export function freePort() {
     s.on('error', reject);
     s.listen(0, '127.0.0.1', () => { const { port } = s.address(); s.close(() => resolve(port)); });
   });
+}
+
+/**
+ * Starts `bin serve` on a free loopback port (log level warn) with `dataDir` ('' keeps
+ * everything in memory) and `env`, and waits until /readyz answers 200. Resolves to
+ * {server (the child process), base (its URL), log() (what it has printed so far)}; rejects
+ * with that log, the child killed, when it exits first or is not ready within `readyMs`.
+ */
+export async function startServe(bin, { dataDir = '', env = process.env, readyMs = 30_000 } = {}) {
+  const port = await freePort();
+  const base = `http://127.0.0.1:${port}`;
+  const server = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', String(port), '--log-level', 'warn',
+    '--data-dir', dataDir], { stdio: ['ignore', 'pipe', 'pipe'], env });
+  let text = '';
+  server.stdout.on('data', (d) => { text += d; });
+  server.stderr.on('data', (d) => { text += d; });
+  const log = () => text;
+  for (const until = Date.now() + readyMs; ;) {
+    try { if ((await fetch(`${base}/readyz`)).ok) return { server, base, log }; } catch { /* not listening yet */ }
+    if (server.exitCode !== null) throw new Error(`pkbarrier serve exited (${server.exitCode}):\n${text}`);
+    if (Date.now() > until) {
+      server.kill('SIGKILL');
+      throw new Error(`pkbarrier serve not ready at ${base}/readyz within ${readyMs} ms:\n${text}`);
+    }
+    await new Promise((r) => setTimeout(r, 100));
+  }
 }
 
 export /**

@@ -8,20 +8,19 @@
 // Run: node --test tests/e2e/   (tools/test.sh does). Environment as dashboard.test.mjs.
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
-import { closeAll, freePort } from './support.mjs';
+import { closeAll, startServe } from './support.mjs';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const bin = process.env.PKB_BIN || path.join(root, 'build/server/pkbarrier');
 const browserPath = process.env.PKB_CHROMIUM || '/usr/bin/chromium';
 const TOKEN = 'e2e-dashboard-token-0123456789';
 
-let server, serverLog = '', base, browser, page;
+let server, base, browser, page;
 const sseRequests = [], authorized = [];
 
 async function jobState(kind, timeout = 240_000) {
@@ -36,17 +35,7 @@ async function jobState(kind, timeout = 240_000) {
 describe('dashboard with access tokens', { timeout: 600_000 }, () => {
   before(async () => {
     assert.ok(fs.existsSync(bin), `no server binary at ${bin} (build first: tools/build.sh)`);
-    const port = await freePort();
-    base = `http://127.0.0.1:${port}`;
-    server = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', String(port), '--log-level', 'warn', '--data-dir', ''],
-      { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env, PKB_TOKENS: `read,submit ${TOKEN}` } });
-    server.stdout.on('data', (d) => { serverLog += d; });
-    server.stderr.on('data', (d) => { serverLog += d; });
-    for (const until = Date.now() + 30_000; ;) {
-      try { if ((await fetch(`${base}/readyz`)).ok) break; } catch { /* not listening yet */ }
-      if (Date.now() > until || server.exitCode !== null) throw new Error(`not ready:\n${serverLog}`);
-      await new Promise((r) => setTimeout(r, 100));
-    }
+    ({ server, base } = await startServe(bin, { env: { ...process.env, PKB_TOKENS: `read,submit ${TOKEN}` } }));
     browser = await chromium.launch({ executablePath: browserPath, args: ['--no-sandbox'] });
     page = await (await browser.newContext({ viewport: { width: 1280, height: 800 } })).newPage();
     page.setDefaultTimeout(60_000);
