@@ -12,17 +12,28 @@
 // Usage:
 //   vv_convergence study OUT.csv           the standard list (base, XY and ψ refined and
 //                                          coarsened, 7 nodes on each speed axis, δ = 5°), τ = 40 s
-//   vv_convergence long OUT.csv            the base grid to τ = 80 s (the growth with τ)
+//   vv_convergence long OUT.csv [CASE]     the base grid (or CASE) to τ = 80 s (the growth with τ)
 //   vv_convergence windows OUT.csv         the base spacing on a narrowed ψ range and Y window,
 //                                          and on a wider box
 //   vv_convergence cases OUT.csv NAME…     the named cases of Cases() (vp9, ve9, delta10, …)
-//   vv_convergence validate OUT.csv [N] [TAU] [CASE]  N start states (default 100) inside and outside
-//                                          the slice at (850, 780) ft/s of the base grid (or CASE) at τ = TAU
-//                                          (default 40 s), played forward (SimulateVvEngagement)
-//                                          for TAU: inside, P's
-//                                          optimal feedback against every E strategy; outside,
-//                                          E's against every P strategy (item 5a); and the VV
-//                                          partition's crossings against the 5-D set (item 5b)
+//   vv_convergence validate OUT.csv [N] [TAU] [CASE]
+//                                          N start states (default 100) inside and outside the
+//                                          slice at (850, 780) ft/s of the base grid (or CASE)
+//                                          at τ = TAU (default 40 s), played forward for TAU
+//                                          (SimulateVvEngagement): inside, P's optimal feedback
+//                                          against every E strategy; outside, E's against every
+//                                          P strategy (item 5a); and the VV partition's
+//                                          crossings against the 5-D set (item 5b)
+//   vv_convergence probe CASE TAU X Y PSI  one start state (ft, ft, rad) at (850, 780) ft/s: its
+//                                          value on CASE at τ = TAU, and every pursuer strategy
+//                                          flown against every evader strategy for TAU
+//   vv_convergence respond TAU X Y PSI [W] P's hard left turn from that state against every
+//                                          evader schedule of one to three constant segments
+//                                          over five turn levels, or of four bang-bang ones,
+//                                          switching on a 0.1 s grid in the first W s (default
+//                                          5); no grid
+// With PKB_VV_REGION_CACHE=DIR, validate and probe keep each solved region's values in DIR
+// (NAME_TAU.f64, raw float64) and read them back instead of solving the same case again.
 // Deterministic: the solver is bit-identical for any thread count; fixed seeds.
 #include <algorithm>
 #include <chrono>
@@ -84,6 +95,14 @@ std::vector<std::pair<std::string, GridCase>> Cases() {
   add("delta10", "delta", [](GridCase& c) { c.delta_deg = 10.0; });
   // The refinements that moved the rear bound most, together: ψ 3.33°, 7 × 7 speeds.
   add("psi_fine_speeds7", "combined", [](GridCase& c) { c.psi_nodes = 55, c.vp_nodes = 7, c.ve_nodes = 7; });
+  // The validation grid (item 5a): (X, Y) at 267 ft and ψ at 2°, finer than every study
+  // grid along both axes at once (3.2 M nodes), to resolve the states within two cells of
+  // the default grid's boundary.
+  add("xy_psi_fine", "combined", [](GridCase& c) { c.x_nodes = 31, c.y_nodes = 46, c.psi_nodes = 91; });
+  add("xy_psi_finer", "combined", [](GridCase& c) { c.x_nodes = 41, c.y_nodes = 61, c.psi_nodes = 121; });
+  // The short-horizon certificate (docs/VV_CONVERGENCE.md §(a)): 133 ft and 1°, 25 M nodes,
+  // affordable for a few seconds of τ only.
+  add("xy_psi_finest", "combined", [](GridCase& c) { c.x_nodes = 61, c.y_nodes = 91, c.psi_nodes = 181; });
   add("psi_window", "psi_window", [](GridCase& c) { c.psi_half_deg = 60.0, c.psi_nodes = 25; });
   add("y_window", "y_window", [](GridCase& c) { c.y_half_ft = 4800.0, c.y_nodes = 25; });
   add("wide_box", "wide_box", [](GridCase& c) {
@@ -141,11 +160,14 @@ levelset::LevelSetOptions SnapshotSolver() {
 VvCaptureRegion Run(const GridCase& c, double horizon_s, std::ofstream& csv) {
   const VvGame game = ChapterSixGame();
   VvCaptureRegion region = Initial(c);
-  const levelset::LevelSetOptions solver = SnapshotSolver();
+  levelset::LevelSetOptions solver = SnapshotSolver();
   const levelset::VvGameHamiltonian hamiltonian(game);
   long steps = 0;
   const auto start = std::chrono::steady_clock::now();
-  for (double tau = kSnapshotS; tau <= horizon_s + 1e-9; tau += kSnapshotS) {
+  for (double tau = 0.0; tau < horizon_s - 1e-9;) {
+    // A snapshot every kSnapshotS, the last one at horizon_s.
+    solver.horizon = std::min(kSnapshotS, horizon_s - tau);
+    tau += solver.horizon;
     // Continues from the values of the previous snapshot (level_set_solver.h).
     const levelset::LevelSetSummary s =
         levelset::SolveReachableTube(region.grid, hamiltonian, solver, RunContext{}, &region.values);
@@ -173,11 +195,173 @@ VvCaptureRegion Run(const GridCase& c, double horizon_s, std::ofstream& csv) {
   return region;
 }
 
+// The region of case `c` at τ = tau_s: solved by Run, or read back from
+// $PKB_VV_REGION_CACHE/NAME_TAU.f64 when that holds the values of an earlier solve of the same
+// case (the raw float64 values in grid order; written after each solve when the variable is set).
+VvCaptureRegion SolvedRegion(const std::string& name, const GridCase& c, double tau_s, std::ofstream& csv) {
+  const char* dir = std::getenv("PKB_VV_REGION_CACHE");
+  char tau_text[32];
+  std::snprintf(tau_text, sizeof tau_text, "%g", tau_s);
+  // Keyed by the case's name: a cache is valid for one build of this tool's Cases().
+  const std::string file = dir ? std::string(dir) + "/" + name + "_" + tau_text + ".f64" : std::string();
+  if (!file.empty()) {
+    std::ifstream in(file, std::ios::binary);
+    if (in) {
+      VvCaptureRegion region = Initial(c);
+      in.read(reinterpret_cast<char*>(region.values.data()),
+              static_cast<std::streamsize>(region.values.size() * sizeof(double)));
+      if (in.gcount() == static_cast<std::streamsize>(region.values.size() * sizeof(double))) {
+        std::printf("read the values of %s at τ = %g s from %s\n", name.c_str(), tau_s, file.c_str());
+        return region;
+      }
+    }
+  }
+  VvCaptureRegion region = Run(c, tau_s, csv);
+  if (!file.empty()) {
+    std::ofstream out(file, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(region.values.data()),
+              static_cast<std::streamsize>(region.values.size() * sizeof(double)));
+  }
+  return region;
+}
+
+// One start state against every strategy pair: what `validate` asks of a state, and more
+// (a strategy other than optimal that captures against every E strategy, or escapes every P one).
+int Probe(const std::string& name, const GridCase& c, double tau_s, const EBodyState& s) {
+  std::ofstream solve_csv("/dev/null");
+  const VvCaptureRegion region = SolvedRegion(name, c, tau_s, solve_csv);
+  const VvGame& game = region.game;
+  const double vp = game.pursuer_speed_tf_ft_s, ve = game.evader_speed_tf_ft_s;
+  std::printf("state (%.1f, %.1f, %.5f): V = %.3f ft\n", s.x_ft, s.y_ft, s.psi_rad,
+              region.ValueAt(s.x_ft, s.y_ft, s.psi_rad, vp, ve));
+  EngagementOptions opt;
+  opt.horizon_s = tau_s;
+  opt.step_s = 0.01;
+  opt.sample_spacing_s = tau_s;
+  std::printf("rows: pursuer, columns: evader (");
+  for (Strategy e : kAllStrategies) std::printf("%s ", StrategyToString(e));
+  std::printf("); C captured at t (s), e escaped, o left the speed box\n");
+  for (Strategy p : kAllStrategies) {
+    std::printf("  %-13s", StrategyToString(p));
+    for (Strategy e : kAllStrategies) {
+      opt.pursuer = p;
+      opt.evader = e;
+      const EngagementResult r = SimulateVvEngagement(game, region.target, &region, s, vp, ve, opt, RunContext{});
+      if (r.status != Status::kOk) {
+        std::printf("  o     ");
+      } else if (r.captured) {
+        std::printf("  C%5.2f", r.capture_time_s);
+      } else {
+        std::printf("  e     ");
+      }
+    }
+    std::printf("\n");
+  }
+  return 0;
+}
+
+// E's best reply to P's hard left turn, searched directly (no grid). E flies a piecewise
+// constant u_e = level × u_max(V_e), its switches on a 0.1 s grid within the first
+// `switch_window_s`: (i) every schedule of one to three segments over the levels
+// {−1, −½, 0, ½, 1} (partial turns keep more speed: D grows with |u|), and (ii) every
+// bang-bang schedule (±1) of four segments. The 5-D dynamics (vv_game_hamiltonian.h Dynamics)
+// by RK4 at 0.01 s for tau_s. Per schedule: captured (l ≤ 0), escaped, or left the speed box
+// (MinSpeed … MaxSpeed); for the schedules not captured, the largest min-over-time of l.
+int Respond(double tau_s, const EBodyState& s0, double switch_window_s) {
+  const VvGame game = ChapterSixGame();
+  CaptureTarget target;
+  target.contour = game.target;
+  target.boresight_tolerance_rad = 2.0 * kDeg;
+  const levelset::VvGameHamiltonian hamiltonian(game);
+  const double box[2][2] = {{game.pursuer.aircraft().MinSpeed(), game.pursuer.aircraft().MaxSpeed()},
+                            {game.evader.aircraft().MinSpeed(), game.evader.aircraft().MaxSpeed()}};
+  constexpr double kDt = 0.01, kSlotS = 0.1;
+  const int slots = static_cast<int>(std::lround(switch_window_s / kSlotS));
+  long schedules = 0, captured = 0, escaped = 0, left_box = 0;
+  double best_margin = -INFINITY, latest_capture_s = 0.0;
+  std::string best;
+  // One schedule: levels[i] from switch slot starts[i] (starts[0] = 0) on.
+  auto fly = [&](const std::vector<double>& levels, const std::vector<int>& starts) {
+    ++schedules;
+    std::array<double, 5> x{game.pursuer_speed_tf_ft_s, game.evader_speed_tf_ft_s, s0.x_ft, s0.y_ft, s0.psi_rad};
+    double margin = INFINITY, t_end = 0.0;
+    int outcome = 0;  // 0 escaped, 1 captured, 2 left the box
+    std::size_t segment = 0;
+    for (int k = 0; k * kDt < tau_s - 1e-12; ++k) {
+      while (segment + 1 < starts.size() && k * kDt >= starts[segment + 1] * kSlotS - 1e-12) ++segment;
+      const double up = game.pursuer.MaxTurnControl(x[levelset::kVvPursuerSpeed]);
+      const double ue = levels[segment] * game.evader.MaxTurnControl(x[levelset::kVvEvaderSpeed]);
+      auto f = [&](const std::array<double, 5>& y) { return hamiltonian.Dynamics(y.data(), up, ue); };
+      std::array<double, 5> k1 = f(x), y, k2, k3, k4;
+      for (int d = 0; d < 5; ++d) y[d] = x[d] + 0.5 * kDt * k1[d];
+      k2 = f(y);
+      for (int d = 0; d < 5; ++d) y[d] = x[d] + 0.5 * kDt * k2[d];
+      k3 = f(y);
+      for (int d = 0; d < 5; ++d) y[d] = x[d] + kDt * k3[d];
+      k4 = f(y);
+      for (int d = 0; d < 5; ++d) x[d] += kDt / 6.0 * (k1[d] + 2.0 * k2[d] + 2.0 * k3[d] + k4[d]);
+      t_end = (k + 1) * kDt;
+      const double l = target.Evaluate(x[levelset::kVvX], x[levelset::kVvY], x[levelset::kVvPsi]);
+      margin = std::min(margin, l);
+      if (l <= 0.0) {
+        outcome = 1;
+        break;
+      }
+      if (!(x[0] >= box[0][0] && x[0] <= box[0][1] && x[1] >= box[1][0] && x[1] <= box[1][1])) {
+        outcome = 2;
+        break;
+      }
+    }
+    (outcome == 1 ? captured : outcome == 0 ? escaped : left_box)++;
+    if (outcome == 1) latest_capture_s = std::max(latest_capture_s, t_end);
+    if (levels.size() == 1 && std::abs(levels[0]) == 1.0) {  // SimulateVvEngagement's hard_left/right
+      std::printf("E hard %s throughout: %s after %.2f s\n", levels[0] > 0 ? "left" : "right",
+                  outcome == 1 ? "captured" : outcome == 0 ? "escaped" : "left the speed box", t_end);
+    }
+    if (outcome != 1 && margin > best_margin) {
+      best_margin = margin;
+      std::string text = outcome == 0 ? "escaped:" : "left the speed box:";
+      for (std::size_t i = 0; i < levels.size(); ++i) {
+        char part[64];
+        std::snprintf(part, sizeof part, " %+.1f from %.1f s", levels[i], starts[i] * kSlotS);
+        text += part;
+      }
+      best = text;
+    }
+  };
+  const double kLevels[] = {-1.0, -0.5, 0.0, 0.5, 1.0};
+  for (double l0 : kLevels) {
+    fly({l0}, {0});
+    for (double l1 : kLevels) {
+      if (l1 == l0) continue;
+      for (int a = 1; a < slots; ++a) {
+        fly({l0, l1}, {0, a});
+        for (double l2 : kLevels) {
+          if (l2 == l1) continue;
+          for (int b = a + 1; b < slots; ++b) fly({l0, l1, l2}, {0, a, b});
+        }
+      }
+    }
+  }
+  for (double sign : {-1.0, 1.0}) {
+    for (int a = 1; a < slots; ++a) {
+      for (int b = a + 1; b < slots; ++b) {
+        for (int c = b + 1; c < slots; ++c) fly({sign, -sign, sign, -sign}, {0, a, b, c});
+      }
+    }
+  }
+  std::printf("P hard left from (%.1f, %.1f, %.5f) for %g s; %ld E schedules: %ld captured, %ld escaped, %ld left "
+              "the speed box; the latest capture after %.2f s\n",
+              s0.x_ft, s0.y_ft, s0.psi_rad, tau_s, schedules, captured, escaped, left_box, latest_capture_s);
+  if (!best.empty()) std::printf("widest uncaptured margin: min l = %.1f ft, %s\n", best_margin, best.c_str());
+  return 0;
+}
+
 // Item 5a: start states inside and outside the slice at (850, 780) ft/s of the base grid's
 // region at τ = tau_s, played forward for tau_s (the reach set's meaning: capture within τ).
-int Validate(const std::string& path, int samples, double tau_s, const GridCase& grid_case) {
+int Validate(const std::string& path, int samples, double tau_s, const std::string& name, const GridCase& grid_case) {
   std::ofstream solve_csv(path + ".region.csv");
-  const VvCaptureRegion region = Run(grid_case, tau_s, solve_csv);
+  const VvCaptureRegion region = SolvedRegion(name, grid_case, tau_s, solve_csv);
   const VvGame& game = region.game;
   const double vp = game.pursuer_speed_tf_ft_s, ve = game.evader_speed_tf_ft_s;
   std::mt19937_64 rng(20261222);
@@ -189,6 +373,9 @@ int Validate(const std::string& path, int samples, double tau_s, const GridCase&
   opt.sample_spacing_s = tau_s;
   std::ofstream csv(path);
   csv << "x_ft,y_ft,psi_rad,value_ft,inside,near_boundary,role_strategy,opponent,status,outcome,capture_time_s\n";
+  std::ofstream traces(path + ".disagreements.csv");
+  traces << "x0_ft,y0_ft,psi0_rad,opponent,t_s,x_ft,y_ft,psi_rad,vp_ft_s,ve_ft_s,value_ft,target_ft,"
+            "pursuer_turn_rate_rad_s,evader_turn_rate_rad_s\n";
   int inside_n = 0, outside_n = 0, agree = 0, disagree = 0, disagree_near = 0, left_model = 0;
   while (inside_n + outside_n < samples) {
     const EBodyState s{ux(rng), uy(rng), upsi(rng)};
@@ -216,6 +403,25 @@ int Validate(const std::string& path, int samples, double tau_s, const GridCase&
                     StrategyToString(other), StatusToString(r.status), r.captured ? "captured" : "escaped",
                     r.captured ? r.capture_time_s : 0.0);
       csv << line;
+      if (in_model && r.captured != inside) {
+        // The run that disagrees, again with a sample every 0.05 s: its path, the value of
+        // the 5-D set along it and the turn rates flown, for the write-up.
+        EngagementOptions traced = opt;
+        traced.sample_spacing_s = 0.05;
+        const EngagementResult t = SimulateVvEngagement(game, region.target, &region, s, vp, ve, traced, RunContext{});
+        for (const EngagementSample& e : t.samples) {
+          const double along = region.InGrid(e.ebody.x_ft, e.ebody.y_ft, e.ebody.psi_rad, e.pursuer_speed_ft_s,
+                                             e.evader_speed_ft_s)
+                                   ? region.ValueAt(e.ebody.x_ft, e.ebody.y_ft, e.ebody.psi_rad,
+                                                    e.pursuer_speed_ft_s, e.evader_speed_ft_s)
+                                   : NAN;
+          std::snprintf(line, sizeof line, "%.1f,%.1f,%.5f,%s,%.2f,%.1f,%.1f,%.5f,%.2f,%.2f,%.3f,%.3f,%.5f,%.5f\n",
+                        s.x_ft, s.y_ft, s.psi_rad, StrategyToString(other), e.t_s, e.ebody.x_ft, e.ebody.y_ft,
+                        e.ebody.psi_rad, e.pursuer_speed_ft_s, e.evader_speed_ft_s, along, e.target_function_ft,
+                        e.pursuer_turn_rate_rad_s, e.evader_turn_rate_rad_s);
+          traces << line;
+        }
+      }
     }
   }
   std::printf("states: %d inside, %d outside; runs in the model: %d agree, %d disagree (%d of them within two "
@@ -262,7 +468,8 @@ int Validate(const std::string& path, int samples, double tau_s, const GridCase&
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s study|long|windows|cases|validate OUT.csv [NAME…|N [TAU_S [CASE]]]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s study|long|windows|cases|validate OUT.csv [NAME…|N [TAU_S [CASE]]], or probe|respond "
+                 "(see the header)\n", argv[0]);
     return 2;
   }
   const std::string mode = argv[1], path = argv[2];
@@ -277,16 +484,40 @@ int main(int argc, char** argv) {
   };
   if (mode == "validate") {
     // validate OUT.csv [N [TAU_S [CASE]]]: the base grid unless a case is named.
-    const GridCase* grid_case = find_case(argc > 5 ? argv[5] : "base");
+    const std::string name = argc > 5 ? argv[5] : "base";
+    const GridCase* grid_case = find_case(name);
     if (!grid_case) return 2;
-    return Validate(path, argc > 3 ? std::atoi(argv[3]) : 100, argc > 4 ? std::atof(argv[4]) : 40.0, *grid_case);
+    return Validate(path, argc > 3 ? std::atoi(argv[3]) : 100, argc > 4 ? std::atof(argv[4]) : 40.0, name,
+                    *grid_case);
+  }
+  if (mode == "respond") {
+    // respond TAU_S X_FT Y_FT PSI_RAD [SWITCH_WINDOW_S]
+    if (argc < 6) {
+      std::fprintf(stderr, "usage: %s respond TAU_S X_FT Y_FT PSI_RAD [SWITCH_WINDOW_S]\n", argv[0]);
+      return 2;
+    }
+    return Respond(std::atof(argv[2]), EBodyState{std::atof(argv[3]), std::atof(argv[4]), std::atof(argv[5])},
+                   argc > 6 ? std::atof(argv[6]) : 5.0);
+  }
+  if (mode == "probe") {
+    // probe CASE TAU_S X_FT Y_FT PSI_RAD
+    if (argc < 7) {
+      std::fprintf(stderr, "usage: %s probe CASE TAU_S X_FT Y_FT PSI_RAD\n", argv[0]);
+      return 2;
+    }
+    const GridCase* grid_case = find_case(path);
+    if (!grid_case) return 2;
+    return Probe(path, *grid_case, std::atof(argv[3]),
+                 EBodyState{std::atof(argv[4]), std::atof(argv[5]), std::atof(argv[6])});
   }
   std::ofstream csv(path);
   csv << "axis,x_nodes,y_nodes,psi_nodes,vp_nodes,ve_nodes,delta_deg,psi_half_deg,y_half_ft,nodes,tau_s,steps,"
          "seconds,rear_p_ft,front_p_ft,rear_at_edge,front_at_edge,band_half_width_deg_at_p0,slice_volume_ft2_rad,"
          "edges_reached\n";
   if (mode == "long") {
-    Run(GridCase{"base"}, 80.0, csv);
+    const GridCase* grid_case = find_case(argc > 3 ? argv[3] : "base");
+    if (!grid_case) return 2;
+    Run(*grid_case, 80.0, csv);
     return 0;
   }
   // The cases to run: `cases OUT.csv NAME…`, or the study's standard list.

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The convergence study of the 5-D capture region at (850, 780) ft/s (docs/VV_CONVERGENCE.md),
 # from a Release build: every run of bench/vv_convergence, then the tables and the figure.
-# About an hour on a 2-core machine. Usage: bash tools/vv_convergence.sh [BUILD_DIR]
+# About an hour and a half on a 2-core machine. Usage: bash tools/vv_convergence.sh [BUILD_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -15,4 +15,17 @@ data=docs/data
 "$tool" cases "$data/vv_convergence_combined.csv" psi_fine_speeds7
 "$tool" validate "$data/vv_validation.csv" 100 30
 "$tool" validate "$data/vv_validation_psi_fine.csv" 100 30 psi_fine
+"$tool" long "$data/vv_convergence_long_ve9.csv" ve9
+# The validation grids, (X, Y) and ψ refined together (about 4 and 13 minutes), then the one
+# state that still disagrees: E's controls searched directly, and capture within 5 s down to
+# 133 ft and 1° (about 6 minutes for the finest). The region cache lets probe reuse the solves.
+export PKB_VV_REGION_CACHE=${PKB_VV_REGION_CACHE:-$(mktemp -d)}
+"$tool" validate "$data/vv_validation_xy_psi_fine.csv" 100 30 xy_psi_fine
+"$tool" validate "$data/vv_validation_xy_psi_finer.csv" 100 30 xy_psi_finer
+{
+  "$tool" respond 30 -6529.3 -1000.9 -0.44131 8
+  for grid in psi_fine xy_psi_fine xy_psi_finer xy_psi_finest; do
+    "$tool" probe "$grid" 5 -6529.3 -1000.9 -0.44131
+  done
+} | grep -v '^combined,\|^psi,' > "$data/vv_validation_state_b.txt"
 python3 tools/vv_convergence_report.py "$data"/vv_convergence*.csv docs/figures/vv_convergence.svg --tau 30
