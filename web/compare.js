@@ -25,6 +25,13 @@ const lineColor = (c) => [[0, c], [1, c]];
 // ---- overlaid figures --------------------------------------------------------------------
 // A configuration: {label, color, docs: {capture_region?, partition?, …}} (result documents).
 
+/**
+ * `text` for a Plotly trace name or title: Plotly reads a pseudo-HTML subset there (<b>, <br>,
+ * entities), so a label the user typed is escaped to show as typed.
+ */
+export const plotlyText = (text) => String(text).replace(/&/g, '&amp;').replace(/</g, '&lt;').replace(/>/g, '&gt;');
+/** A swept value as text: numbers and strings as they are, objects and arrays as JSON. */
+export const sweptValueText = (v) => (v !== null && typeof v === 'object' ? JSON.stringify(v) : String(v));
 const okDoc = (d) => (d && d.status === 'ok' ? d : null);
 
 /**
@@ -70,23 +77,23 @@ export function drawComparePartition(gd, configs) {
     if (pa && pa.p_axis) {
       const ax = pa.p_axis;
       if (ax.interval_bounded_by_x_ds === false) {
-        traces.push({ type: 'scatter', mode: 'markers', name: `${c.label}: p-axis crossings (thesis, 4-D points)`, legendgroup: group,
+        traces.push({ type: 'scatter', mode: 'markers', name: `${plotlyText(c.label)}: p-axis crossings (thesis, 4-D points)`, legendgroup: group,
           x: (ax.crossings || []).map((x) => x.p_ft), y: (ax.crossings || []).map((x) => x.relative_heading_rad * DEG),
           marker: { size: 4, color: c.color } });
-      } else band(ax.heading_band || [], `${c.label}: capture headings (thesis partition)`, 'solid');
+      } else band(ax.heading_band || [], `${plotlyText(c.label)}: capture headings (thesis partition)`, 'solid');
       ends(ax, 'dot');
       const xds = pa.dispersal && pa.dispersal.x_ds;
       if (xds && typeof xds.p_ft === 'number') {
-        traces.push({ type: 'scatter', mode: 'markers', name: `${c.label}: x_ds`, legendgroup: group,
+        traces.push({ type: 'scatter', mode: 'markers', name: `${plotlyText(c.label)}: x_ds`, legendgroup: group,
           x: [xds.p_ft], y: [xds.relative_heading_rad * DEG], marker: { symbol: 'star', size: 12, color: c.color } });
       }
     }
     if (cr && cr.slices && cr.slices.q0) {
       const q0 = cr.slices.q0;
-      traces.push({ type: 'contour', name: `${c.label}: level set V = 0 at q = 0`, legendgroup: group, showscale: false, showlegend: true,
+      traces.push({ type: 'contour', name: `${plotlyText(c.label)}: level set V = 0 at q = 0`, legendgroup: group, showscale: false, showlegend: true,
         x: q0.p_ft, y: q0.psi_rad.map((r) => r * DEG), z: q0.value, contours: V_ZERO, colorscale: lineColor(c.color),
         line: { color: c.color, width: 2, dash: 'dash' }, hoverinfo: 'skip' });
-    } else if (cr && cr.p_axis) band(cr.p_axis.heading_band || [], `${c.label}: capture headings (level set)`, 'dash');
+    } else if (cr && cr.p_axis) band(cr.p_axis.heading_band || [], `${plotlyText(c.label)}: capture headings (level set)`, 'dash');
     if (cr && cr.p_axis) ends(cr.p_axis, 'dash');
     const range = headingRange(pa, cr);
     if (range) { lo = Math.min(lo, range[0]); hi = Math.max(hi, range[1]); }
@@ -105,18 +112,18 @@ export function drawCompareProjection(gd, configs) {
     const pa = okDoc(c.docs.partition), cr = okDoc(c.docs.capture_region);
     if (pa && pa.pq_projection) {
       const pts = pa.pq_projection;
-      traces.push({ type: 'scatter', mode: 'lines', name: `${c.label}: optimal paths inside (thesis)`, legendgroup: c.label,
+      traces.push({ type: 'scatter', mode: 'lines', name: `${plotlyText(c.label)}: optimal paths inside (thesis)`, legendgroup: c.label,
         x: pts.map((p) => p.p_ft), y: pts.map((p) => p.q_ft), fill: 'toself', fillcolor: rgba(c.color, 0.12),
         line: { color: c.color, width: 1 } });
       const xds = pa.dispersal && pa.dispersal.x_ds;
       if (xds && typeof xds.p_ft === 'number') {
-        traces.push({ type: 'scatter', mode: 'markers', name: `${c.label}: x_ds`, legendgroup: c.label, showlegend: false,
+        traces.push({ type: 'scatter', mode: 'markers', name: `${plotlyText(c.label)}: x_ds`, legendgroup: c.label, showlegend: false,
           x: [xds.p_ft], y: [xds.q_ft], marker: { symbol: 'star', size: 12, color: c.color } });
       }
     }
     if (cr && cr.slices && cr.slices.projection) {
       const pr = cr.slices.projection;
-      traces.push({ type: 'contour', name: `${c.label}: min over ψ of V = 0 (level set)`, legendgroup: c.label, showscale: false,
+      traces.push({ type: 'contour', name: `${plotlyText(c.label)}: min over ψ of V = 0 (level set)`, legendgroup: c.label, showscale: false,
         showlegend: true, x: pr.p_ft, y: pr.q_ft, z: pr.value, contours: V_ZERO, colorscale: lineColor(c.color),
         line: { color: c.color, width: 2, dash: 'dash' }, hoverinfo: 'skip' });
     }
@@ -137,7 +144,7 @@ export async function drawCompareOutline(gd, configs, psiRad) {
     if (!near) { notes.push(`${c.label}: its document has no ψ slice`); continue; }
     const s = near.slice;
     if (!near.exact) notes.push(`${c.label}: nearest slice in its document at ψ = ${formatDegrees(s.psi_rad)}° (run it with values for every ψ)`);
-    traces.push({ type: 'contour', name: `${c.label}: V = 0 at ψ = ${formatDegrees(s.psi_rad)}°`, legendgroup: c.label, showscale: false,
+    traces.push({ type: 'contour', name: `${plotlyText(c.label)}: V = 0 at ψ = ${formatDegrees(s.psi_rad)}°`, legendgroup: c.label, showscale: false,
       showlegend: true, x: s.p_ft, y: s.q_ft, z: s.value, contours: V_ZERO, colorscale: lineColor(c.color),
       line: { color: c.color, width: 2 }, hoverinfo: 'skip' });
   }
@@ -355,7 +362,8 @@ export async function drawStudy(gd, doc, { merit, x, curves }) {
   const traces = [...groups.values()].map((g) => {
     if (numericX) g.pts.sort((a, b) => a.x - b.x);
     const color = COLORS[colorKeys.indexOf(JSON.stringify(g.values[0])) % COLORS.length];
-    const name = others.length ? others.map((p, i) => `${shortPointer(p)} = ${g.values[i]}`).join(', ') : m ? m.label : merit;
+    const name = plotlyText(others.length ? others.map((p, i) => `${shortPointer(p)} = ${sweptValueText(g.values[i])}`).join(', ')
+      : m ? m.label : merit);
     return {
       type: 'scatter', mode: 'lines+markers', name, x: g.pts.map((p) => p.x), y: g.pts.map((p) => p.y),
       customdata: g.pts.map((p) => [p.item, p.status || p.state]),

@@ -104,17 +104,19 @@ describe('dashboard: compare and study views', { timeout: 900_000 }, () => {
     await page.waitForFunction((id) => [...document.querySelectorAll('#compare-operations option')].some((o) => o.value === id), partitionId);
     await page.locator('#compare-operations').selectOption(partitionId);
     assert.equal(await page.locator('#compare-ids').inputValue(), `${regionId}, ${partitionId}`);
-    await page.locator('#compare-label').fill('E 800');
+    // B's label holds Plotly's pseudo-HTML: the legends must show it as typed, not as italics.
+    await page.locator('#compare-label').fill('E 800 <i>');
     await page.locator('#compare-add-ids').click();
     await page.waitForFunction(() => window.pkb.compare.configs.length === 2, null, { polling: 200 });
     assert.equal(await page.locator('#compare-errors').textContent(), '');
     assert.equal(await page.locator('#compare-list li').count(), 2);
-    assert.match(await page.locator('#compare-list li').nth(1).textContent(), new RegExp(`E 800.*capture_region ${regionId}`));
+    assert.match(await page.locator('#compare-list li').nth(1).textContent(), new RegExp(`E 800 <i>.*capture_region ${regionId}`));
 
     // Overlaid: each figure has both configurations' traces, with data.
     await page.waitForFunction(() => window.pkb.compare.drawn > 0 && document.getElementById('plot-compare-outline').data
       && document.getElementById('plot-compare-outline').data.length === 2);
-    for (const label of ['E 780', 'E 800']) {
+    // Trace names carry the label escaped for Plotly (&lt; …), written out here by hand.
+    for (const label of ['E 780', 'E 800 &lt;i&gt;']) {
       const pa = await traces('plot-compare-partition');
       assert.ok(pa.some((t) => t.name === `${label}: capture headings (thesis partition)` && t.nx > 5), `partition: no thesis band of ${label}`);
       assert.ok(pa.some((t) => t.name === `${label}: level set V = 0 at q = 0` && t.nz > 5), `partition: no level-set line of ${label}`);
@@ -129,8 +131,11 @@ describe('dashboard: compare and study views', { timeout: 900_000 }, () => {
     await page.locator('#compare-psi').dispatchEvent('input');
     await page.waitForFunction(() => document.getElementById('plot-compare-outline').data[0].name.endsWith('30.0°'));
     const outline = (await traces('plot-compare-outline')).map((t) => t.name);
-    assert.deepEqual(outline, ['E 780: V = 0 at ψ = 30.0°', 'E 800: V = 0 at ψ = 0.0°']);
-    assert.match(await page.locator('#compare-outline-note').textContent(), /E 800: nearest slice .* ψ = 0\.0°/);
+    assert.deepEqual(outline, ['E 780: V = 0 at ψ = 30.0°', 'E 800 &lt;i&gt;: V = 0 at ψ = 0.0°']);
+    assert.match(await page.locator('#compare-outline-note').textContent(), /E 800 <i>: nearest slice .* ψ = 0\.0°/);
+    // What the reader sees: the legend's text is the label as typed.
+    const legend = await page.evaluate(() => [...document.querySelectorAll('#plot-compare-outline .legendtext')].map((t) => t.textContent));
+    assert.deepEqual(legend, ['E 780: V = 0 at ψ = 30.0°', 'E 800 <i>: V = 0 at ψ = 0.0°']);
     assert.equal(await page.locator('#compare-psi-value').textContent(), '30.0°');
 
     // The figures of merit: the documents' own summary values, and B − A.
@@ -155,9 +160,9 @@ describe('dashboard: compare and study views', { timeout: 900_000 }, () => {
     assert.notEqual(docs[0].partition.x_ds_p_ft, docs[1].partition.x_ds_p_ft);
     // Differences against B instead.
     await page.locator('#compare-reference').selectOption('1');
-    await page.waitForFunction(() => document.querySelector('#compare-table thead').textContent.includes('E 780 − E 800'));
+    await page.waitForFunction(() => document.querySelector('#compare-table thead').textContent.includes('E 780 − E 800 <i>'));
     await page.locator('#compare-reference').selectOption('0');
-    await page.waitForFunction(() => document.querySelector('#compare-table thead').textContent.includes('E 800 − E 780'));
+    await page.waitForFunction(() => document.querySelector('#compare-table thead').textContent.includes('E 800 <i> − E 780'));
     await shot('compare-1280x800');
 
     // A result hash reads /v1/results/{hash}: a third configuration, removed again; an unknown
