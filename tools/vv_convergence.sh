@@ -27,5 +27,8 @@ export PKB_VV_REGION_CACHE=${PKB_VV_REGION_CACHE:-$(mktemp -d)}
   for grid in psi_fine xy_psi_fine xy_psi_finer xy_psi_finest; do
     "$tool" probe "$grid" 5 -6529.3 -1000.9 -0.44131
   done
-} | grep -v '^combined,\|^psi,' > "$data/vv_validation_state_b.txt"
+  for grid in base ve9; do  # does the V_e axis's resolution decide E's feedback there?
+    "$tool" probe "$grid" 30 -6529.3 -1000.9 -0.44131
+  done
+} | grep -v '^[a-z_0-9]*,[0-9]' > "$data/vv_validation_state_b.txt"  # not the solves' CSV rows
 python3 tools/vv_convergence_report.py "$data"/vv_convergence*.csv docs/figures/vv_convergence.svg --tau 30
