@@ -195,27 +195,29 @@ VvCaptureRegion Run(const GridCase& c, double horizon_s, std::ofstream& csv) {
   return region;
 }
 
-// The region of case `c` at τ = tau_s: solved by Run, or read back from
-// $PKB_VV_REGION_CACHE/NAME_TAU.f64 when that holds the values of an earlier solve of the same
-// case (the raw float64 values in grid order; written after each solve when the variable is set).
-VvCaptureRegion SolvedRegion(const std::string& name, const GridCase& c, double tau_s, std::ofstream& csv) {
+// The region of case `c` at τ = tau_s: solved by Run (its snapshots written to `csv_path`,
+// if not empty), or read back from $PKB_VV_REGION_CACHE/NAME_TAU.f64 when that holds exactly
+// the values of an earlier solve of the same case (raw float64 in grid order; written after
+// each solve when the variable is set; keyed by the case's name, so valid for one build of
+// this tool's Cases()). A cache hit leaves `csv_path` untouched.
+VvCaptureRegion SolvedRegion(const std::string& name, const GridCase& c, double tau_s, const std::string& csv_path) {
   const char* dir = std::getenv("PKB_VV_REGION_CACHE");
   char tau_text[32];
   std::snprintf(tau_text, sizeof tau_text, "%g", tau_s);
-  // Keyed by the case's name: a cache is valid for one build of this tool's Cases().
   const std::string file = dir ? std::string(dir) + "/" + name + "_" + tau_text + ".f64" : std::string();
   if (!file.empty()) {
     std::ifstream in(file, std::ios::binary);
     if (in) {
       VvCaptureRegion region = Initial(c);
-      in.read(reinterpret_cast<char*>(region.values.data()),
-              static_cast<std::streamsize>(region.values.size() * sizeof(double)));
-      if (in.gcount() == static_cast<std::streamsize>(region.values.size() * sizeof(double))) {
-        std::printf("read the values of %s at τ = %g s from %s\n", name.c_str(), tau_s, file.c_str());
+      const auto bytes = static_cast<std::streamsize>(region.values.size() * sizeof(double));
+      in.read(reinterpret_cast<char*>(region.values.data()), bytes);
+      if (in.gcount() == bytes && in.peek() == std::char_traits<char>::eof()) {
+        std::printf("read the values of %s at τ = %g s from the region cache\n", name.c_str(), tau_s);
         return region;
       }
     }
   }
+  std::ofstream csv(csv_path.empty() ? "/dev/null" : csv_path);
   VvCaptureRegion region = Run(c, tau_s, csv);
   if (!file.empty()) {
     std::ofstream out(file, std::ios::binary);
@@ -228,12 +230,11 @@ VvCaptureRegion SolvedRegion(const std::string& name, const GridCase& c, double 
 // One start state against every strategy pair: what `validate` asks of a state, and more
 // (a strategy other than optimal that captures against every E strategy, or escapes every P one).
 int Probe(const std::string& name, const GridCase& c, double tau_s, const EBodyState& s) {
-  std::ofstream solve_csv("/dev/null");
-  const VvCaptureRegion region = SolvedRegion(name, c, tau_s, solve_csv);
+  const VvCaptureRegion region = SolvedRegion(name, c, tau_s, "");
   const VvGame& game = region.game;
   const double vp = game.pursuer_speed_tf_ft_s, ve = game.evader_speed_tf_ft_s;
-  std::printf("state (%.1f, %.1f, %.5f): V = %.3f ft\n", s.x_ft, s.y_ft, s.psi_rad,
-              region.ValueAt(s.x_ft, s.y_ft, s.psi_rad, vp, ve));
+  std::printf("%s (%zu nodes), τ = %g s: state (%.1f, %.1f, %.5f): V = %.3f ft\n", name.c_str(), region.grid.size(),
+              tau_s, s.x_ft, s.y_ft, s.psi_rad, region.ValueAt(s.x_ft, s.y_ft, s.psi_rad, vp, ve));
   EngagementOptions opt;
   opt.horizon_s = tau_s;
   opt.step_s = 0.01;
@@ -350,9 +351,10 @@ int Respond(double tau_s, const EBodyState& s0, double switch_window_s) {
       }
     }
   }
-  std::printf("P hard left from (%.1f, %.1f, %.5f) for %g s; %ld E schedules: %ld captured, %ld escaped, %ld left "
-              "the speed box; the latest capture after %.2f s\n",
-              s0.x_ft, s0.y_ft, s0.psi_rad, tau_s, schedules, captured, escaped, left_box, latest_capture_s);
+  std::printf("P hard left from (%.1f, %.1f, %.5f) for %g s, E's switches within %g s; %ld E schedules: %ld "
+              "captured, %ld escaped, %ld left the speed box; the latest capture after %.2f s\n",
+              s0.x_ft, s0.y_ft, s0.psi_rad, tau_s, switch_window_s, schedules, captured, escaped, left_box,
+              latest_capture_s);
   if (!best.empty()) std::printf("widest uncaptured margin: min l = %.1f ft, %s\n", best_margin, best.c_str());
   return 0;
 }
@@ -360,8 +362,7 @@ int Respond(double tau_s, const EBodyState& s0, double switch_window_s) {
 // Item 5a: start states inside and outside the slice at (850, 780) ft/s of the base grid's
 // region at τ = tau_s, played forward for tau_s (the reach set's meaning: capture within τ).
 int Validate(const std::string& path, int samples, double tau_s, const std::string& name, const GridCase& grid_case) {
-  std::ofstream solve_csv(path + ".region.csv");
-  const VvCaptureRegion region = SolvedRegion(name, grid_case, tau_s, solve_csv);
+  const VvCaptureRegion region = SolvedRegion(name, grid_case, tau_s, path + ".region.csv");
   const VvGame& game = region.game;
   const double vp = game.pursuer_speed_tf_ft_s, ve = game.evader_speed_tf_ft_s;
   std::mt19937_64 rng(20261222);

@@ -13,15 +13,22 @@ data=docs/data
 "$tool" long "$data/vv_convergence_long.csv"
 "$tool" windows "$data/vv_convergence_windows.csv"
 "$tool" cases "$data/vv_convergence_combined.csv" psi_fine_speeds7
-"$tool" validate "$data/vv_validation.csv" 100 30
-"$tool" validate "$data/vv_validation_psi_fine.csv" 100 30 psi_fine
+# validate exits 1 when any run disagrees; its CSVs are what the docs read, so go on.
+validate() { "$tool" validate "$@" || echo "validate $1: some runs disagree (see the CSV)"; }
+validate "$data/vv_validation.csv" 100 30
+validate "$data/vv_validation_psi_fine.csv" 100 30 psi_fine
 "$tool" long "$data/vv_convergence_long_ve9.csv" ve9
 # The validation grids, (X, Y) and ψ refined together (about 4 and 13 minutes), then the one
 # state that still disagrees: E's controls searched directly, and capture within 5 s down to
 # 133 ft and 1° (about 6 minutes for the finest). The region cache lets probe reuse the solves.
-export PKB_VV_REGION_CACHE=${PKB_VV_REGION_CACHE:-$(mktemp -d)}
-"$tool" validate "$data/vv_validation_xy_psi_fine.csv" 100 30 xy_psi_fine
-"$tool" validate "$data/vv_validation_xy_psi_finer.csv" 100 30 xy_psi_finer
+# The cache holds about 0.3 GB; a directory made here is removed at the end.
+if [ -z "${PKB_VV_REGION_CACHE:-}" ]; then
+  PKB_VV_REGION_CACHE=$(mktemp -d)
+  trap 'rm -rf "$PKB_VV_REGION_CACHE"' EXIT
+fi
+export PKB_VV_REGION_CACHE
+validate "$data/vv_validation_xy_psi_fine.csv" 100 30 xy_psi_fine
+validate "$data/vv_validation_xy_psi_finer.csv" 100 30 xy_psi_finer
 {
   "$tool" respond 30 -6529.3 -1000.9 -0.44131 8
   for grid in psi_fine xy_psi_fine xy_psi_finer xy_psi_finest; do
@@ -30,5 +37,5 @@ export PKB_VV_REGION_CACHE=${PKB_VV_REGION_CACHE:-$(mktemp -d)}
   for grid in base ve9; do  # does the V_e axis's resolution decide E's feedback there?
     "$tool" probe "$grid" 30 -6529.3 -1000.9 -0.44131
   done
-} | grep -v '^[a-z_0-9]*,[0-9]' > "$data/vv_validation_state_b.txt"  # not the solves' CSV rows
+} > "$data/vv_validation_state_b.txt"  # with each solve's snapshot rows (the CSV columns of study)
 python3 tools/vv_convergence_report.py "$data"/vv_convergence*.csv docs/figures/vv_convergence.svg --tau 30

@@ -353,7 +353,8 @@ export async function drawStudy(gd, doc, { merit, x, curves }) {
     else points++;
     const key = JSON.stringify(others.map((p) => params_[p]));
     if (!groups.has(key)) groups.set(key, { values: others.map((p) => params_[p]), pts: [] });
-    groups.get(key).pts.push({ x: params_[x], y, item: row.item, state: row.state, status: row.status });
+    const xv = params_[x];
+    groups.get(key).pts.push({ x: typeof xv === 'number' ? xv : sweptValueText(xv), y, item: row.item, state: row.state, status: row.status });
   }
   const numericX = [...groups.values()].every((g) => g.pts.every((p) => typeof p.x === 'number'));
   const colorKeys = [...new Set([...groups.values()].map((g) => JSON.stringify(g.values[0])))];
@@ -368,11 +369,11 @@ export async function drawStudy(gd, doc, { merit, x, curves }) {
       type: 'scatter', mode: 'lines+markers', name, x: g.pts.map((p) => p.x), y: g.pts.map((p) => p.y),
       customdata: g.pts.map((p) => [p.item, p.status || p.state]),
       line: { color, dash: dashes[otherKeys.indexOf(JSON.stringify(g.values.slice(1))) % dashes.length] }, marker: { size: 7, color },
-      hovertemplate: `${shortPointer(x)} %{x}<br>%{y}<br>item %{customdata[0]} (%{customdata[1]})<extra>%{fullData.name}</extra>`,
+      hovertemplate: `${plotlyText(shortPointer(x))} %{x}<br>%{y}<br>item %{customdata[0]} (%{customdata[1]})<extra>%{fullData.name}</extra>`,
     };
   });
   await draw(gd, traces, {
-    xaxis: { title: { text: x }, type: numericX ? 'linear' : 'category' },
+    xaxis: { title: { text: plotlyText(x) }, type: numericX ? 'linear' : 'category' },
     yaxis: { title: { text: m ? `${m.label}${m.unit ? ` (${m.unit})` : ''}` : merit } },
     legend: { orientation: 'v', x: 1.02, xanchor: 'left', y: 1, yanchor: 'top' },
     margin: { l: 70, r: 10, t: 20, b: 50 },
