@@ -16,14 +16,16 @@
 //   vv_convergence windows OUT.csv         the base spacing on a narrowed ψ range and Y window,
 //                                          and on a wider box
 //   vv_convergence cases OUT.csv NAME…     the named cases of Cases() (vp9, ve9, delta10, …)
-//   vv_convergence validate OUT.csv [N] [TAU] [CASE]
+//   vv_convergence validate OUT.csv [N] [TAU] [CASE] [COARSER]
 //                                          N start states (default 100) inside and outside the
 //                                          slice at (850, 780) ft/s of the base grid (or CASE)
 //                                          at τ = TAU (default 40 s), played forward for TAU
 //                                          (SimulateVvEngagement): inside, P's optimal feedback
 //                                          against every E strategy; outside, E's against every
 //                                          P strategy (item 5a); and the VV partition's
-//                                          crossings against the 5-D set (item 5b)
+//                                          crossings against the 5-D set (item 5b). With
+//                                          COARSER, draws within the two grids' uncertainty
+//                                          band are set apart (Validate's comment)
 //   vv_convergence probe CASE TAU X Y PSI  one start state (ft, ft, rad) at (850, 780) ft/s: its
 //                                          value on CASE at τ = TAU, and every pursuer strategy
 //                                          flown against every evader strategy for TAU
@@ -41,6 +43,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -361,8 +364,24 @@ int Respond(double tau_s, const EBodyState& s0, double switch_window_s) {
 
 // Item 5a: start states inside and outside the slice at (850, 780) ft/s of the base grid's
 // region at τ = tau_s, played forward for tau_s (the reach set's meaning: capture within τ).
-int Validate(const std::string& path, int samples, double tau_s, const std::string& name, const GridCase& grid_case) {
+// With `coarser` (a case one refinement below grid_case along every refined axis), each draw
+// is labelled only where the two grids decide it: u = |V − V_coarser| / (r − 1), r the ratio
+// of X cells, is the distance from V to the order-1 Richardson limit; a draw with |V| ≤ u is
+// inside the slice's uncertainty band, neither inside nor outside the converged slice, and is
+// written to OUT.undecided.csv and replaced by the next draw.
+int Validate(const std::string& path, int samples, double tau_s, const std::string& name, const GridCase& grid_case,
+             const std::pair<std::string, GridCase>* coarser) {
   const VvCaptureRegion region = SolvedRegion(name, grid_case, tau_s, path + ".region.csv");
+  std::optional<VvCaptureRegion> coarse_region;
+  double ratio = 0.0;
+  std::ofstream undecided_csv;
+  int undecided = 0;
+  if (coarser) {
+    coarse_region.emplace(SolvedRegion(coarser->first, coarser->second, tau_s, ""));
+    ratio = static_cast<double>(grid_case.x_nodes - 1) / static_cast<double>(coarser->second.x_nodes - 1);
+    undecided_csv.open(path + ".undecided.csv");
+    undecided_csv << "x_ft,y_ft,psi_rad,value_ft,coarser_value_ft,band_ft\n";
+  }
   const VvGame& game = region.game;
   const double vp = game.pursuer_speed_tf_ft_s, ve = game.evader_speed_tf_ft_s;
   std::mt19937_64 rng(20261222);
@@ -381,6 +400,17 @@ int Validate(const std::string& path, int samples, double tau_s, const std::stri
   while (inside_n + outside_n < samples) {
     const EBodyState s{ux(rng), uy(rng), upsi(rng)};
     const double v = region.ValueAt(s.x_ft, s.y_ft, s.psi_rad, vp, ve);
+    if (coarse_region) {
+      const double vc = coarse_region->ValueAt(s.x_ft, s.y_ft, s.psi_rad, vp, ve);
+      const double band = std::abs(v - vc) / (ratio - 1.0);
+      if (std::abs(v) <= band) {
+        char row[160];
+        std::snprintf(row, sizeof row, "%.1f,%.1f,%.5f,%.3f,%.3f,%.3f\n", s.x_ft, s.y_ft, s.psi_rad, v, vc, band);
+        undecided_csv << row;
+        ++undecided;
+        continue;
+      }
+    }
     const bool inside = v <= 0.0;
     if (inside ? inside_n >= samples / 2 : outside_n >= samples - samples / 2) continue;
     (inside ? inside_n : outside_n)++;
@@ -424,6 +454,10 @@ int Validate(const std::string& path, int samples, double tau_s, const std::stri
         }
       }
     }
+  }
+  if (coarse_region) {
+    std::printf("draws inside the uncertainty band of %s against %s, replaced: %d\n", name.c_str(),
+                coarser->first.c_str(), undecided);
   }
   std::printf("states: %d inside, %d outside; runs in the model: %d agree, %d disagree (%d of them within two "
               "cells of the boundary); runs that left the speed box: %d\n",
@@ -484,12 +518,18 @@ int main(int argc, char** argv) {
     return &it->second;
   };
   if (mode == "validate") {
-    // validate OUT.csv [N [TAU_S [CASE]]]: the base grid unless a case is named.
+    // validate OUT.csv [N [TAU_S [CASE [COARSER_CASE]]]]: the base grid unless a case is named.
     const std::string name = argc > 5 ? argv[5] : "base";
     const GridCase* grid_case = find_case(name);
     if (!grid_case) return 2;
+    std::optional<std::pair<std::string, GridCase>> coarser;
+    if (argc > 6) {
+      const GridCase* c = find_case(argv[6]);
+      if (!c) return 2;
+      coarser.emplace(argv[6], *c);
+    }
     return Validate(path, argc > 3 ? std::atoi(argv[3]) : 100, argc > 4 ? std::atof(argv[4]) : 40.0, name,
-                    *grid_case);
+                    *grid_case, coarser ? &*coarser : nullptr);
   }
   if (mode == "respond") {
     // respond TAU_S X_FT Y_FT PSI_RAD [SWITCH_WINDOW_S]

@@ -29,6 +29,8 @@ fi
 export PKB_VV_REGION_CACHE
 validate "$data/vv_validation_xy_psi_fine.csv" 100 30 xy_psi_fine
 validate "$data/vv_validation_xy_psi_finer.csv" 100 30 xy_psi_finer
+# Labelled by the two finest grids together: draws within their uncertainty band set apart.
+validate "$data/vv_validation_decided.csv" 100 30 xy_psi_finer xy_psi_fine
 {
   "$tool" respond 30 -6529.3 -1000.9 -0.44131 8
   for grid in psi_fine xy_psi_fine xy_psi_finer xy_psi_finest; do
