@@ -126,13 +126,28 @@ double BandHalfWidthAt(const PAxisCapture& axis, double p_ft) {
   return 0.5 * (nearest->heading_max_rad - nearest->heading_min_rad);
 }
 
+// The study's target: the chapter VI game's P_K contour with boresight tolerance δ.
+CaptureTarget StudyTarget(const VvGame& game, double delta_deg) {
+  CaptureTarget target;
+  target.contour = game.target;
+  target.boresight_tolerance_rad = delta_deg * kDeg;
+  return target;
+}
+
+// The engagements of validate and probe: tau_s long, 0.01 s steps, first and last state only.
+EngagementOptions ForwardRunOptions(double tau_s) {
+  EngagementOptions opt;
+  opt.horizon_s = tau_s;
+  opt.step_s = 0.01;
+  opt.sample_spacing_s = tau_s;
+  return opt;
+}
+
 // The region of case `c` at τ = 0 (the target sampled on every speed block), and the
 // solver options of one snapshot.
 VvCaptureRegion Initial(const GridCase& c) {
   const VvGame game = ChapterSixGame();
-  CaptureTarget target;
-  target.contour = game.target;
-  target.boresight_tolerance_rad = c.delta_deg * kDeg;
+  const CaptureTarget target = StudyTarget(game, c.delta_deg);
   VvCaptureGridSpec spec;
   spec.position_heading.x_nodes = c.x_nodes;
   spec.position_heading.y_nodes = c.y_nodes;
@@ -238,10 +253,7 @@ int Probe(const std::string& name, const GridCase& c, double tau_s, const EBodyS
   const double vp = game.pursuer_speed_tf_ft_s, ve = game.evader_speed_tf_ft_s;
   std::printf("%s (%zu nodes), τ = %g s: state (%.1f, %.1f, %.5f): V = %.3f ft\n", name.c_str(), region.grid.size(),
               tau_s, s.x_ft, s.y_ft, s.psi_rad, region.ValueAt(s.x_ft, s.y_ft, s.psi_rad, vp, ve));
-  EngagementOptions opt;
-  opt.horizon_s = tau_s;
-  opt.step_s = 0.01;
-  opt.sample_spacing_s = tau_s;
+  EngagementOptions opt = ForwardRunOptions(tau_s);
   std::printf("rows: pursuer, columns: evader (");
   for (Strategy e : kAllStrategies) std::printf("%s ", StrategyToString(e));
   std::printf("); C captured at t (s), e escaped, o left the speed box\n");
@@ -273,9 +285,7 @@ int Probe(const std::string& name, const GridCase& c, double tau_s, const EBodyS
 // (MinSpeed … MaxSpeed); for the schedules not captured, the largest min-over-time of l.
 int Respond(double tau_s, const EBodyState& s0, double switch_window_s) {
   const VvGame game = ChapterSixGame();
-  CaptureTarget target;
-  target.contour = game.target;
-  target.boresight_tolerance_rad = 2.0 * kDeg;
+  const CaptureTarget target = StudyTarget(game, GridCase{}.delta_deg);  // the study's δ = 2°
   const levelset::VvGameHamiltonian hamiltonian(game);
   const double box[2][2] = {{game.pursuer.aircraft().MinSpeed(), game.pursuer.aircraft().MaxSpeed()},
                             {game.evader.aircraft().MinSpeed(), game.evader.aircraft().MaxSpeed()}};
@@ -387,10 +397,7 @@ int Validate(const std::string& path, int samples, double tau_s, const std::stri
   std::mt19937_64 rng(20261222);
   // Inside the (X, Y, ψ) box by a cell: no start on an extrapolated edge.
   std::uniform_real_distribution<double> ux(-8600, -1400), uy(-5600, 5600), upsi(-85 * kDeg, 85 * kDeg);
-  EngagementOptions opt;
-  opt.horizon_s = tau_s;
-  opt.step_s = 0.01;
-  opt.sample_spacing_s = tau_s;
+  EngagementOptions opt = ForwardRunOptions(tau_s);
   std::ofstream csv(path);
   csv << "x_ft,y_ft,psi_rad,value_ft,inside,near_boundary,role_strategy,opponent,status,outcome,capture_time_s\n";
   std::ofstream traces(path + ".disagreements.csv");

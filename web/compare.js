@@ -57,7 +57,7 @@ export function drawComparePartition(gd, configs) {
   let lo = Infinity, hi = -Infinity;
   for (const c of configs) {
     const pa = okDoc(c.docs.partition), cr = okDoc(c.docs.capture_region);
-    const group = c.label;
+    const group = c.label, label = plotlyText(c.label);
     const band = (rows, name, dash) => {
       const pts = rows.map((b) => ({
         p: b.p_ft !== undefined ? b.p_ft : 0.5 * (b.p_min_ft + b.p_max_ft), lo: b.heading_min_rad * DEG, hi: b.heading_max_rad * DEG,
@@ -77,23 +77,23 @@ export function drawComparePartition(gd, configs) {
     if (pa && pa.p_axis) {
       const ax = pa.p_axis;
       if (ax.interval_bounded_by_x_ds === false) {
-        traces.push({ type: 'scatter', mode: 'markers', name: `${plotlyText(c.label)}: p-axis crossings (thesis, 4-D points)`, legendgroup: group,
+        traces.push({ type: 'scatter', mode: 'markers', name: `${label}: p-axis crossings (thesis, 4-D points)`, legendgroup: group,
           x: (ax.crossings || []).map((x) => x.p_ft), y: (ax.crossings || []).map((x) => x.relative_heading_rad * DEG),
           marker: { size: 4, color: c.color } });
-      } else band(ax.heading_band || [], `${plotlyText(c.label)}: capture headings (thesis partition)`, 'solid');
+      } else band(ax.heading_band || [], `${label}: capture headings (thesis partition)`, 'solid');
       ends(ax, 'dot');
       const xds = pa.dispersal && pa.dispersal.x_ds;
       if (xds && typeof xds.p_ft === 'number') {
-        traces.push({ type: 'scatter', mode: 'markers', name: `${plotlyText(c.label)}: x_ds`, legendgroup: group,
+        traces.push({ type: 'scatter', mode: 'markers', name: `${label}: x_ds`, legendgroup: group,
           x: [xds.p_ft], y: [xds.relative_heading_rad * DEG], marker: { symbol: 'star', size: 12, color: c.color } });
       }
     }
     if (cr && cr.slices && cr.slices.q0) {
       const q0 = cr.slices.q0;
-      traces.push({ type: 'contour', name: `${plotlyText(c.label)}: level set V = 0 at q = 0`, legendgroup: group, showscale: false, showlegend: true,
+      traces.push({ type: 'contour', name: `${label}: level set V = 0 at q = 0`, legendgroup: group, showscale: false, showlegend: true,
         x: q0.p_ft, y: q0.psi_rad.map((r) => r * DEG), z: q0.value, contours: V_ZERO, colorscale: lineColor(c.color),
         line: { color: c.color, width: 2, dash: 'dash' }, hoverinfo: 'skip' });
-    } else if (cr && cr.p_axis) band(cr.p_axis.heading_band || [], `${plotlyText(c.label)}: capture headings (level set)`, 'dash');
+    } else if (cr && cr.p_axis) band(cr.p_axis.heading_band || [], `${label}: capture headings (level set)`, 'dash');
     if (cr && cr.p_axis) ends(cr.p_axis, 'dash');
     const range = headingRange(pa, cr);
     if (range) { lo = Math.min(lo, range[0]); hi = Math.max(hi, range[1]); }
@@ -110,20 +110,21 @@ export function drawCompareProjection(gd, configs) {
   const traces = [];
   for (const c of configs) {
     const pa = okDoc(c.docs.partition), cr = okDoc(c.docs.capture_region);
+    const label = plotlyText(c.label);
     if (pa && pa.pq_projection) {
       const pts = pa.pq_projection;
-      traces.push({ type: 'scatter', mode: 'lines', name: `${plotlyText(c.label)}: optimal paths inside (thesis)`, legendgroup: c.label,
+      traces.push({ type: 'scatter', mode: 'lines', name: `${label}: optimal paths inside (thesis)`, legendgroup: c.label,
         x: pts.map((p) => p.p_ft), y: pts.map((p) => p.q_ft), fill: 'toself', fillcolor: rgba(c.color, 0.12),
         line: { color: c.color, width: 1 } });
       const xds = pa.dispersal && pa.dispersal.x_ds;
       if (xds && typeof xds.p_ft === 'number') {
-        traces.push({ type: 'scatter', mode: 'markers', name: `${plotlyText(c.label)}: x_ds`, legendgroup: c.label, showlegend: false,
+        traces.push({ type: 'scatter', mode: 'markers', name: `${label}: x_ds`, legendgroup: c.label, showlegend: false,
           x: [xds.p_ft], y: [xds.q_ft], marker: { symbol: 'star', size: 12, color: c.color } });
       }
     }
     if (cr && cr.slices && cr.slices.projection) {
       const pr = cr.slices.projection;
-      traces.push({ type: 'contour', name: `${plotlyText(c.label)}: min over ψ of V = 0 (level set)`, legendgroup: c.label, showscale: false,
+      traces.push({ type: 'contour', name: `${label}: min over ψ of V = 0 (level set)`, legendgroup: c.label, showscale: false,
         showlegend: true, x: pr.p_ft, y: pr.q_ft, z: pr.value, contours: V_ZERO, colorscale: lineColor(c.color),
         line: { color: c.color, width: 2, dash: 'dash' }, hoverinfo: 'skip' });
     }
