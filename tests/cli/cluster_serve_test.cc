@@ -132,7 +132,12 @@ std::string SlowCaptureRegion(double horizon_s) {
 const char kCvGame[] =
     R"("game":{"pursuer":{"speed_ft_s":850},"evader":{"speed_ft_s":780},"target":{"pk":0.5555555555555556}})";
 
-// 30 analyses, five of each kind, all different.
+// 30 analyses, five of each kind, all different, and none of them a dependency of another:
+// a simulate caches its capture region under that region's own hash (CacheIntermediate), so
+// a capture_region item equal to it would be served from the cache at submission, with no
+// operation, whenever a worker finished the simulate before the batch reached that item.
+// The simulates' region (horizon 3.0 s) is therefore none of the capture_region items'
+// (2.0–2.8 s), and every item becomes one job.
 std::vector<json> ThirtyAnalyses() {
   std::vector<json> out;
   for (int i = 0; i < 5; ++i) {
@@ -149,7 +154,7 @@ std::vector<json> ThirtyAnalyses() {
                               R"("target":{"contour_semi_minor_ft":)" +
                               std::to_string(1900 + 50 * i) + "}}}"));
     out.push_back(json::parse(R"({"kind":"capture_region",)" + Air3dGame() + "," + CoarseRegion(2.0 + 0.2 * i) + "}"));
-    out.push_back(json::parse(R"({"kind":"simulate",)" + Air3dGame() + R"(,"capture_region":{)" + CoarseRegion(2.8) +
+    out.push_back(json::parse(R"({"kind":"simulate",)" + Air3dGame() + R"(,"capture_region":{)" + CoarseRegion(3.0) +
                               R"(},"start":{"x_ft":)" + std::to_string(8 + i) +
                               R"(,"y_ft":0.5,"psi_rad":3.14159},"horizon_s":10})"));
   }
@@ -196,7 +201,10 @@ TEST(ClusterServe, TwoApisAndThreeWorkersShareOneRedisAndLoseNothing) {
   const json batch = Parse(created);
   ASSERT_EQ(batch["items"].size(), 30u);
   std::vector<std::string> paths;
-  for (const json& item : batch["items"]) paths.push_back("/v1/" + item.value("operation", ""));
+  for (const json& item : batch["items"]) {
+    ASSERT_TRUE(item.contains("operation")) << "an item served from the cache at submission: " << item.dump();
+    paths.push_back("/v1/" + item.value("operation", ""));
+  }
 
   // One of them streamed through A while all are polled through B.
   std::string stream;
