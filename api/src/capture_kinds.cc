@@ -40,18 +40,6 @@ json Rows(const capture::Slice2d& s) {
   return rows;
 }
 
-// The faces of the document's (X, Y, ψ) grid the capture set reaches, named as the grid's
-// axes: "x_min", …, "psi_max".
-std::vector<std::string> EdgeNames(const std::vector<capture::GridEdgeReach>& edges) {
-  static const char* const kAxes[] = {"x", "y", "psi"};
-  std::vector<std::string> names;
-  for (const capture::GridEdgeReach& e : edges) {
-    if (e.axis < 0 || e.axis > 2) throw InternalError("a capture region's grid has more than three axes");
-    names.push_back(std::string(kAxes[e.axis]) + (e.upper ? "_max" : "_min"));
-  }
-  return names;
-}
-
 std::string CaptureMessage(const capture::CaptureRegion& region, const capture::PAxisCapture& axis,
                            const std::vector<std::string>& edges) {
   const levelset::LevelSetSummary& s = region.summary;
@@ -222,6 +210,19 @@ std::optional<OverBudget> StoppedByBudget(const levelset::LevelSetSummary& s, co
 
 double Round(double v, double inverse_quantum) { return std::round(v * inverse_quantum) / inverse_quantum; }
 
+std::vector<std::string> GridEdgeNames(const std::vector<capture::GridEdgeReach>& edges,
+                                       const std::vector<std::string>& axis_names) {
+  std::vector<std::string> names;
+  for (const capture::GridEdgeReach& e : edges) {
+    if (e.axis < 0 || static_cast<std::size_t>(e.axis) >= axis_names.size()) {
+      throw InternalError("a grid face on axis " + std::to_string(e.axis) + " of a grid with " +
+                          std::to_string(axis_names.size()) + " named axes");
+    }
+    names.push_back(axis_names[static_cast<std::size_t>(e.axis)] + (e.upper ? "_max" : "_min"));
+  }
+  return names;
+}
+
 json AxisJson(const levelset::Grid& g, int d, double inverse_quantum) {
   const levelset::GridAxis& a = g.axis(d);
   return {{"min", Round(a.min, inverse_quantum)},
@@ -255,7 +256,8 @@ Outcome RunCaptureRegion(const AnalysisRequest& r, const GameModel& model, const
   f->AddModelFields(out);
   (*out)["capture_volume_ft2_rad"] = region.CaptureVolume();
   if (axis.found) (*out)["p_axis"] = PAxisJson(axis);
-  const std::vector<std::string> edges = EdgeNames(capture::CaptureSetAtGridEdges(region.grid, region.values));
+  const std::vector<std::string> edges =
+      GridEdgeNames(capture::CaptureSetAtGridEdges(region.grid, region.values), {"x", "y", "psi"});
   (*out)["grid_edges_reached"] = edges;
   const capture::Slice2d projection = capture::Projection(region);
   (*out)["slices"] = SlicesJson(region, q.slice_psi_deg, projection);

@@ -78,6 +78,11 @@ Outcome RunSimulate(const AnalysisRequest& r, const GameModel& model, const RunL
 inline constexpr double kFtQuantum = 1e3;
 inline constexpr double kRadQuantum = 1e6;
 double Round(double v, double inverse_quantum);
+// The faces of a grid that a capture set reaches (capture::CaptureSetAtGridEdges), each named
+// as its axis's entry in `axis_names` (one per grid axis, in grid order) with "_min" or
+// "_max": {"x", "y", "psi"} gives "x_min", …, "psi_max".
+std::vector<std::string> GridEdgeNames(const std::vector<capture::GridEdgeReach>& edges,
+                                       const std::vector<std::string>& axis_names);
 // A grid axis {min, max, nodes, spacing, periodic}.
 nlohmann::json AxisJson(const levelset::Grid& g, int d, double inverse_quantum);
 

@@ -95,6 +95,13 @@ class VvValueFunction : public ValueFunctionView {
                               {"note", "p_axis, slices, isosurface, probe_values and capture_volume_ft2_rad are read on the 3-D "
                                        "slice of the 5-D value function at these start speeds"}};
     (*out)["capture_volume_5d"] = vv_->CaptureVolume();
+    // The faces of the whole 5-D grid the capture set reaches at any speeds (issue 14 item 2):
+    // a narrowed ψ range or X/Y window is sound only while none of its faces is reached here,
+    // since the speed dynamics carry what the grid cut off at other speeds into the slice.
+    // The speed faces are the box's (the model's domain, outflow-extrapolated: LEVELSET.md).
+    (*out)["grid_edges_reached_5d"] =
+        GridEdgeNames(capture::CaptureSetAtGridEdges(vv_->grid, vv_->values),
+                      {"pursuer_speed", "evader_speed", "x", "y", "psi"});
   }
 
  private:

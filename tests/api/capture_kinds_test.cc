@@ -2,7 +2,9 @@
 // canonical form, and the result documents on small in-process requests.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -145,6 +147,7 @@ TEST(CaptureKinds, CaptureRegionResultDocument) {
   EXPECT_EQ(out["values"]["data"].get<std::string>().size(), (27u * 21u * 24u * 4u + 2u) / 3u * 4u);
   // The circle's capture set on this grid: inside the (X, Y) box, ψ periodic (no faces).
   EXPECT_EQ(out["grid_edges_reached"], json::array());
+  EXPECT_FALSE(out.contains("grid_edges_reached_5d")) << "a constant-velocity document has no 5-D grid";
   // Probes: the centre of the circle is captured, a far corner heading away is not.
   EXPECT_LT(out["probe_values"][0].get<double>(), 0.0);
   EXPECT_GT(out["probe_values"][1].get<double>(), 0.0);
@@ -168,6 +171,39 @@ TEST(CaptureKinds, AGridThatCutsTheCaptureSetNamesTheFacesReached) {
   EXPECT_EQ(std::find(edges.begin(), edges.end(), "psi_min"), edges.end()) << "psi is periodic: no faces";
   EXPECT_NE(out["message"].get<std::string>().find("reaches the grid's edge ("), std::string::npos) << out["message"];
   EXPECT_NE(out["message"].get<std::string>().find("y_min, y_max"), std::string::npos) << out["message"];
+}
+
+// The VV document names the faces of the whole 5-D grid its capture set reaches (at any
+// speeds), besides the slice's: each named face has a captured node and each unnamed one
+// none (the minimum of V over every face, read here from the core object), in grid order
+// V_p, V_e, X, Y, ψ; and every face the slice reaches is among them, since the slice is a
+// convex combination of speed nodes.
+TEST(CaptureKinds, VariableVelocityNamesTheFacesOfTheWhole5dGridReached) {
+  const Parsed r = ParseOk(VvLevelSet("capture_region"));
+  AnalysisIntermediates produced;
+  const json out = RunAnalysisWith(r, RunContext{}, AnalysisIntermediates{}, &produced);
+  ASSERT_EQ(out["status"], "ok") << out["message"];
+  const capture::VvCaptureRegion& vv = *Held<capture::VvCaptureRegion>(produced.value_function);
+  const char* const axes[] = {"pursuer_speed", "evader_speed", "x", "y", "psi"};
+  ASSERT_EQ(vv.grid.dims(), 5);
+  std::vector<std::string> expected;
+  for (int d = 0; d < 5; ++d) {
+    for (bool upper : {false, true}) {
+      double face_min = std::numeric_limits<double>::infinity();
+      for (std::size_t flat = 0; flat < vv.values.size(); ++flat) {
+        const int i = vv.grid.MultiIndex(flat)[static_cast<std::size_t>(d)];
+        if (i == (upper ? vv.grid.nodes(d) - 1 : 0)) face_min = std::min(face_min, vv.values[flat]);
+      }
+      if (face_min <= 0.0) expected.push_back(std::string(axes[d]) + (upper ? "_max" : "_min"));
+    }
+  }
+  EXPECT_EQ(out["grid_edges_reached_5d"], json(expected));
+  // The test discriminates: on this grid some faces are reached and some are not.
+  EXPECT_FALSE(expected.empty());
+  EXPECT_LT(expected.size(), 10u) << json(expected);
+  for (const json& face : out["grid_edges_reached"]) {
+    EXPECT_NE(std::find(expected.begin(), expected.end(), face.get<std::string>()), expected.end()) << face;
+  }
 }
 
 TEST(CaptureKinds, SimulateResultDocumentAndSharedValueFunction) {
