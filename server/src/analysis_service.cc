@@ -588,9 +588,10 @@ void AnalysisService::RunOne(const std::shared_ptr<Computation>& op) {
     publish = [op] { op->Fail({OperationError::Reason::kInternal, 0.0, {}}); };
     outcome = "internal_error";
   }
-  busy_.fetch_sub(1);
   const double seconds = Seconds(Clock::now() - start);
   metrics_->ObserveOperation(op->kind(), outcome, seconds);
+  // After the metric: whoever sees this worker idle also sees its outcome counted.
+  busy_.fetch_sub(1);
   log.info(nlohmann::json{{"event", "operation_finished"}, {"operation", op->id()}, {"outcome", outcome},
                           {"seconds", seconds}, {"request_id", op->request_id()}}
                .dump());

@@ -292,8 +292,15 @@ TEST(HostileConnections, AbandonedPreferWaitClientsFreeTheirPlaces) {
                                       "Content-Type: application/json\r\nContent-Length: " +
                                       std::to_string(slow.size()) + "\r\n\r\n" + slow));
     }
-    std::this_thread::sleep_for(500ms);
-    EXPECT_EQ(stream_status(), 503);  // the four hold every place
+    // Once an HTTP thread holds each of the four (the scrape's own connection is busy too;
+    // a probe stream sent earlier would take a place and knock a wait out), they hold every
+    // place.
+    for (const auto until = Clock::now() + 10s;
+         Clock::now() < until && Metric(s.port(), "pkbarrier_http_connections_busy") < 5.0;) {
+      std::this_thread::sleep_for(20ms);
+    }
+    EXPECT_GE(Metric(s.port(), "pkbarrier_http_connections_busy"), 5.0);
+    EXPECT_EQ(stream_status(), 503);
   }  // they hang up
   int status = 0;
   for (const auto until = Clock::now() + 10s; Clock::now() < until && status != 200;) {

@@ -124,12 +124,18 @@ TEST(Server, NotOkResultIs422WithTheReasonAndIsCached) {
 
 TEST(Server, SingleFlightSharesOneComputation) {
   std::atomic<int> calls{0};
-  TestServer s({}, SlowAnalysis(300, &calls));
+  AnalysisGate gate;  // the computation runs until both requests are in
+  TestServer s({}, GatedAnalysis(&gate, true, &calls));
+  OpenOnExit release{gate};
   auto c1 = s.Client();
   auto c2 = s.Client();
+  auto c3 = s.Client();
   std::optional<httplib::Result> r1, r2;
-  std::thread t1([&] { r1.emplace(PostJson(c1, "/v1/analyses", kEndpoints, {{"Prefer", "wait=10"}})); });
-  std::thread t2([&] { r2.emplace(PostJson(c2, "/v1/analyses", kEndpoints, {{"Prefer", "wait=10"}})); });
+  std::thread t1([&] { r1.emplace(PostJson(c1, "/v1/analyses", kEndpoints, {{"Prefer", "wait=30"}})); });
+  std::thread t2([&] { r2.emplace(PostJson(c2, "/v1/analyses", kEndpoints, {{"Prefer", "wait=30"}})); });
+  EXPECT_TRUE(WaitUntil([&] { return Metric(c3, "pkbarrier_singleflight_joins_total") >= 1.0; }))
+      << "the second request never joined the first one's computation";
+  gate.Open();
   t1.join();
   t2.join();
   ASSERT_TRUE(*r1 && *r2);

@@ -9,14 +9,6 @@ namespace {
 
 using testing::RawConnection;
 
-// An analysis that ignores cancellation: it finishes whatever the token says.
-AnalysisFunction Uncancellable(int ms) {
-  return [ms](const api::ResolvedAnalysis& r, const RunContext&) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
-    return api::RunAnalysis(r, RunContext{});
-  };
-}
-
 json Get(httplib::Client& c, const std::string& path) { return json::parse(c.Get(path.c_str())->body); }
 
 TEST(Cancel, OneClientsCancelLeavesAnotherOperationOnTheSameComputationRunning) {
@@ -65,13 +57,16 @@ TEST(Cancel, TheComputationStopsWhenEveryOperationOnItIsCancelled) {
 // A cancel that is accepted takes effect, even when the computation does not notice it
 // and finishes: the operation stays cancelled (the finished result is still cached).
 TEST(Cancel, AnAcceptedCancelTakesEffectEvenIfTheComputationFinishes) {
-  TestServer s({}, Uncancellable(600));
+  AnalysisGate gate;  // the computation, deaf to the cancel, finishes only after it
+  TestServer s({}, GatedAnalysis(&gate, /*cancellable=*/false));
+  OpenOnExit release{gate};
   auto c = s.Client();
   auto r = PostJson(c, "/v1/analyses", kEndpoints);
   ASSERT_EQ(r->status, 202);
   const std::string location = r->get_header_value("Location");
-  while (s.service().BusyWorkers() == 0) std::this_thread::sleep_for(1ms);
+  ASSERT_TRUE(WaitUntil([&] { return gate.entered.load() == 1; }));
   ASSERT_EQ(c.Post((location + ":cancel").c_str())->status, 200);
+  gate.Open();
   while (s.service().BusyWorkers() > 0) std::this_thread::sleep_for(5ms);
   const json op = Get(c, location);
   EXPECT_EQ(op["metadata"]["state"], "cancelled");
@@ -253,8 +248,10 @@ TEST(Operations, AClientThatHangsUpFreesItsWaitSlot) {
       waiting.emplace_back(s.port());
       waiting.back().Send("GET " + location + "?wait=60s HTTP/1.1\r\nHost: a\r\n\r\n");
     }
-    std::this_thread::sleep_for(300ms);
-    EXPECT_EQ(stream_status(), 503);  // both slots held
+    // Once an HTTP thread holds each wait (the scrape's own connection is busy too; a probe
+    // stream sent earlier would take a slot and knock a wait out), both slots are held.
+    ASSERT_TRUE(WaitUntil([&] { return Metric(c, "pkbarrier_http_connections_busy") >= 3.0; }));
+    EXPECT_EQ(stream_status(), 503);
   }  // the two clients hang up
   int status = 0;
   for (const auto until = std::chrono::steady_clock::now() + 10s; std::chrono::steady_clock::now() < until;) {

@@ -48,12 +48,13 @@ TEST(Server, CancelStopsTheWorker) {
 TEST(Server, DeadlineFailsTheOperation) {
   ServerConfig config;
   config.deadline_s = 0.1;
-  TestServer s(config, SlowAnalysis(2000));
+  TestServer s(config, SlowAnalysis(60000));
   auto c = s.Client();
   const auto t0 = std::chrono::steady_clock::now();
-  auto r = PostJson(c, "/v1/analyses", kEndpoints, {{"Prefer", "wait=10"}});
+  auto r = PostJson(c, "/v1/analyses", kEndpoints, {{"Prefer", "wait=30"}});
   ExpectProblem(r, 504);
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, 1s);
+  // Far sooner than the 60 s analysis: the deadline stopped it (a wide margin for a loaded machine).
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 20s);
   const json op = PollDone(c, r->get_header_value("Location"));
   EXPECT_EQ(op["metadata"]["state"], "failed");
   EXPECT_EQ(op["error"]["status"], 504);
@@ -63,11 +64,13 @@ TEST(Server, QueueFullAnswers429WithRetryAfter) {
   ServerConfig config;
   config.workers = 1;
   config.queue_capacity = 1;
-  TestServer s(config, SlowAnalysis(400));
+  AnalysisGate gate;  // a runs until the queue has been seen full
+  TestServer s(config, GatedAnalysis(&gate));
+  OpenOnExit release{gate};
   auto c = s.Client();
   auto a = PostJson(c, "/v1/analyses", Endpoints(10));
   ASSERT_EQ(a->status, 202);
-  while (s.service().BusyWorkers() == 0) std::this_thread::sleep_for(1ms);  // a runs
+  ASSERT_TRUE(WaitUntil([&] { return gate.entered.load() == 1; }));  // a runs
   auto b = PostJson(c, "/v1/analyses", Endpoints(11));
   ASSERT_EQ(b->status, 202);  // b waits in the queue
   auto ready = c.Get("/readyz");
@@ -75,6 +78,7 @@ TEST(Server, QueueFullAnswers429WithRetryAfter) {
   auto full = PostJson(c, "/v1/analyses", Endpoints(12));
   ExpectProblem(full, 429);
   EXPECT_FALSE(full->get_header_value("Retry-After").empty());
+  gate.Open();
   EXPECT_EQ(PollDone(c, b->get_header_value("Location"))["metadata"]["state"], "succeeded");
   EXPECT_EQ(c.Get("/readyz")->status, 200);
 }

@@ -172,16 +172,18 @@ TEST_F(RedisClusterTest, OnlyTheLastCancelStopsTheComputation) {
 
 TEST_F(RedisClusterTest, AJobWhoseLeaseRunsOutIsTakenOverAndOnlyTheFirstEndCounts) {
   cluster_->PlaceOperation(Op("j", "h"));
-  const auto taken = cluster_->NextJob("worker-1", 300ms, 100ms);
+  // A 2 s lease: long enough that no stall of this test or of redis-server between the
+  // renewal and worker-2's try lets it lapse early.
+  const auto taken = cluster_->NextJob("worker-1", 2s, 100ms);
   ASSERT_TRUE(taken);
   EXPECT_EQ(taken->computation_id, "j");
   EXPECT_FALSE(taken->reclaimed);
   // Within the lease (renewed) nobody else gets it.
   cluster_->KeepLeases("worker-1", {taken->entry_id});
-  EXPECT_FALSE(cluster_->NextJob("worker-2", 300ms, 100ms));
+  EXPECT_FALSE(cluster_->NextJob("worker-2", 2s, 100ms));
   // worker-1 goes silent: past the lease worker-2 takes it over.
-  std::this_thread::sleep_for(400ms);
-  const auto again = cluster_->NextJob("worker-2", 300ms, 100ms);
+  std::this_thread::sleep_for(2500ms);
+  const auto again = cluster_->NextJob("worker-2", 2s, 100ms);
   ASSERT_TRUE(again);
   EXPECT_TRUE(again->reclaimed);
   EXPECT_EQ(again->entry_id, taken->entry_id);
@@ -232,17 +234,20 @@ TEST_F(RedisClusterTest, EveryDeadWorkersJobIsFoundHoweverManyArePending) {
   for (int i = 0; i < 14; ++i) {
     auto n = Op("m" + std::to_string(i), "hash" + std::to_string(i));
     big.PlaceOperation(n);
-    const auto job = big.NextJob(i < 12 ? "alive" : "dead", 300ms, 100ms);
+    // Taken with a long lease, so that none of them is reclaimed while the 14 are placed.
+    const auto job = big.NextJob(i < 12 ? "alive" : "dead", 60s, 100ms);
     ASSERT_TRUE(job);
     entries.push_back(job->entry_id);
   }
   // "alive" renews its 12 leases; "dead" holds the two newest and is silent.
   const std::vector<std::string> alive(entries.begin(), entries.begin() + 12);
   std::set<std::string> reclaimed;
-  for (const auto until = std::chrono::steady_clock::now() + 5s;
+  // The rescuer's lease (2 s) is 40 renewal periods of "alive": only a silent worker's
+  // entries go idle that long.
+  for (const auto until = std::chrono::steady_clock::now() + 20s;
        reclaimed.size() < 2 && std::chrono::steady_clock::now() < until;) {
     big.KeepLeases("alive", alive);
-    if (auto job = big.NextJob("rescuer", 300ms, 10ms); job && job->reclaimed) reclaimed.insert(job->computation_id);
+    if (auto job = big.NextJob("rescuer", 2s, 10ms); job && job->reclaimed) reclaimed.insert(job->computation_id);
     std::this_thread::sleep_for(50ms);
   }
   EXPECT_EQ(reclaimed, (std::set<std::string>{"m12", "m13"}));

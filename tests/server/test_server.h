@@ -92,6 +92,46 @@ inline AnalysisFunction SlowAnalysis(int ms, std::atomic<int>* calls = nullptr) 
   };
 }
 
+// Test-only gate that holds analyses until the test opens it, so that a test can act while
+// an analysis is surely still running (a fixed sleep is not sure on a loaded machine).
+// Declare it before the TestServer (it must outlive the workers) and an OpenOnExit after it.
+struct AnalysisGate {
+  std::atomic<bool> open{false};
+  std::atomic<int> entered{0};  // analyses that reached the gate
+  void Open() { open = true; }
+};
+struct OpenOnExit {  // opens the gate when a test ends early (a failed ASSERT)
+  AnalysisGate& gate;
+  ~OpenOnExit() { gate.Open(); }
+};
+// Test-only analysis: waits at `gate` in 5 ms slices (at most 60 s, so that a broken test
+// cannot hang), honouring cancellation unless `cancellable` is false, then runs the real
+// analysis (ignoring the cancellation too when not cancellable).
+inline AnalysisFunction GatedAnalysis(AnalysisGate* gate, bool cancellable = true, std::atomic<int>* calls = nullptr) {
+  return [gate, cancellable, calls](const api::ResolvedAnalysis& r, const RunContext& run) {
+    if (calls) ++*calls;
+    ++gate->entered;
+    for (const auto until = std::chrono::steady_clock::now() + 60s;
+         !gate->open && std::chrono::steady_clock::now() < until;) {
+      if (cancellable && run.Cancelled()) {
+        return api::AnalysisResult{Status::kCancelled, "cancelled", json{{"status", "cancelled"}}, std::nullopt};
+      }
+      std::this_thread::sleep_for(5ms);
+    }
+    return api::RunAnalysis(r, cancellable ? run : RunContext{});
+  };
+}
+
+// Polls `condition` every 10 ms until it holds or `timeout` passes; whether it held.
+template <typename Condition>
+bool WaitUntil(Condition condition, std::chrono::steady_clock::duration timeout = 10s) {
+  for (const auto until = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < until;
+       std::this_thread::sleep_for(10ms)) {
+    if (condition()) return true;
+  }
+  return condition();
+}
+
 // Keeps the log lines (their JSON payloads) for the tests that read the log.
 class CapturingSink : public spdlog::sinks::base_sink<std::mutex> {
  public:
