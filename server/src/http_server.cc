@@ -188,6 +188,11 @@ HttpServer::HttpServer(const ServerConfig& config, AnalysisService* service, Met
                      [reactor] { return static_cast<double>(reactor->idle()); });
   metrics_->AddGauge("pkbarrier_http_connections_busy", "Connections whose request an HTTP thread answers.",
                      [reactor] { return static_cast<double>(reactor->busy()); });
+  const RouteContext* context = context_.get();
+  metrics_->AddGauge("pkbarrier_http_threads_held",
+                     "HTTP threads held by long-polls and event streams (at most half of them; beyond, a "
+                     "long-poll answers at once and a stream is refused with 503).",
+                     [context] { return static_cast<double>(context->held()); });
   metrics_->AddCounter("pkbarrier_http_connections_accepted_total", "Client connections accepted since start.",
                        [reactor] { return static_cast<double>(reactor->accepted_total()); });
   metrics_->AddCounter("pkbarrier_http_connections_refused_total",

@@ -292,14 +292,13 @@ TEST(HostileConnections, AbandonedPreferWaitClientsFreeTheirPlaces) {
                                       "Content-Type: application/json\r\nContent-Length: " +
                                       std::to_string(slow.size()) + "\r\n\r\n" + slow));
     }
-    // Once an HTTP thread holds each of the four (the scrape's own connection is busy too;
-    // a probe stream sent earlier would take a place and knock a wait out), they hold every
-    // place.
+    // Once the four hold every place (a probe stream sent earlier would take a place itself
+    // and knock a wait out), a stream is refused.
     for (const auto until = Clock::now() + 10s;
-         Clock::now() < until && Metric(s.port(), "pkbarrier_http_connections_busy") < 5.0;) {
+         Clock::now() < until && Metric(s.port(), "pkbarrier_http_threads_held") < 4.0;) {
       std::this_thread::sleep_for(20ms);
     }
-    EXPECT_GE(Metric(s.port(), "pkbarrier_http_connections_busy"), 5.0);
+    EXPECT_EQ(Metric(s.port(), "pkbarrier_http_threads_held"), 4.0);
     EXPECT_EQ(stream_status(), 503);
   }  // they hang up
   int status = 0;

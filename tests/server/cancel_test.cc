@@ -248,9 +248,9 @@ TEST(Operations, AClientThatHangsUpFreesItsWaitSlot) {
       waiting.emplace_back(s.port());
       waiting.back().Send("GET " + location + "?wait=60s HTTP/1.1\r\nHost: a\r\n\r\n");
     }
-    // Once an HTTP thread holds each wait (the scrape's own connection is busy too; a probe
-    // stream sent earlier would take a slot and knock a wait out), both slots are held.
-    ASSERT_TRUE(WaitUntil([&] { return Metric(c, "pkbarrier_http_connections_busy") >= 3.0; }));
+    // Once both waits hold their slots (a probe stream sent earlier would take a slot
+    // itself and knock a wait out), a stream is refused.
+    ASSERT_TRUE(WaitUntil([&] { return Metric(c, "pkbarrier_http_threads_held") == 2.0; }));
     EXPECT_EQ(stream_status(), 503);
   }  // the two clients hang up
   int status = 0;

@@ -61,6 +61,8 @@ class RouteContext {
   // Long-polls and event streams hold an HTTP thread: at most half of them at once.
   bool TryHold() const;
   void Release() const;
+  // The HTTP threads held now (the gauge pkbarrier_http_threads_held).
+  int held() const { return held_.load(); }
   // TryHold for a streaming response; when refused, answers TooManyStreams(what) itself.
   bool HoldStream(httplib::Response& res, const std::string& what) const;
   // Waits (in 100 ms slices, so that Stop() interrupts it) until `op` is done or
