@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "partition_geometry.h"
@@ -178,6 +179,20 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
                                                  [](HeadingBandBin&, const CrossingPoint&, bool) {});
   if (result.interval_bounded_by_x_ds) {
     result.projection = detail::PqProjection(game.target, ds);  // Fig 10
+    // Thesis ch. VII: against an evader whose turning is cut far enough, "those trajectories
+    // examined did not appear to enclose the capture space". Where P both outruns E and turns
+    // on a tighter radius V²/(g·u_max), the level set shows why for the 3 g / 2.5 g game
+    // (docs/DESIGN_STUDY.md): P captures from behind x_DS too, given time. Said, not hidden.
+    const double pursuer_radius_ft = game.pursuer_speed_ft_s / game.PursuerMaxTurnRate();
+    const double evader_radius_ft = game.evader_speed_ft_s / game.EvaderMaxTurnRate();
+    if (game.pursuer_speed_ft_s > game.evader_speed_ft_s && pursuer_radius_ft < evader_radius_ft) {
+      std::ostringstream note;
+      note.precision(5);
+      note << "note: P is faster than E and turns on a tighter radius (" << pursuer_radius_ft << " ft against "
+           << evader_radius_ft << " ft): the construction's interval need not bound the capture region, which "
+           << "can extend behind x_DS (thesis ch. VII); check it with a capture_region of a long horizon";
+      result.message = note.str();
+    }
   } else {
     result.message = detail::XdsAgainstFrontMessage(result.rear_p_ft, result.front_p_ft, false) +
                      detail::UnboundedIntervalMessage(static_cast<int>(result.crossings.size() / 2), range, behind, ahead);

@@ -137,5 +137,27 @@ TEST(PartitionTest, EqualSpeedsPutXdsAheadOfXpbSoNoIntervalIsClaimed) {
   EXPECT_TRUE(ChapterFive().message.empty()) << ChapterFive().message;
 }
 
+// Thesis ch. VII's 2.5 g evader against P at 3 g (docs/DESIGN_STUDY.md): a singular arc and
+// an interval exist, but P outruns E and turns on a tighter radius (7939 against 8253 ft), and
+// the level set and the engagements capture from behind x_DS too. The message says the
+// interval need not bound the capture region; the chapter V game (P's radius the larger:
+// 4584 against 4336 ft) has no such note (EqualSpeeds… above).
+TEST(PartitionTest, AgainstAnOutTurnedEvaderTheMessageSaysTheIntervalNeedNotBoundTheRegion) {
+  CvGame g = ChapterFiveGame();
+  g.pursuer_u_max = std::sqrt(3.0 * 3.0 - 1.0);  // load factor 3: u = sqrt(n^2 - 1)
+  g.evader_u_max = std::sqrt(2.5 * 2.5 - 1.0);   // 2.5
+  const PartitionResult r = ComputePartition(g);
+  ASSERT_EQ(r.status, Status::kOk) << r.message;
+  ASSERT_TRUE(r.interval_bounded_by_x_ds);
+  EXPECT_NEAR(r.rear_p_ft, -5173.4, 1.0);  // docs/data/design_study_evader.csv
+  EXPECT_NE(r.message.find("need not bound the capture region"), std::string::npos) << r.message;
+  const double radius_p = g.pursuer_speed_ft_s / g.PursuerMaxTurnRate();
+  const double radius_e = g.evader_speed_ft_s / g.EvaderMaxTurnRate();
+  EXPECT_NEAR(radius_p, 850.0 * 850.0 / (g.gravity_ft_s2 * std::sqrt(8.0)), 1e-9);
+  EXPECT_NEAR(radius_e, 780.0 * 780.0 / (g.gravity_ft_s2 * std::sqrt(5.25)), 1e-9);
+  EXPECT_LT(radius_p, radius_e);
+  EXPECT_NE(r.message.find("(7939.4 ft against 8252.9 ft)"), std::string::npos) << r.message;
+}
+
 }  // namespace
 }  // namespace pkbarrier
