@@ -187,7 +187,8 @@ PartitionResult ComputePartition(const CvGame& game, const PartitionOptions& opt
     const double evader_radius_ft = game.evader_speed_ft_s / game.EvaderMaxTurnRate();
     if (game.pursuer_speed_ft_s > game.evader_speed_ft_s && pursuer_radius_ft < evader_radius_ft) {
       std::ostringstream note;
-      note.precision(5);
+      note.setf(std::ios::fixed);
+      note.precision(1);
       note << "note: P is faster than E and turns on a tighter radius (" << pursuer_radius_ft << " ft against "
            << evader_radius_ft << " ft): the construction's interval need not bound the capture region, which "
            << "can extend behind x_DS (thesis ch. VII); check it with a capture_region of a long horizon";

@@ -590,8 +590,6 @@ void AnalysisService::RunOne(const std::shared_ptr<Computation>& op) {
   }
   const double seconds = Seconds(Clock::now() - start);
   metrics_->ObserveOperation(op->kind(), outcome, seconds);
-  // After the metric: whoever sees this worker idle also sees its outcome counted.
-  busy_.fetch_sub(1);
   log.info(nlohmann::json{{"event", "operation_finished"}, {"operation", op->id()}, {"outcome", outcome},
                           {"seconds", seconds}, {"request_id", op->request_id()}}
                .dump());
@@ -600,6 +598,8 @@ void AnalysisService::RunOne(const std::shared_ptr<Computation>& op) {
   // after the restart.
   const OperationSnapshot end = op->Snapshot();
   if (!(end.error && end.error->reason == OperationError::Reason::kShutdown)) JournalChanged(*op);
+  // Last: whoever sees this worker idle also sees its outcome counted and published.
+  busy_.fetch_sub(1);
 }
 
 void AnalysisService::WatchdogLoop() {

@@ -188,6 +188,7 @@ TEST(CaptureKinds, VariableVelocityNamesTheFacesOfTheWhole5dGridReached) {
   ASSERT_EQ(vv.grid.dims(), 5);
   std::vector<std::string> expected;
   for (int d = 0; d < 5; ++d) {
+    if (vv.grid.axis(d).boundary == levelset::BoundaryKind::kPeriodic) continue;  // no faces
     for (bool upper : {false, true}) {
       double face_min = std::numeric_limits<double>::infinity();
       for (std::size_t flat = 0; flat < vv.values.size(); ++flat) {
