@@ -115,8 +115,7 @@ def partition_rows(serve):
     game = json.loads(json.dumps(GAME))
     del game["target"]["boresight_tolerance_deg"]  # the level set's thin target; the thesis's has none
     doc, seconds = serve.analyse({"kind": "partition", "game": game})
-    dispersal, _ = serve.analyse({"kind": "dispersal", "game": game})
-    x_ds = dispersal.get("x_ds", {})
+    x_ds = doc["dispersal"].get("x_ds", {})  # the compact dispersal block has x_DS with its t0
     row = {"status": doc["status"], "x_ds_p_ft": doc["summary"].get("x_ds_p_ft"),
            "x_ds_t0_s": x_ds.get("t0_s"), "front_p_ft": doc["summary"].get("front_p_ft"),
            "pq_area_ft2": doc["summary"].get("pq_area_ft2"), "message": doc["message"], "wall_s": round(seconds, 1)}

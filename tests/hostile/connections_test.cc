@@ -24,6 +24,7 @@
 
 #include "support/raw_http.h"
 #include "support/serve_process.h"
+#include "support/wait_until.h"
 
 namespace pkbarrier::testing {
 namespace {
@@ -294,10 +295,7 @@ TEST(HostileConnections, AbandonedPreferWaitClientsFreeTheirPlaces) {
     }
     // Once the four hold every place (a probe stream sent earlier would take a place itself
     // and knock a wait out), a stream is refused.
-    for (const auto until = Clock::now() + 10s;
-         Clock::now() < until && Metric(s.port(), "pkbarrier_http_threads_held") < 4.0;) {
-      std::this_thread::sleep_for(20ms);
-    }
+    EXPECT_TRUE(WaitUntil([&] { return Metric(s.port(), "pkbarrier_http_threads_held") >= 4.0; }));
     EXPECT_EQ(Metric(s.port(), "pkbarrier_http_threads_held"), 4.0);
     EXPECT_EQ(stream_status(), 503);
   }  // they hang up

@@ -25,6 +25,7 @@
 #include "pkbarrier/api/analysis.h"
 #include "pkbarrier/api/errors.h"
 #include "pkbarrier/api/validation.h"
+#include "support/wait_until.h"
 #if __has_include("pkbarrier/api/openapi.h")
 #include "pkbarrier/api/openapi.h"
 #define PKB_TEST_HAVE_OPENAPI 1
@@ -78,13 +79,18 @@ inline std::string Endpoints(int count) {
   return j.dump();
 }
 
+// What a test-only analysis answers when it notices its cancellation.
+inline api::AnalysisResult CancelledResult() {
+  return api::AnalysisResult{Status::kCancelled, "cancelled", json{{"status", "cancelled"}}, std::nullopt};
+}
+
 // Test-only analysis: sleeps `ms` in 5 ms slices, honouring cancellation, then runs the
 // real analysis.
 inline AnalysisFunction SlowAnalysis(int ms, std::atomic<int>* calls = nullptr) {
   return [ms, calls](const api::ResolvedAnalysis& r, const RunContext& run) {
     if (calls) ++*calls;
     for (int i = 0; i < ms / 5; ++i) {
-      if (run.Cancelled()) return api::AnalysisResult{Status::kCancelled, "cancelled", json{{"status", "cancelled"}}, std::nullopt};
+      if (run.Cancelled()) return CancelledResult();
       run.Progress(static_cast<double>(i) / (ms / 5.0));
       std::this_thread::sleep_for(5ms);
     }
@@ -113,24 +119,14 @@ inline AnalysisFunction GatedAnalysis(AnalysisGate* gate, bool cancellable = tru
     ++gate->entered;
     for (const auto until = std::chrono::steady_clock::now() + 60s;
          !gate->open && std::chrono::steady_clock::now() < until;) {
-      if (cancellable && run.Cancelled()) {
-        return api::AnalysisResult{Status::kCancelled, "cancelled", json{{"status", "cancelled"}}, std::nullopt};
-      }
+      if (cancellable && run.Cancelled()) return CancelledResult();
       std::this_thread::sleep_for(5ms);
     }
     return api::RunAnalysis(r, cancellable ? run : RunContext{});
   };
 }
 
-// Polls `condition` every 10 ms until it holds or `timeout` passes; whether it held.
-template <typename Condition>
-bool WaitUntil(Condition condition, std::chrono::steady_clock::duration timeout = 10s) {
-  for (const auto until = std::chrono::steady_clock::now() + timeout; std::chrono::steady_clock::now() < until;
-       std::this_thread::sleep_for(10ms)) {
-    if (condition()) return true;
-  }
-  return condition();
-}
+using testing::WaitUntil;
 
 // Keeps the log lines (their JSON payloads) for the tests that read the log.
 class CapturingSink : public spdlog::sinks::base_sink<std::mutex> {
